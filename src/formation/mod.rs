@@ -1,0 +1,1 @@
+//! Module `formation` (see the crate docs).

@@ -1,0 +1,1 @@
+//! Module `imc` (see the crate docs).

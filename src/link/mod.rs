@@ -1,0 +1,1 @@
+//! Module `link` (see the crate docs).

@@ -1,0 +1,1 @@
+//! Module `ros` (see the crate docs).
