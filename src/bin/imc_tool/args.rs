@@ -1,0 +1,137 @@
+//! Command line of `imc_tool` (clap derive).
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+/// IMC streams and DUNE logs for people and scripts.
+///
+/// Reads raw IMC frame streams, DUNE logs (`Data.lsf`, `Data.lsf.gz`; gzip is
+/// detected from the content, not the name) and live TCP streams, and turns
+/// them into JSON Lines (one object per packet) and back.
+///
+/// JSON form of a packet:
+///   {"timestamp": 1.7e9, "src": 209, "src_ent": 5, "dst": 65535, "dst_ent": 255,
+///    "id": 350, "msg": "EstimatedState", "fields": {"lat": 0.71, ...}}
+/// Field keys are IMC field names. Numbers are JSON numbers; floats that JSON
+/// cannot hold are the strings "NaN", "inf", "-inf" (a NaN with a non-default
+/// bit pattern is "NaN:0x<bits in hex>"); plaintext is a JSON string, or
+/// {"bytes_b64": "..."} when it is not valid UTF-8; rawdata is base64;
+/// enumerations are their IMC value name (a number if the value has no name);
+/// bitfields are integers; an inline message is {"msg": ..., "fields": {...}}
+/// or null; a message list is an array of those. A packet without a definition
+/// has "msg": null and its payload in base64 under "payload". A big-endian frame
+/// carries "byte_order": "big". `encode` turns every such line back into the
+/// same bytes.
+#[derive(Debug, Parser)]
+#[command(name = "imc_tool", version, about, long_about, verbatim_doc_comment)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// IMC frames (raw stream, .lsf, .lsf.gz) to JSON Lines or a summary.
+    ///
+    /// Reads FILE (or standard input when FILE is `-` or absent), writes one
+    /// line per packet to standard output and a tally (packets, decode errors,
+    /// bytes skipped to resynchronise) to standard error at the end.
+    Decode(DecodeArgs),
+    /// JSON Lines (as `decode` writes them) back to IMC frames.
+    ///
+    /// Every line is checked completely before anything is written for it; a
+    /// bad line is reported on standard error as `line N: FIELD: reason` and
+    /// skipped, the other lines are still encoded, and the exit status is
+    /// non-zero if any line failed (use --stop-on-error to stop at the first).
+    /// Blank lines are ignored.
+    Encode(EncodeArgs),
+    /// Connects to a live IMC stream and prints its packets.
+    ///
+    /// URL is `tcp://HOST:PORT` (for instance DUNE's BackSeat server,
+    /// tcp://127.0.0.1:6006). Runs until the peer closes, --count packets or
+    /// --duration seconds, whichever comes first.
+    Dump(DumpArgs),
+    /// Per-message statistics of a log: count, time span, rate and bytes.
+    Stats(StatsArgs),
+}
+
+/// Where definitions for messages without a compiled definition come from.
+#[derive(Debug, Clone, Args)]
+pub struct XmlArgs {
+    /// IMC.xml (or IMC.xml.gz) used to decode messages that have no compiled
+    /// definition. `auto` uses IMC.xml.gz or IMC.xml next to the input file if
+    /// there is one (DUNE writes it into every log folder), and nothing otherwise.
+    #[arg(long, value_name = "PATH|auto")]
+    pub imc_xml: Option<String>,
+}
+
+/// `decode` options.
+#[derive(Debug, Args)]
+pub struct DecodeArgs {
+    /// Input: raw IMC frames, Data.lsf or Data.lsf.gz; `-` for standard input.
+    #[arg(default_value = "-")]
+    pub file: String,
+    /// Print one human-readable line per packet instead of JSON.
+    #[arg(long)]
+    pub summary: bool,
+    /// Definitions for messages the tool does not know.
+    #[command(flatten)]
+    pub xml: XmlArgs,
+    /// Do not print the tally to standard error at the end.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// `encode` options.
+#[derive(Debug, Args)]
+pub struct EncodeArgs {
+    /// JSON Lines input; `-` for standard input.
+    #[arg(default_value = "-")]
+    pub file: String,
+    /// Output file (standard output when absent). A name ending in `.gz`
+    /// writes a gzip stream, like DUNE's Data.lsf.gz.
+    #[arg(long, short)]
+    pub output: Option<PathBuf>,
+    /// Stop at the first bad line instead of skipping it.
+    #[arg(long)]
+    pub stop_on_error: bool,
+    /// Definitions for messages the tool does not know.
+    #[command(flatten)]
+    pub xml: XmlArgs,
+}
+
+/// `dump` options.
+#[derive(Debug, Args)]
+pub struct DumpArgs {
+    /// Stream to connect to: tcp://HOST:PORT.
+    pub url: String,
+    /// Print one human-readable line per packet instead of JSON.
+    #[arg(long)]
+    pub summary: bool,
+    /// Stop after this many packets.
+    #[arg(long, short = 'n', value_name = "N")]
+    pub count: Option<u64>,
+    /// Stop after this many seconds.
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// Definitions for messages the tool does not know (PATH only; `auto` has
+    /// no log folder to look in).
+    #[command(flatten)]
+    pub xml: XmlArgs,
+    /// Do not print the tally to standard error at the end.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// `stats` options.
+#[derive(Debug, Args)]
+pub struct StatsArgs {
+    /// Log or raw frame stream; `-` for standard input.
+    pub file: String,
+    /// Names for message ids without a compiled definition.
+    #[command(flatten)]
+    pub xml: XmlArgs,
+}

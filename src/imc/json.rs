@@ -1,0 +1,1 @@
+//! JSON form of IMC packets (the `imc_tool decode`/`encode` format).

@@ -1,0 +1,296 @@
+//! Run-time IMC message definitions read from an `IMC.xml` (DUNE writes the
+//! definitions it was built with as `IMC.xml.gz` into every log folder).
+//!
+//! The project does not ship IMC.xml; this module only parses one given at run
+//! time. [`Definitions`] holds the messages it describes in wire order, with
+//! enumerations and bitfields resolved (inline `<value>` lists as well as
+//! global `enum-def`/`bitfield-def` references). In IMC.xml the wire name of a
+//! field is its `abbrev` attribute and the name of a message is its `abbrev`;
+//! those are the names used here and in JSON.
+
+mod parse;
+
+use std::collections::HashMap;
+use std::io::Read;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Largest IMC.xml accepted (uncompressed), so a hostile file cannot exhaust memory.
+/// The full IMC 5.4 definition is well below 2 MiB.
+pub const MAX_XML_BYTES: u64 = 32 * 1024 * 1024;
+
+/// Errors while reading an IMC.xml.
+#[derive(Debug, thiserror::Error)]
+pub enum XmlError {
+    /// The file could not be read (or decompressed).
+    #[error("cannot read IMC.xml: {0}")]
+    Io(#[from] std::io::Error),
+    /// The file is larger than [`MAX_XML_BYTES`].
+    #[error("IMC.xml larger than {MAX_XML_BYTES} bytes")]
+    TooLarge,
+    /// The file is not UTF-8 text.
+    #[error("IMC.xml is not valid UTF-8")]
+    NotUtf8,
+    /// The XML itself is malformed.
+    #[error("malformed XML at byte {position}: {source}")]
+    Syntax {
+        /// Byte offset in the (uncompressed) document.
+        position: u64,
+        /// What quick-xml reported.
+        source: quick_xml::Error,
+    },
+    /// An element lacks an attribute the format requires.
+    #[error("<{element}> near byte {position} lacks attribute `{attribute}`")]
+    MissingAttribute {
+        /// Element name.
+        element: &'static str,
+        /// Attribute name.
+        attribute: &'static str,
+        /// Byte offset of the element.
+        position: u64,
+    },
+    /// An attribute value could not be interpreted.
+    #[error("<{element}> near byte {position}: bad `{attribute}` value {value:?}")]
+    BadAttribute {
+        /// Element name.
+        element: &'static str,
+        /// Attribute name.
+        attribute: &'static str,
+        /// The offending value.
+        value: String,
+        /// Byte offset of the element.
+        position: u64,
+    },
+    /// A field refers to an `enum-def`/`bitfield-def` that is not defined.
+    #[error("message {message}, field {field}: unknown definition `{def}`")]
+    UnknownDef {
+        /// Message name.
+        message: String,
+        /// Field name.
+        field: String,
+        /// The missing definition's abbrev.
+        def: String,
+    },
+    /// Two messages share an id or a name.
+    #[error("duplicate message {what} `{value}`")]
+    Duplicate {
+        /// "id" or "name".
+        what: &'static str,
+        /// The duplicated value.
+        value: String,
+    },
+    /// The root element is not `<messages>`.
+    #[error("not an IMC.xml: root element is not <messages>")]
+    NotImcXml,
+}
+
+/// The IMC field types that appear in IMC.xml (`type` attribute).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ImcType {
+    /// `int8_t`
+    Int8,
+    /// `int16_t`
+    Int16,
+    /// `int32_t`
+    Int32,
+    /// `int64_t`
+    Int64,
+    /// `uint8_t`
+    UInt8,
+    /// `uint16_t`
+    UInt16,
+    /// `uint32_t`
+    UInt32,
+    /// `fp32_t`
+    Fp32,
+    /// `fp64_t`
+    Fp64,
+    /// `plaintext`: uint16 length + bytes (meant to be text).
+    Plaintext,
+    /// `rawdata`: uint16 length + bytes.
+    Rawdata,
+    /// `message`: inline message (uint16 id + payload, 0xFFFF = null).
+    Message,
+    /// `message-list`: uint16 count + inline messages.
+    MessageList,
+}
+
+impl ImcType {
+    /// Parses the IMC.xml spelling (`uint8_t`, `fp64_t`, `message-list`, ...).
+    pub fn from_xml(name: &str) -> Option<Self> {
+        Some(match name {
+            "int8_t" => Self::Int8,
+            "int16_t" => Self::Int16,
+            "int32_t" => Self::Int32,
+            "int64_t" => Self::Int64,
+            "uint8_t" => Self::UInt8,
+            "uint16_t" => Self::UInt16,
+            "uint32_t" => Self::UInt32,
+            "fp32_t" => Self::Fp32,
+            "fp64_t" => Self::Fp64,
+            "plaintext" => Self::Plaintext,
+            "rawdata" => Self::Rawdata,
+            "message" => Self::Message,
+            "message-list" => Self::MessageList,
+            _ => return None,
+        })
+    }
+
+    /// The IMC.xml spelling of this type.
+    pub fn xml_name(self) -> &'static str {
+        match self {
+            Self::Int8 => "int8_t",
+            Self::Int16 => "int16_t",
+            Self::Int32 => "int32_t",
+            Self::Int64 => "int64_t",
+            Self::UInt8 => "uint8_t",
+            Self::UInt16 => "uint16_t",
+            Self::UInt32 => "uint32_t",
+            Self::Fp32 => "fp32_t",
+            Self::Fp64 => "fp64_t",
+            Self::Plaintext => "plaintext",
+            Self::Rawdata => "rawdata",
+            Self::Message => "message",
+            Self::MessageList => "message-list",
+        }
+    }
+}
+
+/// One named value of an enumeration or one bit (mask) of a bitfield.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NamedValue {
+    /// Numeric value (enumerations) or mask (bitfields).
+    pub value: i64,
+    /// Short name (`abbrev`), the name used in JSON, e.g. `BOOT`.
+    pub abbrev: String,
+}
+
+/// How the integer value of a field is to be read.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum FieldKind {
+    /// A plain number, text, blob or message.
+    Plain,
+    /// `unit="Enumerated"`: one of the named values.
+    Enum(Arc<[NamedValue]>),
+    /// `unit="Bitfield"`: an OR of the named masks.
+    Bitfield(Arc<[NamedValue]>),
+}
+
+/// One field of a message, in wire order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldSpec {
+    /// Wire name (`abbrev`), e.g. `plan_id`.
+    pub name: String,
+    /// Wire type.
+    pub imc_type: ImcType,
+    /// `unit` attribute, if any (`rad`, `Enumerated`, `TupleList`, ...).
+    pub unit: Option<String>,
+    /// Enumeration/bitfield values.
+    pub kind: FieldKind,
+    /// For `message`/`message-list`: the `message-type` restriction, if any.
+    pub message_type: Option<String>,
+}
+
+/// One message definition.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MessageSpec {
+    /// IMC message id.
+    pub id: u16,
+    /// Message name (`abbrev`), e.g. `EstimatedState`.
+    pub name: String,
+    /// Fields in wire order.
+    pub fields: Vec<FieldSpec>,
+}
+
+/// All message definitions of one IMC.xml, looked up by id or by name.
+#[derive(Debug, Clone, Default)]
+pub struct Definitions {
+    version: Option<String>,
+    messages: Vec<MessageSpec>,
+    by_id: HashMap<u16, usize>,
+    by_name: HashMap<String, usize>,
+}
+
+impl Definitions {
+    /// Builds a catalogue from message definitions (fails on a duplicated id or name).
+    pub fn from_messages(
+        version: Option<String>,
+        messages: Vec<MessageSpec>,
+    ) -> Result<Self, XmlError> {
+        let mut by_id = HashMap::with_capacity(messages.len());
+        let mut by_name = HashMap::with_capacity(messages.len());
+        for (index, message) in messages.iter().enumerate() {
+            if by_id.insert(message.id, index).is_some() {
+                return Err(XmlError::Duplicate {
+                    what: "id",
+                    value: message.id.to_string(),
+                });
+            }
+            if by_name.insert(message.name.clone(), index).is_some() {
+                return Err(XmlError::Duplicate {
+                    what: "name",
+                    value: message.name.clone(),
+                });
+            }
+        }
+        Ok(Self {
+            version,
+            messages,
+            by_id,
+            by_name,
+        })
+    }
+
+    /// Parses IMC.xml text.
+    pub fn from_xml_str(text: &str) -> Result<Self, XmlError> {
+        parse::parse(text)
+    }
+
+    /// Reads an IMC.xml from a reader, gzip-compressed or not (detected by the
+    /// gzip magic bytes), at most [`MAX_XML_BYTES`] after decompression.
+    pub fn from_reader(reader: impl Read) -> Result<Self, XmlError> {
+        let reader = crate::imc::lsf::decompressing_reader(reader)?;
+        let mut bytes = Vec::new();
+        reader.take(MAX_XML_BYTES + 1).read_to_end(&mut bytes)?;
+        if bytes.len() as u64 > MAX_XML_BYTES {
+            return Err(XmlError::TooLarge);
+        }
+        let text = String::from_utf8(bytes).map_err(|_| XmlError::NotUtf8)?;
+        Self::from_xml_str(&text)
+    }
+
+    /// Reads an `IMC.xml` or `IMC.xml.gz` file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, XmlError> {
+        Self::from_reader(std::fs::File::open(path)?)
+    }
+
+    /// The `version` attribute of the root element, if present.
+    pub fn version(&self) -> Option<&str> {
+        self.version.as_deref()
+    }
+
+    /// The definition of message `id`.
+    pub fn by_id(&self, id: u16) -> Option<&MessageSpec> {
+        self.by_id.get(&id).and_then(|&i| self.messages.get(i))
+    }
+
+    /// The definition of the message called `name` (its abbrev, e.g. `Goto`).
+    pub fn by_name(&self, name: &str) -> Option<&MessageSpec> {
+        self.by_name.get(name).and_then(|&i| self.messages.get(i))
+    }
+
+    /// All definitions, in document order.
+    pub fn messages(&self) -> &[MessageSpec] {
+        &self.messages
+    }
+
+    /// Number of message definitions.
+    pub fn len(&self) -> usize {
+        self.messages.len()
+    }
+
+    /// True when no message is defined.
+    pub fn is_empty(&self) -> bool {
+        self.messages.is_empty()
+    }
+}
