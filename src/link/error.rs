@@ -6,7 +6,7 @@
 //! |---|---|---|
 //! | configuration | [`InvalidUrl`](LinkError::InvalidUrl), [`InvalidConfig`](LinkError::InvalidConfig) | returned to the caller; nothing starts |
 //! | per packet | [`Decode`](LinkError::Decode) | counted (`crc_errors`, `resync_bytes`, `decode_errors`), packet skipped, link goes on |
-//! | per call | [`NotConnected`](LinkError::NotConnected), [`QueueFull`](LinkError::QueueFull), [`NotARequest`](LinkError::NotARequest), [`RequestIdInUse`](LinkError::RequestIdInUse), [`Timeout`](LinkError::Timeout) | returned to that caller only; the link goes on |
+//! | per call | [`Encode`](LinkError::Encode), [`NotConnected`](LinkError::NotConnected), [`QueueFull`](LinkError::QueueFull), [`NotARequest`](LinkError::NotARequest), [`RequestIdInUse`](LinkError::RequestIdInUse), [`Timeout`](LinkError::Timeout) | returned to that caller only; the link goes on |
 //! | per connection | [`Io`](LinkError::Io), [`ConnectionClosed`](LinkError::ConnectionClosed), [`Silent`](LinkError::Silent) | the connection is dropped and re-established with backoff (counted in `reconnects`) |
 //! | end of link | [`Closed`](LinkError::Closed) | the driver has stopped (after [`shutdown`](crate::link::LinkHandle::shutdown)) |
 
@@ -113,7 +113,10 @@ pub enum LinkError {
     },
     /// Bytes that are not a valid IMC packet (per packet: counted and skipped).
     #[error("bad IMC data: {0}")]
-    Decode(String),
+    Decode(#[from] crate::imc::DecodeError),
+    /// A message too large for IMC (per call: that message is not sent).
+    #[error("cannot send: {0}")]
+    Encode(#[from] crate::imc::EncodeError),
     /// A message cannot be sent right now because there is no connection.
     #[error("link not connected")]
     NotConnected,

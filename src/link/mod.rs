@@ -7,21 +7,48 @@
 //! last receive time), [`tracker`] (requests matched with replies, resend, deadline),
 //! [`identity`] (the vehicle's address and name, configured or learned).
 //!
+//! The async part is thin: [`spawn`] starts a driver task that owns the socket and
+//! returns a cloneable [`LinkHandle`] (`subscribe`, `send`, `plan_control`, `plan_db`,
+//! `state`, `shutdown`). The driver reconnects forever with capped exponential backoff,
+//! sends a Heartbeat every `heartbeat_period` (and, for UDP, an Announce every
+//! `announce_period`, see [`udp`]), fills our identity into every header, drops echoes of
+//! our own packets, learns the vehicle's identity, matches replies to requests, and
+//! publishes [`LinkState`] on a watch channel.
+//!
+//! ```no_run
+//! # async fn demo() -> Result<(), imc_ros2::link::LinkError> {
+//! use imc_ros2::link::{self, LinkConfig};
+//! let url = "tcp://127.0.0.1:6006".parse()?;
+//! let link = link::spawn(LinkConfig::new(url, 0x4001, "ros2-bridge"));
+//! let mut packets = link.subscribe();
+//! while let Ok(packet) = packets.recv().await {
+//!     println!("{:?} from 0x{:04X}", packet.message.name(), packet.header.src);
+//! }
+//! # Ok(()) }
+//! ```
+//!
 //! Errors: [`LinkError`]; its docs say which errors are per packet and which end a
 //! connection.
 
 pub mod backoff;
 pub mod config;
+pub mod conversation;
+mod driver;
 pub mod error;
+mod handle;
 pub mod identity;
 pub mod liveness;
+mod session;
 pub mod state;
 pub mod tracker;
+pub mod udp;
 pub mod url;
 
 pub use backoff::Backoff;
 pub use config::LinkConfig;
+pub use conversation::{Conversation, RequestOutcome};
 pub use error::{IoOp, LinkError, UrlPart};
+pub use handle::{LinkHandle, spawn, try_spawn};
 pub use identity::{Identity, Observation};
 pub use liveness::Liveness;
 pub use state::{LinkCounters, LinkState};
