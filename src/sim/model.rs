@@ -1,0 +1,458 @@
+//! Pure LAUV surface model: kinematics with a first-order speed response, a
+//! yaw-rate limit, line-of-sight guidance onto Goto legs, station keeping, circular
+//! loiter, coasting and drifting in a current.
+//!
+//! The model holds no clock: [`VehicleModel::step`] advances it by `dt` seconds, so
+//! tests and the formation scenario harness run it on a virtual clock.
+//!
+//! # Units and conventions
+//! * Positions are [`Wgs84`] (radians, metres) outside and a local NED offset (metres)
+//!   inside, relative to a reference point that the model moves to the vehicle's
+//!   position once the vehicle is more than
+//!   [`ModelParams::max_distance_to_reference_m`] away, like DUNE's navigation does.
+//! * Heading `psi` is radians clockwise from north in `(-pi, pi]`; speeds in m/s.
+//! * The current is a ground velocity (m/s) north and east added to the vehicle's
+//!   water-relative velocity.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use super::geo::{Ned, Wgs84, displace, displacement};
+
+/// Tunable parameters of the model. [`ModelParams::default`] is a LAUV.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelParams {
+    /// Lowest speed a moving command is raised to, m/s.
+    pub min_speed_mps: f64,
+    /// Highest speed a command is clipped to, m/s.
+    pub max_speed_mps: f64,
+    /// Time constant of the first-order speed response while propelled, s.
+    pub speed_time_constant_s: f64,
+    /// Time constant of the speed decay when the propeller is off (coasting), s.
+    pub coast_time_constant_s: f64,
+    /// Absolute yaw-rate limit, rad/s.
+    pub max_yaw_rate_rad_s: f64,
+    /// Smallest turning radius, m: the yaw rate is also limited to `u / radius`,
+    /// which is how a finned vehicle turns (no turning without speed).
+    pub min_turn_radius_m: f64,
+    /// Heading controller gain: commanded yaw rate per radian of heading error, 1/s.
+    pub heading_gain: f64,
+    /// A Goto is complete within this distance of its target, m.
+    pub acceptance_radius_m: f64,
+    /// Line-of-sight look-ahead distance, m.
+    pub lookahead_m: f64,
+    /// Current (ground velocity of the water) towards north, m/s.
+    pub current_north_mps: f64,
+    /// Current towards east, m/s.
+    pub current_east_mps: f64,
+    /// When the vehicle is farther than this from the reference point, the reference
+    /// moves to the vehicle and the NED offset resets to zero (DUNE: 1000 m).
+    pub max_distance_to_reference_m: f64,
+}
+
+impl Default for ModelParams {
+    fn default() -> Self {
+        Self {
+            min_speed_mps: 0.5,
+            max_speed_mps: 2.0,
+            speed_time_constant_s: 2.0,
+            coast_time_constant_s: 8.0,
+            max_yaw_rate_rad_s: 0.35,
+            // LAUV turns on a circle of roughly 10-15 m at cruise speed.
+            min_turn_radius_m: 12.0,
+            heading_gain: 1.0,
+            acceptance_radius_m: 4.0,
+            lookahead_m: 15.0,
+            current_north_mps: 0.0,
+            current_east_mps: 0.0,
+            max_distance_to_reference_m: 1000.0,
+        }
+    }
+}
+
+/// What the guidance is asked to do.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Guidance {
+    /// No propulsion: the vehicle coasts to a halt and drifts with the current.
+    Idle,
+    /// Follow the straight leg from the position at command time to `target`.
+    Goto {
+        /// Leg end point.
+        target: Wgs84,
+        /// Commanded speed through water, m/s (clamped to the model limits).
+        speed_mps: f64,
+    },
+    /// Go to `center`; idle while within `radius_m`, come back when drifted out.
+    StationKeeping {
+        /// Station centre.
+        center: Wgs84,
+        /// Allowed radius, m.
+        radius_m: f64,
+        /// Transit speed, m/s.
+        speed_mps: f64,
+    },
+    /// Circle around `center` at `radius_m`.
+    Loiter {
+        /// Circle centre.
+        center: Wgs84,
+        /// Circle radius, m.
+        radius_m: f64,
+        /// Speed, m/s.
+        speed_mps: f64,
+        /// Clockwise seen from above (north up, east right).
+        clockwise: bool,
+    },
+}
+
+/// Snapshot of the vehicle state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelState {
+    /// Reference point of `ned` (EstimatedState lat/lon/height).
+    pub reference: Wgs84,
+    /// Offset from the reference, m (EstimatedState x/y/z).
+    pub ned: Ned,
+    /// Absolute position = DUNE displace of `reference` by `ned`.
+    pub position: Wgs84,
+    /// Heading, rad clockwise from north, `(-pi, pi]`.
+    pub heading_rad: f64,
+    /// Surge speed through water, m/s.
+    pub u_mps: f64,
+    /// Ground velocity north, m/s.
+    pub vx_mps: f64,
+    /// Ground velocity east, m/s.
+    pub vy_mps: f64,
+    /// Yaw rate, rad/s.
+    pub r_rad_s: f64,
+    /// Horizontal speed over ground, m/s.
+    pub speed_over_ground_mps: f64,
+}
+
+/// Guidance target expressed in the local frame (refreshed when the reference moves).
+#[derive(Debug, Clone, Copy)]
+struct LocalTarget {
+    start: [f64; 2],
+    end: [f64; 2],
+}
+
+/// The vehicle model. See the module documentation.
+#[derive(Debug, Clone)]
+pub struct VehicleModel {
+    params: ModelParams,
+    reference: Wgs84,
+    north: f64,
+    east: f64,
+    psi: f64,
+    u: f64,
+    r: f64,
+    guidance: Guidance,
+    local: LocalTarget,
+    arrived: bool,
+    // Station keeping hysteresis: true while moving back to the centre.
+    sk_moving: bool,
+    speed_factor: f64,
+    propulsion: bool,
+}
+
+/// Wraps an angle into `(-pi, pi]`.
+pub fn wrap_angle(a: f64) -> f64 {
+    if !a.is_finite() {
+        return 0.0;
+    }
+    let mut x = a % (2.0 * PI);
+    if x <= -PI {
+        x += 2.0 * PI;
+    } else if x > PI {
+        x -= 2.0 * PI;
+    }
+    x
+}
+
+impl VehicleModel {
+    /// A vehicle at rest at `start` (height ignored: surface), heading `heading_rad`.
+    pub fn new(params: ModelParams, start: Wgs84, heading_rad: f64) -> Self {
+        let reference = Wgs84 {
+            height: 0.0,
+            ..start
+        };
+        Self {
+            params,
+            reference,
+            north: 0.0,
+            east: 0.0,
+            psi: wrap_angle(heading_rad),
+            u: 0.0,
+            r: 0.0,
+            guidance: Guidance::Idle,
+            local: LocalTarget {
+                start: [0.0; 2],
+                end: [0.0; 2],
+            },
+            arrived: false,
+            sk_moving: true,
+            speed_factor: 1.0,
+            propulsion: true,
+        }
+    }
+
+    /// The parameters in use.
+    pub fn params(&self) -> &ModelParams {
+        &self.params
+    }
+
+    /// Sets the current (water ground velocity), m/s north and east. Non-finite
+    /// values are treated as zero.
+    pub fn set_current(&mut self, north_mps: f64, east_mps: f64) {
+        self.params.current_north_mps = finite_or_zero(north_mps);
+        self.params.current_east_mps = finite_or_zero(east_mps);
+    }
+
+    /// Scales every commanded speed by `factor` in `[0, 1]` (speed degradation fault).
+    pub fn set_speed_factor(&mut self, factor: f64) {
+        self.speed_factor = if factor.is_finite() {
+            factor.clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+    }
+
+    /// Turns propulsion on or off; off = the vehicle coasts and drifts whatever the
+    /// guidance says (stop fault).
+    pub fn set_propulsion(&mut self, on: bool) {
+        self.propulsion = on;
+    }
+
+    /// Current guidance command.
+    pub fn command(&self) -> Guidance {
+        self.guidance
+    }
+
+    /// Replaces the guidance command. A Goto leg starts at the current position.
+    pub fn set_command(&mut self, guidance: Guidance) {
+        self.guidance = guidance;
+        self.arrived = false;
+        self.sk_moving = true;
+        let here = [self.north, self.east];
+        self.local = LocalTarget {
+            start: here,
+            end: self.local_point(guidance).unwrap_or(here),
+        };
+    }
+
+    /// True when the current Goto reached its target, the vehicle is inside the
+    /// station-keeping radius, or it is on the loiter circle. False when idle.
+    pub fn arrived(&self) -> bool {
+        self.arrived
+    }
+
+    /// Distance still to cover before [`VehicleModel::arrived`] becomes true, m
+    /// (0 when arrived or idle).
+    pub fn distance_to_go(&self) -> f64 {
+        let d = self.distance_to_end();
+        match self.guidance {
+            Guidance::Idle => 0.0,
+            Guidance::Goto { .. } => d,
+            Guidance::StationKeeping { radius_m, .. } => (d - radius_m).max(0.0),
+            Guidance::Loiter { radius_m, .. } => (d - radius_m).abs(),
+        }
+    }
+
+    /// The current state.
+    pub fn state(&self) -> ModelState {
+        let ned = Ned {
+            north: self.north,
+            east: self.east,
+            down: 0.0,
+        };
+        let (vx, vy) = self.ground_velocity();
+        ModelState {
+            reference: self.reference,
+            ned,
+            position: displace(self.reference, ned),
+            heading_rad: self.psi,
+            u_mps: self.u,
+            vx_mps: vx,
+            vy_mps: vy,
+            r_rad_s: self.r,
+            speed_over_ground_mps: vx.hypot(vy),
+        }
+    }
+
+    /// Advances the model by `dt_s` seconds (non-positive or non-finite: no-op).
+    /// Long steps are split into sub-steps of at most 0.05 s so that the result does
+    /// not depend much on the caller's step size.
+    pub fn step(&mut self, dt_s: f64) {
+        if !dt_s.is_finite() || dt_s <= 0.0 {
+            return;
+        }
+        // Bound the work for absurd steps (an hour at most per call).
+        let dt_total = dt_s.min(3600.0);
+        let n = (dt_total / 0.05).ceil().max(1.0);
+        let h = dt_total / n;
+        let mut i = 0.0;
+        while i < n {
+            self.substep(h);
+            i += 1.0;
+        }
+        self.rebase_if_far();
+    }
+
+    fn substep(&mut self, dt: f64) {
+        let (speed_cmd, heading_cmd) = self.guide();
+        let p = &self.params;
+        let (target_u, tau) = match (self.propulsion, speed_cmd) {
+            (true, Some(s)) => (s * self.speed_factor, p.speed_time_constant_s),
+            _ => (0.0, p.coast_time_constant_s),
+        };
+        let alpha = 1.0 - (-dt / tau.max(1e-3)).exp();
+        self.u += (target_u - self.u) * alpha;
+        let r_limit = p
+            .max_yaw_rate_rad_s
+            .min(self.u.abs() / p.min_turn_radius_m.max(0.1));
+        self.r = match (self.propulsion, heading_cmd) {
+            (true, Some(h)) => (p.heading_gain * wrap_angle(h - self.psi)).clamp(-r_limit, r_limit),
+            _ => 0.0,
+        };
+        self.psi = wrap_angle(self.psi + self.r * dt);
+        let (vx, vy) = self.ground_velocity();
+        self.north += vx * dt;
+        self.east += vy * dt;
+    }
+
+    fn ground_velocity(&self) -> (f64, f64) {
+        (
+            self.u * self.psi.cos() + self.params.current_north_mps,
+            self.u * self.psi.sin() + self.params.current_east_mps,
+        )
+    }
+
+    fn clamp_speed(&self, s: f64) -> f64 {
+        finite_or_zero(s).clamp(self.params.min_speed_mps, self.params.max_speed_mps)
+    }
+
+    fn distance_to_end(&self) -> f64 {
+        (self.local.end[0] - self.north).hypot(self.local.end[1] - self.east)
+    }
+
+    /// Speed and heading commands for this instant (None = no propulsion / keep
+    /// heading), updating `arrived`.
+    fn guide(&mut self) -> (Option<f64>, Option<f64>) {
+        let [en, ee] = self.local.end;
+        let (dn, de) = (en - self.north, ee - self.east);
+        let dist = dn.hypot(de);
+        match self.guidance {
+            Guidance::Idle => {
+                self.arrived = false;
+                (None, None)
+            }
+            Guidance::Goto { speed_mps, .. } => {
+                if self.arrived {
+                    return (None, None);
+                }
+                let [sn, se] = self.local.start;
+                let (ln, le) = (en - sn, ee - se);
+                let len = ln.hypot(le);
+                let (along, cross) = if len > 1e-6 {
+                    let (tn, te) = (ln / len, le / len);
+                    let (pn, pe) = (self.north - sn, self.east - se);
+                    (pn * tn + pe * te, -pn * te + pe * tn)
+                } else {
+                    (0.0, 0.0)
+                };
+                // Arrived inside the acceptance circle, or past the end of the leg
+                // close to it (avoids orbiting a point inside the turning circle).
+                if dist <= self.params.acceptance_radius_m
+                    || len <= 1e-6
+                    || (along >= len && cross.abs() <= self.params.lookahead_m)
+                {
+                    self.arrived = true;
+                    return (None, None);
+                }
+                let course = le.atan2(ln) - (cross / self.params.lookahead_m.max(0.1)).atan();
+                (Some(self.clamp_speed(speed_mps)), Some(course))
+            }
+            Guidance::StationKeeping {
+                radius_m,
+                speed_mps,
+                ..
+            } => {
+                let inner = (radius_m * 0.5)
+                    .min(self.params.acceptance_radius_m)
+                    .max(0.5);
+                if self.sk_moving && dist <= inner {
+                    self.sk_moving = false;
+                } else if !self.sk_moving && dist > radius_m.max(inner) {
+                    self.sk_moving = true;
+                }
+                self.arrived = dist <= radius_m.max(inner);
+                if self.sk_moving {
+                    (Some(self.clamp_speed(speed_mps)), Some(de.atan2(dn)))
+                } else {
+                    (None, None)
+                }
+            }
+            Guidance::Loiter {
+                radius_m,
+                speed_mps,
+                clockwise,
+                ..
+            } => {
+                // Position angle seen from the centre, then a vector field that turns
+                // the tangent towards the circle.
+                let theta = (-de).atan2(-dn);
+                let err = dist - radius_m;
+                let corr = (err / self.params.lookahead_m.max(0.1)).atan();
+                let course = if clockwise {
+                    theta + FRAC_PI_2 + corr
+                } else {
+                    theta - FRAC_PI_2 - corr
+                };
+                self.arrived = err.abs() <= self.params.acceptance_radius_m;
+                (Some(self.clamp_speed(speed_mps)), Some(course))
+            }
+        }
+    }
+
+    fn local_point(&self, g: Guidance) -> Option<[f64; 2]> {
+        let p = match g {
+            Guidance::Idle => return None,
+            Guidance::Goto { target, .. } => target,
+            Guidance::StationKeeping { center, .. } | Guidance::Loiter { center, .. } => center,
+        };
+        let d = displacement(self.reference, p);
+        (d.north.is_finite() && d.east.is_finite()).then_some([d.north, d.east])
+    }
+
+    /// DUNE's navigation moves the reference once the vehicle is far from it.
+    fn rebase_if_far(&mut self) {
+        if self.north.hypot(self.east) <= self.params.max_distance_to_reference_m {
+            return;
+        }
+        let (on, oe) = (self.north, self.east);
+        let here = displace(
+            self.reference,
+            Ned {
+                north: on,
+                east: oe,
+                down: 0.0,
+            },
+        );
+        self.reference = Wgs84 {
+            height: 0.0,
+            ..here
+        };
+        self.north = 0.0;
+        self.east = 0.0;
+        // Keep the leg geometry: shift the local points by the same offset.
+        let shift = |p: [f64; 2]| [p[0] - on, p[1] - oe];
+        let end = self
+            .local_point(self.guidance)
+            .unwrap_or(shift(self.local.end));
+        self.local = LocalTarget {
+            start: shift(self.local.start),
+            end,
+        };
+    }
+}
+
+fn finite_or_zero(x: f64) -> f64 {
+    if x.is_finite() { x } else { 0.0 }
+}
