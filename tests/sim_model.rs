@@ -95,8 +95,10 @@ fn turning_radius_is_lauv_like() {
 
 #[test]
 fn idle_vehicle_coasts_to_rest_and_drifts_with_the_current() {
-    let mut p = ModelParams::default();
-    p.current_east_mps = 0.2;
+    let p = ModelParams {
+        current_east_mps: 0.2,
+        ..ModelParams::default()
+    };
     let mut m = VehicleModel::new(p, start(), 0.0);
     m.set_command(Guidance::Goto {
         target: offset(1000.0, 0.0),
@@ -177,8 +179,10 @@ fn reference_moves_past_1000_m_and_position_stays_continuous() {
 
 #[test]
 fn station_keeping_holds_the_radius_against_a_current() {
-    let mut p = ModelParams::default();
-    p.current_north_mps = 0.1;
+    let p = ModelParams {
+        current_north_mps: 0.1,
+        ..ModelParams::default()
+    };
     let mut m = VehicleModel::new(p, start(), 0.0);
     let center = offset(-100.0, 50.0);
     m.set_command(Guidance::StationKeeping {
