@@ -2,7 +2,7 @@
 //! coasting, speed limits, reference reset.
 #![allow(clippy::unwrap_used)]
 
-use imc_ros2::sim::geo_shim::{Ned, Wgs84, displace, displacement};
+use imc_ros2::geo::{Ned, Wgs84, displace, displacement};
 use imc_ros2::sim::model::{Guidance, ModelParams, VehicleModel};
 
 fn start() -> Wgs84 {

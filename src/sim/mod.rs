@@ -2,11 +2,15 @@
 //!
 //! Layers, from pure to IO:
 //! * [`model`]: pure surface kinematics and guidance, stepped with `dt`.
+//! * [`plan`], [`progress`], [`plandb`]: plan parsing, DUNE's progress/ETA, the plan store.
+//! * [`engine`]: the sans-IO vehicle ([`engine::SimVehicle`]): packets in, packets out.
+//! * [`faults`]: faults to inject.
 //!
 //! See `docs/imc-protocol.md` (sections 4-8 and 12) for the DUNE behaviour copied.
 
-#[doc(hidden)]
-pub mod geo_shim;
-use geo_shim as geo;
-
+pub mod engine;
+pub mod faults;
 pub mod model;
+pub mod plan;
+pub mod plandb;
+pub mod progress;

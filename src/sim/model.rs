@@ -16,7 +16,7 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use super::geo::{Ned, Wgs84, displace, displacement};
+use crate::geo::{Ned, Wgs84, displace, displacement};
 
 /// Tunable parameters of the model. [`ModelParams::default`] is a LAUV.
 #[derive(Debug, Clone, Copy, PartialEq)]
