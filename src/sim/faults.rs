@@ -78,11 +78,22 @@ pub enum FaultError {
     },
 }
 
-fn check(kind: &'static str, field: &'static str, range: &'static str, value: f64, ok: bool) -> Result<(), FaultError> {
+fn check(
+    kind: &'static str,
+    field: &'static str,
+    range: &'static str,
+    value: f64,
+    ok: bool,
+) -> Result<(), FaultError> {
     if value.is_finite() && ok {
         Ok(())
     } else {
-        Err(FaultError::OutOfRange { kind, field, range, value })
+        Err(FaultError::OutOfRange {
+            kind,
+            field,
+            range,
+            value,
+        })
     }
 }
 
@@ -99,14 +110,35 @@ impl Fault {
         match self {
             Fault::Stop { duration_s } => check_duration("stop", *duration_s),
             Fault::SpeedDegradation { factor, duration_s } => {
-                check("speed_degradation", "factor", "in [0, 1]", *factor, (0.0..=1.0).contains(factor))?;
+                check(
+                    "speed_degradation",
+                    "factor",
+                    "in [0, 1]",
+                    *factor,
+                    (0.0..=1.0).contains(factor),
+                )?;
                 check_duration("speed_degradation", *duration_s)
             }
             Fault::LinkDrop { duration_s } => check_duration("link_drop", Some(*duration_s)),
             Fault::Error { duration_s, .. } => check_duration("error", *duration_s),
-            Fault::Current { north_mps, east_mps } => {
-                check("current", "north_mps", "in [-5, 5]", *north_mps, north_mps.abs() <= 5.0)?;
-                check("current", "east_mps", "in [-5, 5]", *east_mps, east_mps.abs() <= 5.0)
+            Fault::Current {
+                north_mps,
+                east_mps,
+            } => {
+                check(
+                    "current",
+                    "north_mps",
+                    "in [-5, 5]",
+                    *north_mps,
+                    north_mps.abs() <= 5.0,
+                )?;
+                check(
+                    "current",
+                    "east_mps",
+                    "in [-5, 5]",
+                    *east_mps,
+                    east_mps.abs() <= 5.0,
+                )
             }
             Fault::Clear => Ok(()),
         }
@@ -159,11 +191,15 @@ impl ActiveFaults {
         let until = |d: Option<f64>| d.map(|d| now + d);
         match fault {
             Fault::Stop { duration_s } => self.stop = Some(until(*duration_s)),
-            Fault::SpeedDegradation { factor, duration_s } => self.speed = Some((*factor, until(*duration_s))),
-            Fault::LinkDrop { duration_s } => self.link_down_until = Some(now + duration_s),
-            Fault::Error { entity, description, duration_s } => {
-                self.error = Some((entity.clone(), description.clone(), until(*duration_s)))
+            Fault::SpeedDegradation { factor, duration_s } => {
+                self.speed = Some((*factor, until(*duration_s)))
             }
+            Fault::LinkDrop { duration_s } => self.link_down_until = Some(now + duration_s),
+            Fault::Error {
+                entity,
+                description,
+                duration_s,
+            } => self.error = Some((entity.clone(), description.clone(), until(*duration_s))),
             Fault::Current { .. } => {}
             Fault::Clear => *self = ActiveFaults::default(),
         }

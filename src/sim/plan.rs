@@ -169,9 +169,8 @@ impl ManeuverSpec {
     pub fn arrival_offset_m(&self) -> f64 {
         match *self {
             ManeuverSpec::Goto { .. } => 0.0,
-            ManeuverSpec::StationKeeping { radius_m, .. } | ManeuverSpec::Loiter { radius_m, .. } => {
-                radius_m
-            }
+            ManeuverSpec::StationKeeping { radius_m, .. }
+            | ManeuverSpec::Loiter { radius_m, .. } => radius_m,
         }
     }
 }
@@ -236,7 +235,9 @@ impl ParsedPlan {
 
 /// The abbreviation DUNE uses as the single maneuver id of a one-maneuver plan.
 pub fn maneuver_abbrev(m: &Message) -> String {
-    m.name().map(str::to_owned).unwrap_or_else(|| m.id().to_string())
+    m.name()
+        .map(str::to_owned)
+        .unwrap_or_else(|| m.id().to_string())
 }
 
 /// Wraps a single maneuver message into a plan named `plan_id` whose one maneuver is
@@ -269,9 +270,16 @@ pub fn is_maneuver(m: &Message) -> bool {
 }
 
 fn position(id: &str, lat: f64, lon: f64) -> Result<Wgs84, PlanError> {
-    let p = Wgs84 { lat, lon, height: 0.0 };
+    let p = Wgs84 {
+        lat,
+        lon,
+        height: 0.0,
+    };
     if !p.is_valid() {
-        return Err(PlanError::InvalidField { id: id.into(), field: format!("coordinates ({lat}, {lon})") });
+        return Err(PlanError::InvalidField {
+            id: id.into(),
+            field: format!("coordinates ({lat}, {lon})"),
+        });
     }
     Ok(p)
 }
@@ -285,10 +293,17 @@ fn speed(id: &str, s: f32, units: SpeedUnits) -> Result<f64, PlanError> {
 
 fn depth(id: &str, z: f32, units: ZUnits, max_depth_m: f64) -> Result<(), PlanError> {
     if !z.is_finite() {
-        return Err(PlanError::InvalidField { id: id.into(), field: format!("z {z}") });
+        return Err(PlanError::InvalidField {
+            id: id.into(),
+            field: format!("z {z}"),
+        });
     }
     if units == ZUnits::DEPTH && f64::from(z) > max_depth_m {
-        return Err(PlanError::TooDeep { id: id.into(), depth: z, max: max_depth_m });
+        return Err(PlanError::TooDeep {
+            id: id.into(),
+            depth: z,
+            max: max_depth_m,
+        });
     }
     Ok(())
 }
@@ -296,7 +311,10 @@ fn depth(id: &str, z: f32, units: ZUnits, max_depth_m: f64) -> Result<(), PlanEr
 fn radius(id: &str, r: f32) -> Result<f64, PlanError> {
     let r = f64::from(r);
     if !r.is_finite() || r <= 0.0 {
-        return Err(PlanError::InvalidField { id: id.into(), field: format!("radius {r}") });
+        return Err(PlanError::InvalidField {
+            id: id.into(),
+            field: format!("radius {r}"),
+        });
     }
     Ok(r)
 }
@@ -346,7 +364,10 @@ pub fn parse_maneuver(id: &str, m: &Message, max_depth_m: f64) -> Result<Maneuve
                 timeout_s: l.timeout,
             })
         }
-        other => Err(PlanError::UnsupportedManeuver { id: id.into(), kind: maneuver_abbrev(other) }),
+        other => Err(PlanError::UnsupportedManeuver {
+            id: id.into(),
+            kind: maneuver_abbrev(other),
+        }),
     }
 }
 
@@ -361,20 +382,29 @@ pub fn parse_plan(spec: &PlanSpecification, max_depth_m: f64) -> Result<ParsedPl
         if maneuvers.iter().any(|m| m.id == id) {
             return Err(PlanError::DuplicateManeuver(id));
         }
-        let data = pm.data.as_deref().ok_or_else(|| PlanError::MissingData(id.clone()))?;
+        let data = pm
+            .data
+            .as_deref()
+            .ok_or_else(|| PlanError::MissingData(id.clone()))?;
         let parsed = parse_maneuver(&id, data, max_depth_m)?;
-        maneuvers.push(ParsedManeuver { id, spec: parsed, next: Next::Done });
+        maneuvers.push(ParsedManeuver {
+            id,
+            spec: parsed,
+            next: Next::Done,
+        });
     }
     let index = |name: &str| maneuvers.iter().position(|m| m.id == name);
     let start_name = spec.start_man_id.to_string_lossy();
-    let start = index(&start_name).ok_or_else(|| PlanError::InvalidStart(start_name.clone().into_owned()))?;
+    let start = index(&start_name)
+        .ok_or_else(|| PlanError::InvalidStart(start_name.clone().into_owned()))?;
     let mut has_incoming = vec![false; maneuvers.len()];
     let mut outgoing = vec![0usize; maneuvers.len()];
     let mut first_next: Vec<Option<Next>> = vec![None; maneuvers.len()];
     for t in &spec.transitions {
         let from = t.source_man.to_string_lossy();
         let to = t.dest_man.to_string_lossy();
-        let src = index(&from).ok_or_else(|| PlanError::UnknownSource(from.clone().into_owned()))?;
+        let src =
+            index(&from).ok_or_else(|| PlanError::UnknownSource(from.clone().into_owned()))?;
         let next = match to.as_ref() {
             "_done_" => Next::Done,
             "_error_" => Next::Error,
@@ -405,5 +435,10 @@ pub fn parse_plan(spec: &PlanSpecification, max_depth_m: f64) -> Result<ParsedPl
         m.next = first_next.get(i).copied().flatten().unwrap_or(Next::Done);
     }
     let nonlinear = outgoing.iter().any(|&n| n > 1);
-    Ok(ParsedPlan { spec: spec.clone(), maneuvers, start, nonlinear })
+    Ok(ParsedPlan {
+        spec: spec.clone(),
+        maneuvers,
+        start,
+        nonlinear,
+    })
 }

@@ -8,8 +8,8 @@
 use std::collections::BTreeMap;
 
 use crate::imc::{
-    Message, PlanDB, PlanDBInformation, PlanDBOp, PlanDBState, PlanDBType, PlanSpecification,
-    Plaintext,
+    Message, Plaintext, PlanDB, PlanDBInformation, PlanDBOp, PlanDBState, PlanDBType,
+    PlanSpecification,
 };
 
 #[derive(Debug, Clone, PartialEq)]
@@ -61,7 +61,8 @@ impl PlanDb {
             change_sname: Plaintext::new(),
             md5: md5::compute(&payload).0.to_vec(),
         };
-        self.plans.insert(spec.plan_id.as_bytes().to_vec(), Entry { spec, info });
+        self.plans
+            .insert(spec.plan_id.as_bytes().to_vec(), Entry { spec, info });
         self.touch(now, sid);
     }
 
@@ -76,7 +77,11 @@ impl PlanDb {
         for e in self.plans.values() {
             all.extend_from_slice(&e.info.md5);
         }
-        let plan_size: u32 = self.plans.values().map(|e| u32::from(e.info.plan_size)).sum();
+        let plan_size: u32 = self
+            .plans
+            .values()
+            .map(|e| u32::from(e.info.plan_size))
+            .sum();
         PlanDBState {
             plan_count: u16::try_from(self.plans.len()).unwrap_or(u16::MAX),
             plan_size,
@@ -84,7 +89,11 @@ impl PlanDb {
             change_sid: self.change_sid,
             change_sname: self.change_sname.clone(),
             md5: md5::compute(&all).0.to_vec(),
-            plans_info: if detailed { self.plans.values().map(|e| e.info.clone()).collect() } else { Vec::new() },
+            plans_info: if detailed {
+                self.plans.values().map(|e| e.info.clone()).collect()
+            } else {
+                Vec::new()
+            },
         }
     }
 

@@ -48,9 +48,12 @@ impl TimeProfile {
         let mut cumulative = Vec::with_capacity(seq.len());
         let mut distances = Vec::with_capacity(seq.len());
         for &i in &seq {
-            let Some(m) = plan.maneuvers.get(i) else { break };
+            let Some(m) = plan.maneuvers.get(i) else {
+                break;
+            };
             let wp = m.spec.waypoint();
-            let dist = (displacement(here, wp).horizontal_norm() - m.spec.arrival_offset_m()).max(0.0);
+            let dist =
+                (displacement(here, wp).horizontal_norm() - m.spec.arrival_offset_m()).max(0.0);
             let speed = m.spec.speed_mps();
             let travel = (dist - TIME_OF_ARRIVAL_FACTOR * speed).max(0.0) / speed;
             t = match (t, m.spec.dwell_s()) {
@@ -80,7 +83,10 @@ impl TimeProfile {
 
     /// Cumulative time at the end of maneuver `index`, if known.
     pub fn cumulative_at(&self, index: usize) -> Option<f64> {
-        self.cumulative.iter().find(|(i, _)| *i == index).and_then(|(_, t)| *t)
+        self.cumulative
+            .iter()
+            .find(|(i, _)| *i == index)
+            .and_then(|(_, t)| *t)
     }
 
     /// True when `index` comes after the last maneuver with a known end time.
@@ -95,7 +101,12 @@ impl TimeProfile {
 
     /// PREPLAN statistics (durations and distances as `id=value` tuple lists).
     pub fn statistics(&self, plan: &ParsedPlan) -> PlanStatistics {
-        let name = |i: usize| plan.maneuvers.get(i).map(|m| m.id.clone()).unwrap_or_default();
+        let name = |i: usize| {
+            plan.maneuvers
+                .get(i)
+                .map(|m| m.id.clone())
+                .unwrap_or_default()
+        };
         let mut durations: Vec<String> = Vec::new();
         let mut prev = 0.0;
         for &(i, t) in &self.cumulative {
@@ -106,8 +117,11 @@ impl TimeProfile {
         }
         durations.push(format!("Total={:.0}", self.total_s));
         let total_dist: f64 = self.distances.iter().map(|(_, d)| d).sum();
-        let mut distances: Vec<String> =
-            self.distances.iter().map(|&(i, d)| format!("{}={:.0}", name(i), d)).collect();
+        let mut distances: Vec<String> = self
+            .distances
+            .iter()
+            .map(|&(i, d)| format!("{}={:.0}", name(i), d))
+            .collect();
         distances.push(format!("Total={total_dist:.0}"));
         PlanStatistics {
             plan_id: plan.spec.plan_id.clone(),
@@ -143,7 +157,9 @@ impl Progress {
         if !self.profile.linear || self.profile.total_s <= 0.0 {
             return -1.0;
         }
-        let p = 100.0 * (1.0 - (remaining_s.max(0.0) + self.profile.exec_s) / self.profile.total_s).clamp(0.0, 1.0);
+        let p = 100.0
+            * (1.0 - (remaining_s.max(0.0) + self.profile.exec_s) / self.profile.total_s)
+                .clamp(0.0, 1.0);
         self.raise(p)
     }
 

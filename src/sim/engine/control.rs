@@ -2,8 +2,8 @@
 //! `docs/imc-protocol.md` section 5).
 
 use crate::imc::{
-    Header, Message, PlanControl, PlanControlFlags, PlanControlOp, PlanControlStateLastOutcome,
-    PlanControlType, PlanDB, PlanDBOp, PlanDBType, PlanSpecification, Plaintext,
+    Header, Message, Plaintext, PlanControl, PlanControlFlags, PlanControlOp,
+    PlanControlStateLastOutcome, PlanControlType, PlanDB, PlanDBOp, PlanDBType, PlanSpecification,
     VehicleStateOpMode, addr,
 };
 
@@ -38,20 +38,42 @@ impl SimVehicle {
                     let id = e.plan_id.clone();
                     self.reply(PlanControlType::SUCCESS, Some(id), Some(arg), "", now);
                 }
-                None => self.reply(PlanControlType::FAILURE, None, None, "no plan is running", now),
+                None => self.reply(
+                    PlanControlType::FAILURE,
+                    None,
+                    None,
+                    "no plan is running",
+                    now,
+                ),
             },
-            _ => self.reply(PlanControlType::FAILURE, None, None, "unknown operation", now),
+            _ => self.reply(
+                PlanControlType::FAILURE,
+                None,
+                None,
+                "unknown operation",
+                now,
+            ),
         }
     }
 
     /// The specification a START/LOAD refers to, or the FAILURE text.
     fn resolve(&self, pc: &PlanControl) -> Result<(PlanSpecification, bool), &'static str> {
         match pc.arg.as_deref() {
-            Some(Message::PlanSpecification(spec)) => Ok((spec.clone(), spec.plan_id == pc.plan_id)),
-            Some(m) if is_maneuver(m) => Ok((single_maneuver_plan(&pc.plan_id.to_string_lossy(), m), false)),
+            Some(Message::PlanSpecification(spec)) => {
+                Ok((spec.clone(), spec.plan_id == pc.plan_id))
+            }
+            Some(m) if is_maneuver(m) => Ok((
+                single_maneuver_plan(&pc.plan_id.to_string_lossy(), m),
+                false,
+            )),
             Some(_) => Err("undefined maneuver or plan"),
             None if pc.plan_id.is_empty() => Err("undefined plan id"),
-            None => self.db.get(&pc.plan_id).cloned().map(|s| (s, false)).ok_or("undefined plan"),
+            None => self
+                .db
+                .get(&pc.plan_id)
+                .cloned()
+                .map(|s| (s, false))
+                .ok_or("undefined plan"),
         }
     }
 
@@ -74,7 +96,12 @@ impl SimVehicle {
         if store {
             let sid = self.last_request.as_ref().map_or(addr::NULL, |r| r.src);
             self.db.set(spec.clone(), now, sid);
-            let h = Header { timestamp: now, src: self.cfg.imc_id, src_ent: entity::PLAN_DB, ..Header::default() };
+            let h = Header {
+                timestamp: now,
+                src: self.cfg.imc_id,
+                src_ent: entity::PLAN_DB,
+                ..Header::default()
+            };
             let note = PlanDB {
                 r#type: PlanDBType::SUCCESS,
                 op: PlanDBOp::SET,
@@ -85,7 +112,11 @@ impl SimVehicle {
             };
             self.push(h, Message::PlanDB(note));
         }
-        let calib_s = if calibrate { self.cfg.calibration_s.max(0.0) } else { 0.0 };
+        let calib_s = if calibrate {
+            self.cfg.calibration_s.max(0.0)
+        } else {
+            0.0
+        };
         let profile = TimeProfile::new(&plan, self.model.state().position, calib_s);
         Some(Execution {
             plan,
@@ -125,25 +156,49 @@ impl SimVehicle {
         let start = exec.plan.start;
         self.plan_id = exec.plan_id.clone();
         self.exec = Some(exec);
-        self.reply(PlanControlType::SUCCESS, None, Some(Message::PlanStatistics(stats.clone())), "plan loaded", now);
+        self.reply(
+            PlanControlType::SUCCESS,
+            None,
+            Some(Message::PlanStatistics(stats.clone())),
+            "plan loaded",
+            now,
+        );
         self.report_changes(now);
         if !calibrate {
             let id = self.start_maneuver(start, now);
             self.report_changes(now);
             let info = format!("{id}: executing maneuver");
-            self.reply(PlanControlType::SUCCESS, None, Some(Message::PlanStatistics(stats)), &info, now);
+            self.reply(
+                PlanControlType::SUCCESS,
+                None,
+                Some(Message::PlanStatistics(stats)),
+                &info,
+                now,
+            );
         }
     }
 
     fn load_request(&mut self, pc: &PlanControl, now: f64) {
         if self.exec.is_some() {
-            self.reply(PlanControlType::FAILURE, None, None, "cannot load plan now", now);
+            self.reply(
+                PlanControlType::FAILURE,
+                None,
+                None,
+                "cannot load plan now",
+                now,
+            );
             return;
         }
         if let Some(exec) = self.prepare(pc, false, now) {
             let stats = exec.progress.profile().statistics(&exec.plan);
             self.plan_id = exec.plan_id.clone();
-            self.reply(PlanControlType::SUCCESS, None, Some(Message::PlanStatistics(stats)), "plan loaded", now);
+            self.reply(
+                PlanControlType::SUCCESS,
+                None,
+                Some(Message::PlanStatistics(stats)),
+                "plan loaded",
+                now,
+            );
         }
     }
 
@@ -173,17 +228,40 @@ impl SimVehicle {
             return String::new();
         };
         let guidance = match m.spec {
-            ManeuverSpec::Goto { target, speed_mps, .. } => Guidance::Goto { target, speed_mps },
-            ManeuverSpec::StationKeeping { center, radius_m, speed_mps, .. } => {
-                Guidance::StationKeeping { center, radius_m, speed_mps }
-            }
-            ManeuverSpec::Loiter { center, radius_m, speed_mps, clockwise, .. } => {
-                Guidance::Loiter { center, radius_m, speed_mps, clockwise }
-            }
+            ManeuverSpec::Goto {
+                target, speed_mps, ..
+            } => Guidance::Goto { target, speed_mps },
+            ManeuverSpec::StationKeeping {
+                center,
+                radius_m,
+                speed_mps,
+                ..
+            } => Guidance::StationKeeping {
+                center,
+                radius_m,
+                speed_mps,
+            },
+            ManeuverSpec::Loiter {
+                center,
+                radius_m,
+                speed_mps,
+                clockwise,
+                ..
+            } => Guidance::Loiter {
+                center,
+                radius_m,
+                speed_mps,
+                clockwise,
+            },
         };
         let id = m.id.clone();
         exec.calibrating_until = None;
-        exec.maneuver = Some(ManeuverRun { index, spec: m.spec, stime: now, on_station_since: None });
+        exec.maneuver = Some(ManeuverRun {
+            index,
+            spec: m.spec,
+            stime: now,
+            on_station_since: None,
+        });
         self.model.set_command(guidance);
         id
     }
@@ -220,7 +298,11 @@ impl SimVehicle {
                 None => travel + dwell,
             },
         };
-        if eta.is_finite() { eta.ceil().clamp(0.0, ETA_MAX) as u16 } else { u16::MAX }
+        if eta.is_finite() {
+            eta.ceil().clamp(0.0, ETA_MAX) as u16
+        } else {
+            u16::MAX
+        }
     }
 
     /// Calibration end, maneuver completion, transitions, progress.
@@ -248,12 +330,15 @@ impl SimVehicle {
         let elapsed = now - run.stime;
         let (done, timeout) = match run.spec {
             ManeuverSpec::Goto { timeout_s, .. } => (arrived, timeout_s),
-            ManeuverSpec::StationKeeping { duration_s, .. } | ManeuverSpec::Loiter { duration_s, .. } => {
+            ManeuverSpec::StationKeeping { duration_s, .. }
+            | ManeuverSpec::Loiter { duration_s, .. } => {
                 if arrived && run.on_station_since.is_none() {
                     run.on_station_since = Some(now);
                 }
-                let dwell_over =
-                    duration_s > 0 && run.on_station_since.is_some_and(|t| now - t >= f64::from(duration_s));
+                let dwell_over = duration_s > 0
+                    && run
+                        .on_station_since
+                        .is_some_and(|t| now - t >= f64::from(duration_s));
                 let timeout = match run.spec {
                     ManeuverSpec::Loiter { timeout_s, .. } => timeout_s,
                     _ => 0,
@@ -262,14 +347,23 @@ impl SimVehicle {
             }
         };
         let index = run.index;
-        let id = exec.plan.maneuvers.get(index).map(|m| m.id.clone()).unwrap_or_default();
+        let id = exec
+            .plan
+            .maneuvers
+            .get(index)
+            .map(|m| m.id.clone())
+            .unwrap_or_default();
         if !done && timeout > 0 && elapsed > f64::from(timeout) {
             self.fail_plan(&format!("{id}: maneuver timed out"), now);
             return;
         }
         if done {
             self.report.maneuver_done();
-            let next = exec.plan.maneuvers.get(index).map_or(Next::Done, |m| m.next);
+            let next = exec
+                .plan
+                .maneuvers
+                .get(index)
+                .map_or(Next::Done, |m| m.next);
             match next {
                 Next::Maneuver(j) => {
                     self.report_changes(now);

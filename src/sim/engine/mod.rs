@@ -41,7 +41,7 @@ use std::collections::{HashMap, VecDeque};
 
 use crate::geo::Wgs84;
 use crate::imc::{
-    Header, Message, Packet, PlanControlStateLastOutcome, PlanControlStateState, Plaintext,
+    Header, Message, Packet, Plaintext, PlanControlStateLastOutcome, PlanControlStateState,
     VehicleStateOpMode, addr,
 };
 
@@ -279,11 +279,20 @@ impl SimVehicle {
     pub fn inject(&mut self, fault: &Fault, now: f64) -> Result<(), FaultError> {
         fault.validate()?;
         self.ensure_started(now);
-        if let Fault::Current { north_mps, east_mps } = fault {
+        if let Fault::Current {
+            north_mps,
+            east_mps,
+        } = fault
+        {
             self.model.set_current(*north_mps, *east_mps);
         }
         self.faults.apply(fault, now);
-        if let Fault::Error { entity, description, .. } = fault {
+        if let Fault::Error {
+            entity,
+            description,
+            ..
+        } = fault
+        {
             self.last_error = format!("{entity}: {description}");
             self.last_error_time = now;
         }
@@ -307,10 +316,10 @@ impl SimVehicle {
                 }
             }
             Message::Abort(_) if pkt.header.dst == own => self.abort(&pkt.header, now),
-            Message::Announce(a) => {
-                if pkt.header.src != own && self.systems.len() < 4096 {
-                    self.systems.insert(pkt.header.src, a.sys_name.to_string_lossy().into_owned());
-                }
+            // Names of other systems, for texts like DUNE's abort message (bounded).
+            Message::Announce(a) if pkt.header.src != own && self.systems.len() < 4096 => {
+                self.systems
+                    .insert(pkt.header.src, a.sys_name.to_string_lossy().into_owned());
             }
             Message::EntityList(el) if to_me => {
                 if let Some(reply) = report::entity_list_reply(el) {
@@ -355,16 +364,21 @@ impl SimVehicle {
 
     fn apply_fault_effects(&mut self) {
         self.model.set_propulsion(self.faults.stop.is_none());
-        self.model.set_speed_factor(self.faults.speed.map_or(1.0, |(f, _)| f));
+        self.model
+            .set_speed_factor(self.faults.speed.map_or(1.0, |(f, _)| f));
     }
 
     fn op_mode_at(&self, now: f64) -> VehicleStateOpMode {
-        let boot_over = self.started.is_some_and(|s| now >= s + self.cfg.boot_time_s);
+        let boot_over = self
+            .started
+            .is_some_and(|s| now >= s + self.cfg.boot_time_s);
         if !boot_over {
             return VehicleStateOpMode::BOOT;
         }
         let ignoring = self.exec.as_ref().is_some_and(|e| e.ignore_errors);
-        if self.abort_error_until.is_some_and(|u| now < u) || (self.faults.error.is_some() && !ignoring) {
+        if self.abort_error_until.is_some_and(|u| now < u)
+            || (self.faults.error.is_some() && !ignoring)
+        {
             return VehicleStateOpMode::ERROR;
         }
         match &self.exec {
@@ -380,14 +394,22 @@ impl SimVehicle {
             self.abort_error_until = None;
         }
         if self.exec.is_some() && self.op_mode_at(now) == VehicleStateOpMode::ERROR {
-            let why = if self.last_error.is_empty() { "vehicle error".to_owned() } else { self.last_error.clone() };
+            let why = if self.last_error.is_empty() {
+                "vehicle error".to_owned()
+            } else {
+                self.last_error.clone()
+            };
             self.fail_plan(&why, now);
         }
     }
 
     /// Abort: acted on only when addressed to this vehicle (checked by the caller).
     fn abort(&mut self, h: &Header, now: f64) {
-        let who = self.systems.get(&h.src).cloned().unwrap_or_else(|| format!("0x{:04X}", h.src));
+        let who = self
+            .systems
+            .get(&h.src)
+            .cloned()
+            .unwrap_or_else(|| format!("0x{:04X}", h.src));
         self.last_error = format!("got abort request from system {who}");
         self.last_error_time = now;
         self.abort_error_until = Some(now + self.cfg.abort_error_s.max(0.0));
@@ -401,11 +423,21 @@ impl SimVehicle {
 
     fn requester(&self, h: &Header) -> u16 {
         // DUNE replaces an unknown source with its own address.
-        if h.src == addr::NULL { self.cfg.imc_id } else { h.src }
+        if h.src == addr::NULL {
+            self.cfg.imc_id
+        } else {
+            h.src
+        }
     }
 
     fn reply_header(&self, req: &Header, src_ent: u8, now: f64) -> Header {
-        Header { timestamp: now, src: self.cfg.imc_id, src_ent, dst: self.requester(req), dst_ent: req.src_ent }
+        Header {
+            timestamp: now,
+            src: self.cfg.imc_id,
+            src_ent,
+            dst: self.requester(req),
+            dst_ent: req.src_ent,
+        }
     }
 
     fn push(&mut self, header: Header, message: Message) {

@@ -3,7 +3,7 @@
 
 use crate::imc::{
     Announce, CLoopsMask, EntityList, EntityListOp, EstimatedState, Header, Heartbeat, Message,
-    PlanControlState, PlanDB, PlanDBOp, PlanDBType, Plaintext, SystemType, VehicleState,
+    Plaintext, PlanControlState, PlanDB, PlanDBOp, PlanDBType, SystemType, VehicleState,
     VehicleStateFlags, VehicleStateOpMode, addr,
 };
 
@@ -23,12 +23,16 @@ pub mod entity {
     /// Plan database (PlanDB).
     pub const PLAN_DB: u8 = 6;
     /// `Label=id;...` as in an EntityList REPORT.
-    pub const LIST: &str = "Daemon=0;Navigation=3;Vehicle Supervisor=4;Plan Engine=5;Plan Database=6";
+    pub const LIST: &str =
+        "Daemon=0;Navigation=3;Vehicle Supervisor=4;Plan Engine=5;Plan Database=6";
 }
 
 /// Answer to an EntityList QUERY.
 pub(super) fn entity_list_reply(q: &EntityList) -> Option<EntityList> {
-    (q.op == EntityListOp::QUERY).then(|| EntityList { op: EntityListOp::REPORT, list: entity::LIST.into() })
+    (q.op == EntityListOp::QUERY).then(|| EntityList {
+        op: EntityListOp::REPORT,
+        list: entity::LIST.into(),
+    })
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,8 +43,15 @@ struct Ticker {
 
 impl Ticker {
     fn new(hz: f64) -> Self {
-        let period = if hz.is_finite() && hz > 0.0 { 1.0 / hz } else { f64::INFINITY };
-        Ticker { period, next: f64::INFINITY }
+        let period = if hz.is_finite() && hz > 0.0 {
+            1.0 / hz
+        } else {
+            f64::INFINITY
+        };
+        Ticker {
+            period,
+            next: f64::INFINITY,
+        }
     }
 
     fn due(&mut self, now: f64) -> bool {
@@ -69,7 +80,11 @@ pub(super) struct Reporter {
 
 impl Reporter {
     pub(super) fn new(rates: &OutputRates) -> Self {
-        let announce_hz = if rates.announce_period_s > 0.0 { 1.0 / rates.announce_period_s } else { 0.0 };
+        let announce_hz = if rates.announce_period_s > 0.0 {
+            1.0 / rates.announce_period_s
+        } else {
+            0.0
+        };
         Reporter {
             estate: Ticker::new(rates.estimated_state_hz),
             vstate: Ticker::new(rates.vehicle_state_hz),
@@ -83,7 +98,13 @@ impl Reporter {
     }
 
     pub(super) fn start(&mut self, now: f64) {
-        for t in [&mut self.estate, &mut self.vstate, &mut self.pcs, &mut self.heartbeat, &mut self.announce] {
+        for t in [
+            &mut self.estate,
+            &mut self.vstate,
+            &mut self.pcs,
+            &mut self.heartbeat,
+            &mut self.announce,
+        ] {
             if t.period.is_finite() {
                 t.next = now;
             }
@@ -98,12 +119,21 @@ impl Reporter {
 
 impl SimVehicle {
     fn header(&self, src_ent: u8, now: f64) -> Header {
-        Header { timestamp: now, src: self.cfg.imc_id, src_ent, dst: addr::NULL, dst_ent: crate::imc::ENTITY_ANY }
+        Header {
+            timestamp: now,
+            src: self.cfg.imc_id,
+            src_ent,
+            dst: addr::NULL,
+            dst_ent: crate::imc::ENTITY_ANY,
+        }
     }
 
     pub(super) fn push_plan_db_boot(&mut self, now: f64) {
         let h = self.header(entity::PLAN_DB, now);
-        for (t, arg) in [(PlanDBType::IN_PROGRESS, None), (PlanDBType::SUCCESS, Some(self.db.state(false)))] {
+        for (t, arg) in [
+            (PlanDBType::IN_PROGRESS, None),
+            (PlanDBType::SUCCESS, Some(self.db.state(false))),
+        ] {
             let m = PlanDB {
                 r#type: t,
                 op: PlanDBOp::BOOT,
@@ -153,9 +183,15 @@ impl SimVehicle {
             op_mode: mode,
             error_count,
             error_ents,
-            maneuver_type: run.filter(|_| maneuvering).map_or(0xFFFF, |r| r.spec.imc_id()),
+            maneuver_type: run
+                .filter(|_| maneuvering)
+                .map_or(0xFFFF, |r| r.spec.imc_id()),
             maneuver_stime: run.filter(|_| maneuvering).map_or(-1.0, |r| r.stime),
-            maneuver_eta: if maneuvering { self.maneuver_eta(now) } else { u16::MAX },
+            maneuver_eta: if maneuvering {
+                self.maneuver_eta(now)
+            } else {
+                u16::MAX
+            },
             control_loops: if maneuvering {
                 CLoopsMask::PATH | CLoopsMask::SPEED | CLoopsMask::YAW
             } else {
@@ -168,15 +204,26 @@ impl SimVehicle {
     }
 
     fn plan_control_state(&self, now: f64) -> PlanControlState {
-        let run = self.exec.as_ref().and_then(|e| e.maneuver.as_ref().map(|r| (e, r)));
+        let run = self
+            .exec
+            .as_ref()
+            .and_then(|e| e.maneuver.as_ref().map(|r| (e, r)));
         let (man_id, man_type) = match run {
             Some((e, r)) => (
-                e.plan.maneuvers.get(r.index).map(|m| m.id.as_str().into()).unwrap_or_default(),
+                e.plan
+                    .maneuvers
+                    .get(r.index)
+                    .map(|m| m.id.as_str().into())
+                    .unwrap_or_default(),
                 r.spec.imc_id(),
             ),
             None => (Plaintext::new(), 0xFFFF),
         };
-        let man_eta = if run.is_some() { i32::from(self.maneuver_eta(now)) } else { -1 };
+        let man_eta = if run.is_some() {
+            i32::from(self.maneuver_eta(now))
+        } else {
+            -1
+        };
         PlanControlState {
             state: self.plan_state_at(now),
             plan_id: self.plan_id.clone(),
@@ -246,7 +293,10 @@ impl SimVehicle {
             self.push(h, Message::Heartbeat(Heartbeat {}));
         }
         if self.report.announce.due(now) {
-            let h = Header { dst: addr::ANNOUNCE, ..self.header(entity::DAEMON, now) };
+            let h = Header {
+                dst: addr::ANNOUNCE,
+                ..self.header(entity::DAEMON, now)
+            };
             let a = self.announce();
             self.push(h, Message::Announce(a));
         }
