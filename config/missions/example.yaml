@@ -1,0 +1,85 @@
+# Formation mission: every option, with its default and meaning.
+# Loaded by the formation coordinator (`load_mission` service or a file path).
+# Unknown keys are errors. Angles in degrees here; the method's document is
+# docs/formation-method.md.
+
+# Mission name: letters, digits and '_', starting with a letter. Every IMC plan id
+# sent to a vehicle starts with "<name>_<vehicle>".
+name: example_survey
+
+# The team: exactly one master and one or more slaves. Slaves keep a fixed offset
+# from the master in metres EAST and NORTH (the formation does not rotate with the
+# heading). Priority for collision avoidance: the master, then slaves in this order.
+team:
+  - { name: lauv_1, role: master }                        # no offset
+  - { name: lauv_2, role: slave, east: 20.0, north: -20.0 } # 20 m east, 20 m south
+  - { name: lauv_3, role: slave, east: -20.0, north: -20.0 }
+
+# The master's waypoints (at least two, no zero-length leg). Slave paths are these
+# displaced by each slave's offset; each path gets a lead-in point X before A.
+waypoints:
+  - { lat: 41.1850, lon: -8.7062 }
+  - { lat: 41.1865, lon: -8.7062 }
+  - { lat: 41.1865, lon: -8.7040 }
+
+# Plan speed, m/s; must lie within speed_limits.
+speed: 1.0
+# Plan depth, m (0 = surface; at most 100, DUNE's maximum depth).
+depth: 0.0
+# Vehicle speed limits, m/s (LAUV: 0.5 - 2.0). Default { min: 0.5, max: 2.0 }.
+speed_limits: { min: 0.5, max: 2.0 }
+
+constraints:
+  # TC1 allowed deviation: a percentage of each slave's desired distance
+  # ({ percent: 20 }, the thesis) or metres for every slave ({ metres: 5.0 }).
+  epsilon: { percent: 20 }
+  # TC2 minimum distance between any two vehicles, m. Must be smaller than every
+  # desired pairwise distance.
+  d_min: 5.0
+  # Longest master wait (CS1/CS4), s. Default 30 (thesis).
+  master_wait_max: 30.0
+  # How many times the master waits for one slave. Default 1 (thesis: once).
+  master_waits_per_slave: 1
+  # Hysteresis: a waiting vehicle resumes when its error is back within
+  # resume_fraction * epsilon. Default 0.5; 1.0 reproduces the thesis.
+  resume_fraction: 0.5
+  # Infeasibility: "mission infeasible" after more than this many TC1 violations
+  # of one slave... Default 5.
+  infeasible_violations: 5
+  # ...or after one continuous violation longer than this, s. Default 60.
+  infeasible_duration: 60.0
+  # A member whose link stays down longer than this is faulty, s (master: abort;
+  # slave: taken out of the team). Default 10.
+  link_timeout: 10.0
+
+method:
+  # stop_and_wait (thesis: cooperative strategies CS1-CS5) or speed_sync (every
+  # vehicle keeps moving, plan speeds nudged by progress error). Default stop_and_wait.
+  kind: stop_and_wait
+  # geometric (arc length of the closest point of the full path; default) or
+  # vehicle (PlanControlState.plan_progress, the thesis).
+  progress_source: geometric
+  # station_keeping (park at the current position; default) or stop (PlanControl
+  # STOP, the vehicle drifts; the thesis).
+  wait_behaviour: station_keeping
+  # position_error (|p_slave - (p_master + offset)|; default) or distance_band
+  # (|d - d_ms|, the thesis).
+  tc1_check: position_error
+  # TC2 prediction horizon, s: also act when the closest point of approach within
+  # this horizon is closer than d_min. 0 = off (default).
+  prediction_horizon: 0.0
+  # Retreat distance from the other vehicle, in units of d_min (> 1). Default 1.5.
+  retreat_factor: 1.5
+  # Slave path displacement: spherical (destination point, R = 6371 km; default)
+  # or ellipsoidal (WGS-84, DUNE's displace).
+  path_model: spherical
+  # Lead-in distance of X before the first waypoint, m. Default 20 (thesis).
+  lead_in: 20.0
+  # StationKeeping radius used for waiting, m. Default 3.
+  station_keeping_radius: 3.0
+  # Speed synchronisation (kind: speed_sync): u_i = u_0 (1 + gain (s_master - s_i)/L)
+  # with s/L the fraction of its own path covered, clamped to speed_limits.
+  speed_sync:
+    gain: 20.0            # default 20
+    speed_threshold: 0.05 # re-send the plan only when the speed changes more (m/s)
+    min_interval: 3.0     # and at most this often (s)

@@ -1,0 +1,15 @@
+# Reference scenario of docs/formation-method.md: "Slave catches up".
+# Expected: master stopped at 17 s, restarted at 45 s; CS3: the slave waits, resumes after the bound holds.
+name: slave_catches_up
+team:
+  - { name: lauv_1, role: master }
+  - { name: lauv_2, role: slave, east: -20.0, north: -20.0 }
+waypoints:
+  - { lat: 41.185, lon: -8.7062 }
+  - { lat: 41.185, lon: -8.7044075 }
+  - { lat: 41.185, lon: -8.7026151 }
+speed: 1.0
+depth: 0.0
+constraints:
+  epsilon: { percent: 15 }
+  d_min: 5.0

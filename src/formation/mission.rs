@@ -1,0 +1,341 @@
+//! The mission model: what the operator gives (team, waypoints, speed, depth,
+//! constraints, method and its options). Deserialised from YAML with
+//! `deny_unknown_fields`; every option has its default in one place (the
+//! `Default` impls below). Validation is in [`super::validate`].
+
+use serde::{Deserialize, Serialize};
+
+/// A formation mission as loaded from `config/missions/*.yaml`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mission {
+    /// Mission name; the base of every IMC plan id sent to the vehicles.
+    pub name: String,
+    /// Team members in priority order (the master first in priority whatever its
+    /// position, then the slaves in this order).
+    pub team: Vec<MemberSpec>,
+    /// The master's waypoints, degrees (at least two).
+    pub waypoints: Vec<Waypoint>,
+    /// Plan speed, m/s (thesis: 1 m/s).
+    pub speed: f64,
+    /// Plan depth, m (thesis: 0, surface).
+    #[serde(default)]
+    pub depth: f64,
+    /// Speed limits of the vehicles, m/s (LAUV 0.5-2).
+    #[serde(default)]
+    pub speed_limits: SpeedLimits,
+    /// The formation constraints and supervision thresholds.
+    pub constraints: Constraints,
+    /// The control method and its options.
+    #[serde(default)]
+    pub method: MethodOptions,
+}
+
+/// A team member.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MemberSpec {
+    /// Vehicle name (ROS-safe: letters, digits, `_`; starts with a letter).
+    pub name: String,
+    /// Master or slave.
+    pub role: Role,
+    /// Offset from the master, metres east (slaves only; the master has none).
+    #[serde(default)]
+    pub east: f64,
+    /// Offset from the master, metres north (slaves only).
+    #[serde(default)]
+    pub north: f64,
+}
+
+impl MemberSpec {
+    /// Desired master-slave distance `d_ms = sqrt(east^2 + north^2)`, metres.
+    pub fn desired_distance(&self) -> f64 {
+        self.east.hypot(self.north)
+    }
+}
+
+/// Role of a member in the team.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Role {
+    /// The reference vehicle (exactly one).
+    Master,
+    /// Keeps a fixed east/north offset from the master.
+    Slave,
+}
+
+/// A waypoint in degrees (the operator's edge; radians inside).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Waypoint {
+    /// Latitude, degrees.
+    pub lat: f64,
+    /// Longitude, degrees.
+    pub lon: f64,
+}
+
+/// Vehicle speed limits, m/s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpeedLimits {
+    /// Lowest plan speed, m/s.
+    pub min: f64,
+    /// Highest plan speed, m/s.
+    pub max: f64,
+}
+
+impl Default for SpeedLimits {
+    fn default() -> Self {
+        Self { min: 0.5, max: 2.0 }
+    }
+}
+
+/// Allowed deviation of a slave (TC1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub enum Epsilon {
+    /// Percentage `l` of the desired distance: `epsilon = d_ms * l / 100` (seed).
+    Percent(f64),
+    /// Directly in metres, the same for every slave ([ours]).
+    Metres(f64),
+}
+
+impl Epsilon {
+    /// Epsilon in metres for a slave at desired distance `d_ms`.
+    pub fn metres_for(&self, d_ms: f64) -> f64 {
+        match *self {
+            Epsilon::Percent(l) => d_ms * l / 100.0,
+            Epsilon::Metres(m) => m,
+        }
+    }
+}
+
+/// Constraints and supervision thresholds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Constraints {
+    /// TC1 deviation: `{ percent: l }` or `{ metres: m }`.
+    #[serde(with = "serde_yaml::with::singleton_map")]
+    pub epsilon: Epsilon,
+    /// TC2 minimum distance between any two vehicles, m.
+    pub d_min: f64,
+    /// Longest master wait (CS1/CS4), s (thesis: 30).
+    #[serde(default = "defaults::master_wait_max")]
+    pub master_wait_max: f64,
+    /// How many times the master waits for one slave (thesis: once).
+    #[serde(default = "defaults::master_waits_per_slave")]
+    pub master_waits_per_slave: u32,
+    /// Hysteresis: a waiting vehicle resumes when the error is within
+    /// `resume_fraction * epsilon` (1.0 = seed, no hysteresis).
+    #[serde(default = "defaults::resume_fraction")]
+    pub resume_fraction: f64,
+    /// Infeasibility: more than this many TC1 violations of one slave.
+    #[serde(default = "defaults::infeasible_violations")]
+    pub infeasible_violations: u32,
+    /// Infeasibility: a slave violating TC1 continuously for longer than this, s.
+    #[serde(default = "defaults::infeasible_duration")]
+    pub infeasible_duration: f64,
+    /// A member whose link is down longer than this is faulty, s.
+    #[serde(default = "defaults::link_timeout")]
+    pub link_timeout: f64,
+}
+
+/// Which method keeps the formation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// The thesis method: cooperative strategies CS1-CS5 (the faster vehicle waits).
+    #[default]
+    StopAndWait,
+    /// [ours] every vehicle keeps moving, plan speeds nudged by progress error.
+    SpeedSync,
+}
+
+/// Where mission progress comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ProgressSource {
+    /// [ours] arc length of the closest point of the vehicle's full path.
+    #[default]
+    Geometric,
+    /// Seed: `PlanControlState.plan_progress` as the vehicle reports it.
+    Vehicle,
+}
+
+/// How a waiting vehicle waits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum WaitBehaviour {
+    /// [ours] a StationKeeping maneuver at the current position.
+    #[default]
+    StationKeeping,
+    /// Seed: PlanControl STOP (the vehicle drifts).
+    Stop,
+}
+
+/// How TC1 is checked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Tc1Check {
+    /// [ours] `|p_slave - (p_master + offset)|`.
+    #[default]
+    PositionError,
+    /// Seed: `|d - d_ms|` (the master-slave distance band).
+    DistanceBand,
+}
+
+/// How slave paths are displaced from the master's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PathModel {
+    /// Seed: spherical destination point (R = 6 371 000 m).
+    #[default]
+    Spherical,
+    /// [ours] WGS-84 ellipsoid (DUNE's displace).
+    Ellipsoidal,
+}
+
+/// Options of the speed-synchronisation method.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpeedSyncOptions {
+    /// Gain `k` of `u_i = u_0 (1 + k (s_master - s_i) / L)`, with `s` the arc
+    /// length along the vehicle's own path and `L` that path's length.
+    pub gain: f64,
+    /// Re-send the remaining plan only when the speed changes by more than this, m/s.
+    pub speed_threshold: f64,
+    /// And at most this often, s.
+    pub min_interval: f64,
+}
+
+impl Default for SpeedSyncOptions {
+    fn default() -> Self {
+        Self {
+            gain: 20.0,
+            speed_threshold: 0.05,
+            min_interval: 3.0,
+        }
+    }
+}
+
+/// The method and its options.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MethodOptions {
+    /// Stop-and-wait (thesis) or speed synchronisation ([ours]).
+    #[serde(default)]
+    pub kind: Method,
+    /// Progress source.
+    #[serde(default)]
+    pub progress_source: ProgressSource,
+    /// Wait behaviour.
+    #[serde(default)]
+    pub wait_behaviour: WaitBehaviour,
+    /// TC1 check kind.
+    #[serde(default)]
+    pub tc1_check: Tc1Check,
+    /// TC2 prediction horizon, s (0 = off: only the current distance counts).
+    #[serde(default)]
+    pub prediction_horizon: f64,
+    /// Retreat distance from the other vehicle, in units of `d_min` (> 1).
+    #[serde(default = "defaults::retreat_factor")]
+    pub retreat_factor: f64,
+    /// Slave path displacement model.
+    #[serde(default)]
+    pub path_model: PathModel,
+    /// Distance of the lead-in point X before the first waypoint, m (thesis: 20).
+    #[serde(default = "defaults::lead_in")]
+    pub lead_in: f64,
+    /// Radius of the StationKeeping used for waiting, m.
+    #[serde(default = "defaults::station_keeping_radius")]
+    pub station_keeping_radius: f64,
+    /// Speed-synchronisation options (used when `kind: speed_sync`).
+    #[serde(default)]
+    pub speed_sync: SpeedSyncOptions,
+}
+
+impl Default for MethodOptions {
+    fn default() -> Self {
+        Self {
+            kind: Method::default(),
+            progress_source: ProgressSource::default(),
+            wait_behaviour: WaitBehaviour::default(),
+            tc1_check: Tc1Check::default(),
+            prediction_horizon: 0.0,
+            retreat_factor: defaults::retreat_factor(),
+            path_model: PathModel::default(),
+            lead_in: defaults::lead_in(),
+            station_keeping_radius: defaults::station_keeping_radius(),
+            speed_sync: SpeedSyncOptions::default(),
+        }
+    }
+}
+
+impl MethodOptions {
+    /// The thesis' behaviour: stop-and-wait, vehicle progress, STOP to wait, the
+    /// distance-band TC1 check, no prediction, spherical paths.
+    pub fn seed() -> Self {
+        Self {
+            kind: Method::StopAndWait,
+            progress_source: ProgressSource::Vehicle,
+            wait_behaviour: WaitBehaviour::Stop,
+            tc1_check: Tc1Check::DistanceBand,
+            ..Self::default()
+        }
+    }
+}
+
+/// The defaults of every optional field, in one place.
+pub mod defaults {
+    /// Master wait limit, s (thesis).
+    pub fn master_wait_max() -> f64 {
+        30.0
+    }
+    /// Master waits per slave (thesis: once).
+    pub fn master_waits_per_slave() -> u32 {
+        1
+    }
+    /// Hysteresis ([ours]; 1.0 reproduces the seed).
+    pub fn resume_fraction() -> f64 {
+        0.5
+    }
+    /// Infeasibility after this many violations.
+    pub fn infeasible_violations() -> u32 {
+        5
+    }
+    /// Infeasibility after this long in violation, s.
+    pub fn infeasible_duration() -> f64 {
+        60.0
+    }
+    /// Link-loss timeout, s.
+    pub fn link_timeout() -> f64 {
+        10.0
+    }
+    /// Retreat factor (times d_min).
+    pub fn retreat_factor() -> f64 {
+        1.5
+    }
+    /// Lead-in distance, m (thesis).
+    pub fn lead_in() -> f64 {
+        20.0
+    }
+    /// StationKeeping radius for waits, m.
+    pub fn station_keeping_radius() -> f64 {
+        3.0
+    }
+}
+
+impl Mission {
+    /// Parse a mission from YAML (unknown keys are errors). The result is not yet
+    /// validated: call [`Mission::validate`].
+    pub fn from_yaml(text: &str) -> Result<Self, super::FormationError> {
+        serde_yaml::from_str(text).map_err(|e| super::FormationError::Yaml {
+            message: e.to_string(),
+        })
+    }
+
+    /// Index of the master in `team` (first one found).
+    pub fn master_index(&self) -> Option<usize> {
+        self.team.iter().position(|m| m.role == Role::Master)
+    }
+}
