@@ -28,8 +28,9 @@
 //!
 //! # Invariants
 //! * The plan engine state (PlanControlState.state) is derived from the supervisor's
-//!   op mode and the execution: BOOT/ERROR → BLOCKED, an execution that calibrates →
-//!   INITIALIZING, one with a running maneuver → EXECUTING, otherwise READY.
+//!   op mode and the execution: BOOT/ERROR → BLOCKED, an execution without a running
+//!   maneuver yet (parsed, calibrating) → INITIALIZING, one with a running maneuver →
+//!   EXECUTING, otherwise READY.
 //! * There is a running maneuver (op mode MANEUVER) if and only if an execution
 //!   exists and is not calibrating.
 //! * Every request that passes the address check gets at least one reply.
@@ -383,8 +384,8 @@ impl SimVehicle {
         }
         match &self.exec {
             Some(e) if e.calibrating_until.is_some() => VehicleStateOpMode::CALIBRATION,
-            Some(_) => VehicleStateOpMode::MANEUVER,
-            None => VehicleStateOpMode::SERVICE,
+            Some(e) if e.maneuver.is_some() => VehicleStateOpMode::MANEUVER,
+            _ => VehicleStateOpMode::SERVICE,
         }
     }
 

@@ -241,8 +241,8 @@ impl SimVehicle {
         match self.op_mode_at(now) {
             VehicleStateOpMode::BOOT | VehicleStateOpMode::ERROR => S::BLOCKED,
             _ => match &self.exec {
-                Some(e) if e.calibrating_until.is_some() => S::INITIALIZING,
-                Some(_) => S::EXECUTING,
+                Some(e) if e.maneuver.is_some() => S::EXECUTING,
+                Some(_) => S::INITIALIZING,
                 None => S::READY,
             },
         }
