@@ -6,6 +6,11 @@
 //! A frame whose CRC holds but whose payload does not decode is handed out as an error
 //! item (counted in [`DecoderStats::decode_errors`]); the stream continues after it.
 //!
+//! A false sync (sync bytes inside garbage) whose size field points past the bytes
+//! received so far makes the decoder wait for up to 65535 bytes before the CRC check
+//! rejects it and the frames behind it come out, as in DUNE's parser; at the end of
+//! input call [`StreamDecoder::finish`] to flush them.
+//!
 //! Memory: the buffer holds what the caller pushed and has not drained, plus at most
 //! one incomplete frame (< 64 KiB) carried over between pushes. Consumed bytes are
 //! dropped lazily (when they are at least half of the buffer), so no per-packet copy.
@@ -38,6 +43,9 @@ pub struct StreamDecoder {
     buf: Vec<u8>,
     pos: usize,
     stats: DecoderStats,
+    /// Set by [`StreamDecoder::finish`]: an incomplete candidate frame will never be
+    /// completed, so it is skipped like a corrupt one.
+    eof: bool,
 }
 
 #[inline]
@@ -70,6 +78,7 @@ impl StreamDecoder {
     /// Appends received bytes.
     pub fn push(&mut self, bytes: &[u8]) {
         add(&mut self.stats.bytes_pushed, bytes.len());
+        self.eof = false;
         if self.pos >= self.buf.len() {
             self.buf.clear();
             self.pos = 0;
@@ -89,6 +98,7 @@ impl StreamDecoder {
         let buf = &self.buf;
         let pos = &mut self.pos;
         let stats = &mut self.stats;
+        let eof = self.eof;
         let mut skip = |pos: &mut usize, n: usize| {
             *pos = pos.saturating_add(n).min(buf.len());
             add(&mut stats.resync_bytes, n);
@@ -108,7 +118,7 @@ impl StreamDecoder {
                     add(&mut stats.bytes, n);
                     return Some(frame);
                 }
-                Err(DecodeError::Truncated { .. }) => return None,
+                Err(DecodeError::Truncated { .. }) if !eof || avail.is_empty() => return None,
                 Err(DecodeError::BadCrc { .. }) => {
                     add(&mut stats.crc_errors, 1);
                     skip(pos, 1);
@@ -131,6 +141,14 @@ impl StreamDecoder {
             add(&mut self.stats.decode_errors, 1);
         }
         Some(result)
+    }
+
+    /// Declares the end of input (end of a log file, connection closed): a candidate
+    /// frame that is still incomplete (a false sync whose size field points past the end,
+    /// or a cut-off last frame) is then skipped byte by byte, so the frames behind it
+    /// come out. Pushing more bytes clears this again.
+    pub fn finish(&mut self) {
+        self.eof = true;
     }
 
     /// Counters so far.
