@@ -117,6 +117,31 @@ async fn plan_control_acknowledged_later_replies_reach_subscribers() {
 }
 
 #[tokio::test]
+async fn replies_to_others_or_for_another_op_do_not_count() {
+    let vehicle = TcpVehicle::start().await;
+    vehicle
+        .behaviour
+        .decoy_replies
+        .store(true, Ordering::SeqCst);
+    let link = link::spawn(fast_config(vehicle.url()));
+    let mut packets = link.subscribe();
+    let outcome = link.plan_control(start_request()).await.unwrap();
+    assert_eq!(outcome.final_reply.r#type, PlanControlType::SUCCESS);
+    assert_eq!(outcome.final_reply.info.to_string_lossy(), "plan loaded");
+    assert_eq!(outcome.replies.len(), 1);
+    // The decoys did arrive (subscribers see everything), they just did not match.
+    let mut decoys = 0;
+    while let Ok(p) = packets.try_recv() {
+        if let Message::PlanControl(pc) = &p.message
+            && pc.r#type == PlanControlType::FAILURE
+        {
+            decoys += 1;
+        }
+    }
+    assert_eq!(decoys, 2);
+}
+
+#[tokio::test]
 async fn lost_requests_are_resent_until_acknowledged() {
     let vehicle = TcpVehicle::start().await;
     vehicle.behaviour.drop_requests.store(2, Ordering::SeqCst);

@@ -41,6 +41,7 @@ pub mod liveness;
 mod session;
 pub mod state;
 pub mod tracker;
+pub mod tuning;
 pub mod udp;
 pub mod url;
 
@@ -53,4 +54,5 @@ pub use identity::{Identity, Observation};
 pub use liveness::Liveness;
 pub use state::{LinkCounters, LinkState};
 pub use tracker::{ReplyClass, RequestTracker, TrackerEvent, Transmit};
+pub use tuning::LinkTuning;
 pub use url::{LinkUrl, PortRange};

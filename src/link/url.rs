@@ -481,6 +481,26 @@ mod tests {
         assert!("udp://a:1?&&".parse::<LinkUrl>().is_ok());
     }
 
+    proptest::proptest! {
+        #[test]
+        fn any_text_parses_or_errs_without_panic(s in "\\PC{0,60}") {
+            let _ = s.parse::<LinkUrl>();
+        }
+
+        #[test]
+        fn url_like_text_round_trips(
+            scheme in "(tcp|udp)",
+            host in "[a-z0-9.-]{1,20}",
+            port in 1u16..,
+            query in "(\\?local_port=[0-9]{1,6})?(&discovery=[0-9]{1,6}(-[0-9]{1,6})?)?",
+        ) {
+            let text = format!("{scheme}://{host}:{port}{query}");
+            if let Ok(url) = text.parse::<LinkUrl>() {
+                proptest::prop_assert_eq!(url.to_string().parse::<LinkUrl>().unwrap(), url);
+            }
+        }
+    }
+
     #[test]
     fn serde_as_string() {
         let url: LinkUrl = serde_yaml::from_str("udp://127.0.0.1:6002?local_port=6001").unwrap();

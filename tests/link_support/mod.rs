@@ -28,6 +28,9 @@ pub struct Behaviour {
     pub drop_requests: AtomicUsize,
     /// Never answer requests.
     pub mute: AtomicBool,
+    /// Before the real replies, send look-alikes that must not count: a FAILURE with the
+    /// same request id addressed to another CCU, and one with the same id but another op.
+    pub decoy_replies: AtomicBool,
     /// Bytes to write into the stream before the next frame (TCP).
     pub inject: Mutex<Vec<u8>>,
     /// Every packet received from the link.
@@ -115,11 +118,26 @@ fn answers(p: &Packet, b: &Behaviour) -> Vec<Packet> {
                     },
                 )
             };
-            if pc.op == PlanControlOp::START {
-                vec![reply("plan loaded"), reply("goto1: executing maneuver")]
-            } else {
-                vec![reply("OK")]
+            let mut out = vec![];
+            if b.decoy_replies.load(Ordering::SeqCst) {
+                let mut other_ccu = reply("not yours");
+                other_ccu.header.dst = 0x4099;
+                if let Message::PlanControl(pc) = &mut other_ccu.message {
+                    pc.r#type = PlanControlType::FAILURE;
+                }
+                let mut other_op = reply("other op");
+                if let Message::PlanControl(pc) = &mut other_op.message {
+                    pc.op = PlanControlOp(pc.op.0.wrapping_add(1));
+                    pc.r#type = PlanControlType::FAILURE;
+                }
+                out.extend([other_ccu, other_op]);
             }
+            if pc.op == PlanControlOp::START {
+                out.extend([reply("plan loaded"), reply("goto1: executing maneuver")]);
+            } else {
+                out.push(reply("OK"));
+            }
+            out
         }
         Message::PlanDB(db) => {
             let reply = |t: PlanDBType| {
