@@ -7,11 +7,13 @@
 //! * [`validate`]: method section 7.
 //! * [`plan`]: slave paths, lead-in points, path collision check, duration.
 //! * [`request`]: the PlanControl requests the method sends, in domain form.
+//! * [`imc_plan`]: those requests as IMC messages, IMC observations as inputs.
 //! * [`controller`]: the state machine (phases, behaviours, TC1/TC2, CS1-CS5,
 //!   faults, link loss, team changes, infeasibility, speed synchronisation).
 
 pub mod controller;
 mod error;
+pub mod imc_plan;
 pub mod mission;
 pub mod plan;
 pub mod request;

@@ -221,6 +221,7 @@ pub(super) fn fault(c: &mut Controller, id: MemberId, fault: Fault, now: Time) {
     c.members[id].fault = Some(fault);
     c.deactivate(id, now);
     c.send(id, PlanOp::Stop, None, CommandKind::SafeStop);
+    c.refresh_status(now);
 }
 
 /// Per-tick supervision before the constraint checks.
