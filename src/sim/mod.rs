@@ -1,1 +1,16 @@
-//! Module `sim` (see the crate docs).
+//! `lauv_sim`: a simulated LAUV that behaves like DUNE's LAUV simulator on the wire.
+//!
+//! Layers, from pure to IO:
+//! * [`model`]: pure surface kinematics and guidance, stepped with `dt`.
+//! * [`plan`], [`progress`], [`plandb`]: plan parsing, DUNE's progress/ETA, the plan store.
+//! * [`engine`]: the sans-IO vehicle ([`engine::SimVehicle`]): packets in, packets out.
+//! * [`faults`]: faults to inject.
+//!
+//! See `docs/imc-protocol.md` (sections 4-8 and 12) for the DUNE behaviour copied.
+
+pub mod engine;
+pub mod faults;
+pub mod model;
+pub mod plan;
+pub mod plandb;
+pub mod progress;
