@@ -338,3 +338,21 @@ async fn invalid_config_gives_a_closed_handle() {
         Err(LinkError::Closed)
     ));
 }
+
+#[tokio::test]
+async fn garbage_on_the_wire_through_a_relay() {
+    let vehicle = TcpVehicle::start().await;
+    let relay = Relay::start(vehicle.addr).await;
+    let link = link::spawn(fast_config(relay.url()));
+    wait_state(&link, WAIT, |s| s.up).await;
+    for _ in 0..3 {
+        relay.inject.lock().unwrap().extend(garbage(100));
+        tokio::time::sleep(Duration::from_millis(120)).await;
+    }
+    let s = wait_state(&link, WAIT, |s| s.counters.crc_errors >= 3).await;
+    assert!(s.counters.resync_bytes >= 300, "{:?}", s.counters);
+    let before = s.counters.rx_packets;
+    let s = wait_state(&link, WAIT, |s| s.counters.rx_packets > before + 5).await;
+    assert!(s.up);
+    assert_eq!(s.counters.reconnects, 0);
+}

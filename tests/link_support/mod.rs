@@ -425,3 +425,85 @@ pub fn start_request() -> PlanControl {
         ..Default::default()
     }
 }
+
+/// A loopback TCP relay between the link and a vehicle that can inject bytes into the
+/// vehicle-to-link direction (garbage "on the wire"). One client at a time; when either
+/// side closes, both are closed.
+pub struct Relay {
+    pub addr: SocketAddr,
+    pub inject: Arc<Mutex<Vec<u8>>>,
+    task: tokio::task::JoinHandle<()>,
+}
+
+impl Relay {
+    pub async fn start(target: SocketAddr) -> Self {
+        let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let addr = listener.local_addr().unwrap();
+        let inject: Arc<Mutex<Vec<u8>>> = Arc::default();
+        let inj = inject.clone();
+        let task = tokio::spawn(async move {
+            let mut conns = JoinSet::new();
+            loop {
+                let Ok((client, _)) = listener.accept().await else {
+                    return;
+                };
+                let inj = inj.clone();
+                conns.spawn(async move {
+                    let Ok(vehicle) = tokio::net::TcpStream::connect(target).await else {
+                        return;
+                    };
+                    let (mut cr, mut cw) = client.into_split();
+                    let (mut vr, mut vw) = vehicle.into_split();
+                    let up = async move {
+                        let _ = tokio::io::copy(&mut cr, &mut vw).await;
+                    };
+                    let down = async move {
+                        let mut buf = vec![0u8; 65536];
+                        loop {
+                            let n = match vr.read(&mut buf).await {
+                                Ok(0) | Err(_) => return,
+                                Ok(n) => n,
+                            };
+                            let garbage = std::mem::take(&mut *inj.lock().unwrap());
+                            if !garbage.is_empty() && cw.write_all(&garbage).await.is_err() {
+                                return;
+                            }
+                            if cw.write_all(&buf[..n]).await.is_err() {
+                                return;
+                            }
+                        }
+                    };
+                    tokio::select! {
+                        _ = up => {}
+                        _ = down => {}
+                    }
+                });
+            }
+        });
+        Relay { addr, inject, task }
+    }
+
+    pub fn url(&self) -> LinkUrl {
+        format!("tcp://{}", self.addr).parse().unwrap()
+    }
+}
+
+impl Drop for Relay {
+    fn drop(&mut self) {
+        self.task.abort();
+    }
+}
+
+/// Bytes that can never contain an IMC sync pair (every byte odd, so no 0x54 or 0xFE),
+/// followed by a Heartbeat frame with a broken CRC.
+pub fn garbage(len: usize) -> Vec<u8> {
+    let mut junk: Vec<u8> = (0..len).map(|i| (i as u8).wrapping_mul(37) | 1).collect();
+    let mut bad = Packet::new(Header::default(), imc_ros2::imc::Heartbeat {})
+        .to_bytes()
+        .unwrap();
+    if let Some(last) = bad.last_mut() {
+        *last ^= 0xFF;
+    }
+    junk.extend(bad);
+    junk
+}
