@@ -13,7 +13,7 @@ fn test_xml_defines_every_type_and_real_shaped_messages() {
     assert_eq!(defs.version(), Some("5.4.99-test"));
     let every = defs.by_name("TestEveryType").unwrap();
     assert_eq!(every.id, 9001);
-    let mut types: Vec<_> = every.fields.iter().map(|f| f.imc_type.xml_name()).collect();
+    let mut types: Vec<_> = every.fields.iter().map(|f| f.imc_type.name()).collect();
     types.sort_unstable();
     types.dedup();
     assert_eq!(types.len(), 13, "every IMC type once: {types:?}");

@@ -8,11 +8,17 @@
 
 use std::fs::File;
 use std::io::{self, BufWriter, Read, Write};
+use std::ops::ControlFlow;
 use std::path::Path;
 
 use flate2::Compression as GzLevel;
 use flate2::read::MultiGzDecoder;
 use flate2::write::GzEncoder;
+
+use crate::imc::{DecodeError, DecoderStats, Frame, Packet, StreamDecoder};
+
+/// Bytes read from the input per step.
+const CHUNK_SIZE: usize = 64 * 1024;
 
 /// The two first bytes of every gzip stream (RFC 1952).
 pub const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
@@ -43,6 +49,145 @@ pub fn decompressing_reader<'a, R: Read + 'a>(mut reader: R) -> io::Result<Box<d
         Ok(Box::new(MultiGzDecoder::new(whole)))
     } else {
         Ok(Box::new(whole))
+    }
+}
+
+/// Why reading a log stopped or a packet in it was skipped.
+#[derive(Debug, thiserror::Error)]
+pub enum LsfError {
+    /// Reading (or decompressing) the input failed; the reader is finished.
+    #[error("reading the log failed: {0}")]
+    Io(#[from] io::Error),
+    /// One CRC-valid frame whose payload does not decode; reading goes on.
+    #[error(transparent)]
+    Decode(#[from] DecodeError),
+}
+
+/// Streams the frames or packets of a DUNE log (or any raw IMC byte stream).
+///
+/// Two levels: [`LsfReader::for_each_frame`] hands out checked frames without
+/// typed decoding (what tools use); the [`Iterator`] implementation yields
+/// decoded [`Packet`]s (`Err(LsfError::Decode)` for a frame that does not
+/// decode, after which iteration goes on; `Err(LsfError::Io)` ends it).
+/// Framing errors (bad CRC, garbage) are skipped and counted in
+/// [`LsfReader::stats`].
+pub struct LsfReader<'a> {
+    input: Box<dyn Read + 'a>,
+    decoder: StreamDecoder,
+    chunk: Box<[u8]>,
+    eof: bool,
+    failed: bool,
+}
+
+impl std::fmt::Debug for LsfReader<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LsfReader")
+            .field("stats", &self.decoder.stats())
+            .field("eof", &self.eof)
+            .finish_non_exhaustive()
+    }
+}
+
+impl LsfReader<'static> {
+    /// Opens a log file (`Data.lsf`, `Data.lsf.gz`, or raw frames).
+    pub fn open(path: impl AsRef<Path>) -> io::Result<Self> {
+        Self::new(File::open(path)?)
+    }
+}
+
+impl<'a> LsfReader<'a> {
+    /// A reader over `input`, decompressed if it starts with the gzip magic.
+    pub fn new(input: impl Read + 'a) -> io::Result<Self> {
+        Ok(LsfReader {
+            input: decompressing_reader(input)?,
+            decoder: StreamDecoder::new(),
+            chunk: vec![0u8; CHUNK_SIZE].into_boxed_slice(),
+            eof: false,
+            failed: false,
+        })
+    }
+
+    /// Reads the next chunk of input into the decoder; `false` at the end of
+    /// the input. Frames are then pulled from [`LsfReader::decoder`].
+    pub fn fill(&mut self) -> io::Result<bool> {
+        if self.eof {
+            return Ok(false);
+        }
+        loop {
+            match self.input.read(&mut self.chunk) {
+                Ok(0) => {
+                    self.eof = true;
+                    return Ok(false);
+                }
+                Ok(n) => {
+                    self.decoder.push(self.chunk.get(..n).unwrap_or_default());
+                    return Ok(true);
+                }
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+                Err(e) => {
+                    self.eof = true;
+                    return Err(e);
+                }
+            }
+        }
+    }
+
+    /// The stream decoder, to pull frames or packets after [`LsfReader::fill`].
+    pub fn decoder(&mut self) -> &mut StreamDecoder {
+        &mut self.decoder
+    }
+
+    /// Calls `visit` with every checked frame until the input ends or `visit`
+    /// breaks. An IO error ends the walk and is returned after the frames read
+    /// before it were visited.
+    pub fn for_each_frame(
+        &mut self,
+        mut visit: impl FnMut(Frame<'_>) -> ControlFlow<()>,
+    ) -> io::Result<()> {
+        loop {
+            while let Some(frame) = self.decoder.next_frame() {
+                if visit(frame).is_break() {
+                    return Ok(());
+                }
+            }
+            if !self.fill()? {
+                return Ok(());
+            }
+        }
+    }
+
+    /// Decoder counters (packets, bytes, CRC errors, resync bytes...).
+    pub fn stats(&self) -> DecoderStats {
+        self.decoder.stats()
+    }
+
+    /// Bytes left over that do not form a complete frame (non-zero at the end
+    /// of a log that was cut short).
+    pub fn trailing_bytes(&self) -> usize {
+        self.decoder.buffered()
+    }
+}
+
+impl Iterator for LsfReader<'_> {
+    type Item = Result<Packet, LsfError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.failed {
+            return None;
+        }
+        loop {
+            if let Some(result) = self.decoder.next_packet() {
+                return Some(result.map_err(LsfError::from));
+            }
+            match self.fill() {
+                Ok(true) => {}
+                Ok(false) => return None,
+                Err(e) => {
+                    self.failed = true;
+                    return Some(Err(e.into()));
+                }
+            }
+        }
     }
 }
 
@@ -100,6 +245,16 @@ impl<W: Write> LsfWriter<W> {
             frames: 0,
             bytes: 0,
         }
+    }
+
+    /// Appends `packet`, encoded little-endian as DUNE on x86/ARM writes it.
+    /// A packet too large for IMC is refused (`InvalidInput`) and nothing is written.
+    pub fn write_packet(&mut self, packet: &Packet) -> io::Result<()> {
+        let mut frame = Vec::with_capacity(256);
+        packet
+            .encode(&mut frame)
+            .map_err(|e| io::Error::new(io::ErrorKind::InvalidInput, e))?;
+        self.write_frame(&frame)
     }
 
     /// Appends one complete frame (header + payload + CRC) as bytes.

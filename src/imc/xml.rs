@@ -8,12 +8,18 @@
 //! field is its `abbrev` attribute and the name of a message is its `abbrev`;
 //! those are the names used here and in JSON.
 
+mod codec;
 mod parse;
+
+pub use codec::DynCodecError;
 
 use std::collections::HashMap;
 use std::io::Read;
 use std::path::Path;
 use std::sync::Arc;
+
+pub use crate::imc::registry::ImcType;
+use crate::imc::registry::{self, FieldKind as StaticKind};
 
 /// Largest IMC.xml accepted (uncompressed), so a hostile file cannot exhaust memory.
 /// The full IMC 5.4 definition is well below 2 MiB.
@@ -84,83 +90,11 @@ pub enum XmlError {
     NotImcXml,
 }
 
-/// The IMC field types that appear in IMC.xml (`type` attribute).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ImcType {
-    /// `int8_t`
-    Int8,
-    /// `int16_t`
-    Int16,
-    /// `int32_t`
-    Int32,
-    /// `int64_t`
-    Int64,
-    /// `uint8_t`
-    UInt8,
-    /// `uint16_t`
-    UInt16,
-    /// `uint32_t`
-    UInt32,
-    /// `fp32_t`
-    Fp32,
-    /// `fp64_t`
-    Fp64,
-    /// `plaintext`: uint16 length + bytes (meant to be text).
-    Plaintext,
-    /// `rawdata`: uint16 length + bytes.
-    Rawdata,
-    /// `message`: inline message (uint16 id + payload, 0xFFFF = null).
-    Message,
-    /// `message-list`: uint16 count + inline messages.
-    MessageList,
-}
-
-impl ImcType {
-    /// Parses the IMC.xml spelling (`uint8_t`, `fp64_t`, `message-list`, ...).
-    pub fn from_xml(name: &str) -> Option<Self> {
-        Some(match name {
-            "int8_t" => Self::Int8,
-            "int16_t" => Self::Int16,
-            "int32_t" => Self::Int32,
-            "int64_t" => Self::Int64,
-            "uint8_t" => Self::UInt8,
-            "uint16_t" => Self::UInt16,
-            "uint32_t" => Self::UInt32,
-            "fp32_t" => Self::Fp32,
-            "fp64_t" => Self::Fp64,
-            "plaintext" => Self::Plaintext,
-            "rawdata" => Self::Rawdata,
-            "message" => Self::Message,
-            "message-list" => Self::MessageList,
-            _ => return None,
-        })
-    }
-
-    /// The IMC.xml spelling of this type.
-    pub fn xml_name(self) -> &'static str {
-        match self {
-            Self::Int8 => "int8_t",
-            Self::Int16 => "int16_t",
-            Self::Int32 => "int32_t",
-            Self::Int64 => "int64_t",
-            Self::UInt8 => "uint8_t",
-            Self::UInt16 => "uint16_t",
-            Self::UInt32 => "uint32_t",
-            Self::Fp32 => "fp32_t",
-            Self::Fp64 => "fp64_t",
-            Self::Plaintext => "plaintext",
-            Self::Rawdata => "rawdata",
-            Self::Message => "message",
-            Self::MessageList => "message-list",
-        }
-    }
-}
-
 /// One named value of an enumeration or one bit (mask) of a bitfield.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct NamedValue {
     /// Numeric value (enumerations) or mask (bitfields).
-    pub value: i64,
+    pub value: u64,
     /// Short name (`abbrev`), the name used in JSON, e.g. `BOOT`.
     pub abbrev: String,
 }
@@ -241,6 +175,36 @@ impl Definitions {
         })
     }
 
+    /// The definitions compiled into this crate ([`crate::imc::registry`]), in the
+    /// same form, so that typed and run-time definitions share one JSON path.
+    pub fn compiled() -> Self {
+        let messages = registry::definitions()
+            .iter()
+            .map(|def| MessageSpec {
+                id: def.id,
+                name: def.name.to_owned(),
+                fields: def
+                    .fields
+                    .iter()
+                    .map(|f| FieldSpec {
+                        name: f.name.to_owned(),
+                        imc_type: f.imc_type,
+                        unit: f.unit.map(str::to_owned),
+                        kind: match f.kind {
+                            StaticKind::Plain => FieldKind::Plain,
+                            StaticKind::Enum(values) => FieldKind::Enum(named(values)),
+                            StaticKind::Bitfield(values) => FieldKind::Bitfield(named(values)),
+                        },
+                        message_type: f.message_type.map(str::to_owned),
+                    })
+                    .collect(),
+            })
+            .collect();
+        // Compiled ids and names are unique (one enum variant each); should that ever
+        // break, an empty catalogue is a visible failure rather than a panic.
+        Self::from_messages(None, messages).unwrap_or_default()
+    }
+
     /// Parses IMC.xml text.
     pub fn from_xml_str(text: &str) -> Result<Self, XmlError> {
         parse::parse(text)
@@ -293,4 +257,14 @@ impl Definitions {
     pub fn is_empty(&self) -> bool {
         self.messages.is_empty()
     }
+}
+
+fn named(values: &[(u64, &str)]) -> Arc<[NamedValue]> {
+    values
+        .iter()
+        .map(|&(value, abbrev)| NamedValue {
+            value,
+            abbrev: abbrev.to_owned(),
+        })
+        .collect()
 }

@@ -185,7 +185,7 @@ fn end(name: &[u8], state: &mut State) {
 fn field(e: &BytesStart, position: u64) -> Result<PendingField, XmlError> {
     let name = required(e, "field", "abbrev", position)?;
     let type_text = required(e, "field", "type", position)?;
-    let imc_type = ImcType::from_xml(&type_text).ok_or(XmlError::BadAttribute {
+    let imc_type = ImcType::from_name(&type_text).ok_or(XmlError::BadAttribute {
         element: "field",
         attribute: "type",
         value: type_text,
@@ -273,24 +273,12 @@ fn resolve(state: State) -> Result<Definitions, XmlError> {
     Definitions::from_messages(state.version, messages)
 }
 
-/// Decimal or `0x` hexadecimal, optionally negative.
-fn parse_int(text: &str) -> Option<i64> {
+/// Decimal or `0x` hexadecimal.
+fn parse_int(text: &str) -> Option<u64> {
     let text = text.trim();
-    let (negative, digits) = match text.strip_prefix('-') {
-        Some(rest) => (true, rest),
-        None => (false, text),
-    };
-    let magnitude = match digits
-        .strip_prefix("0x")
-        .or_else(|| digits.strip_prefix("0X"))
-    {
-        Some(hex) => i64::from_str_radix(hex, 16).ok()?,
-        None => digits.parse::<i64>().ok()?,
-    };
-    if negative {
-        magnitude.checked_neg()
-    } else {
-        Some(magnitude)
+    match text.strip_prefix("0x").or_else(|| text.strip_prefix("0X")) {
+        Some(hex) => u64::from_str_radix(hex, 16).ok(),
+        None => text.parse::<u64>().ok(),
     }
 }
 
@@ -407,9 +395,10 @@ mod tests {
     }
 
     #[test]
-    fn parses_hex_and_negative_ints() {
+    fn parses_hex_and_decimal_ints() {
         assert_eq!(parse_int("0xFFFFFFFF"), Some(0xFFFF_FFFF));
-        assert_eq!(parse_int("-1"), Some(-1));
+        assert_eq!(parse_int(" 12 "), Some(12));
+        assert_eq!(parse_int("-1"), None);
         assert_eq!(parse_int("x"), None);
     }
 }
