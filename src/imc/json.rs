@@ -36,7 +36,7 @@
 mod packet;
 mod value;
 
-pub use packet::{Catalogue, Decoded, DecodedFrame};
+pub use packet::{Catalogue, Decoded, DecodedFrame, RawReason, utc_time};
 
 use crate::imc::xml::DynCodecError;
 use crate::imc::{EncodeError, FromDynError};

@@ -116,7 +116,10 @@ impl<'a> LsfReader<'a> {
         loop {
             match self.input.read(&mut self.chunk) {
                 Ok(0) => {
+                    // Lets the decoder give up on a frame cut short by the end
+                    // and look for frames after a false sync in it.
                     self.eof = true;
+                    self.decoder.finish();
                     return Ok(false);
                 }
                 Ok(n) => {
@@ -150,9 +153,10 @@ impl<'a> LsfReader<'a> {
                     return Ok(());
                 }
             }
-            if !self.fill()? {
+            if self.eof {
                 return Ok(());
             }
+            self.fill()?;
         }
     }
 
@@ -179,13 +183,12 @@ impl Iterator for LsfReader<'_> {
             if let Some(result) = self.decoder.next_packet() {
                 return Some(result.map_err(LsfError::from));
             }
-            match self.fill() {
-                Ok(true) => {}
-                Ok(false) => return None,
-                Err(e) => {
-                    self.failed = true;
-                    return Some(Err(e.into()));
-                }
+            if self.eof {
+                return None;
+            }
+            if let Err(e) = self.fill() {
+                self.failed = true;
+                return Some(Err(e.into()));
             }
         }
     }

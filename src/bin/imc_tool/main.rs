@@ -1,16 +1,33 @@
 //! `imc_tool`: IMC streams and DUNE logs for people and scripts (see `--help`).
 
 mod args;
+mod decode;
+mod dump;
+mod encode;
+mod frames;
+mod input;
+mod output;
+mod stats;
+
+use std::process::ExitCode;
 
 use clap::Parser;
 
 use args::{Cli, Command};
 
-fn main() -> anyhow::Result<()> {
+fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
-        Command::Decode(_) | Command::Encode(_) | Command::Dump(_) | Command::Stats(_) => {
-            anyhow::bail!("not implemented yet")
+    let result = match &cli.command {
+        Command::Decode(args) => decode::run(args),
+        Command::Encode(args) => encode::run(args),
+        Command::Dump(args) => dump::run(args),
+        Command::Stats(args) => stats::run(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("imc_tool: error: {e:#}");
+            ExitCode::from(2)
         }
     }
 }

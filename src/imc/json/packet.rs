@@ -463,7 +463,7 @@ impl Serialize for PacketJson<'_> {
 
 /// `YYYY-MM-DDTHH:MM:SS.mmmZ` for an epoch time in seconds (the raw number if
 /// it is not a plausible date).
-fn utc_time(t: f64) -> String {
+pub fn utc_time(t: f64) -> String {
     if !(0.0..253_402_300_800.0).contains(&t) {
         return format!("{t}");
     }
