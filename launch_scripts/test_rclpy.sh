@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Runs the rclpy test suite (tests/python/) against the Rust code: CDR byte
+# equality for every message, and a live imc_bridge + lauv_sim seen from rclpy.
+#
+#   launch_scripts/test_rclpy.sh            # all modules
+#   launch_scripts/test_rclpy.sh test_cdr   # one module
+#
+# Installs/refreshes the venv (launch_scripts/setup_rclpy.sh) when needed, builds
+# the Rust binaries, keeps DDS on loopback on a random domain. Exits non-zero on
+# failure; the last line is "N passed, N failed".
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+export VENV=${VENV:-$ROOT/.venv-ros}
+
+# Rebuild the interface package whenever msg/ changed since the last build.
+HASH=$(find msg -type f | LC_ALL=C sort | xargs cat | sha256sum | cut -d' ' -f1)
+if [ ! -f "$VENV/.imc_ros_msgs.hash" ] || [ "$(cat "$VENV/.imc_ros_msgs.hash")" != "$HASH" ] ||
+  ! "$VENV/bin/python" -c 'import rclpy, imc_ros_msgs.msg' >/dev/null 2>&1; then
+  launch_scripts/setup_rclpy.sh
+  echo "$HASH" >"$VENV/.imc_ros_msgs.hash"
+fi
+
+echo "== building the Rust side"
+BINS=(--example ros_cdr_samples)
+for b in imc_bridge lauv_sim; do
+  if [ -f "src/bin/$b.rs" ]; then BINS+=(--bin "$b"); fi
+done
+cargo build -q "${BINS[@]}"
+
+# Loopback only, and a domain of our own so parallel runs do not meet.
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-$((100 + RANDOM % 100))}
+echo "== rclpy suite (ROS_DOMAIN_ID=$ROS_DOMAIN_ID, loopback only)"
+exec "$VENV/bin/python" tests/python/run.py "$@"

@@ -1,0 +1,208 @@
+"""A tiny test runner (no pytest needed): test modules define `test_*` functions;
+`run.py` calls them in order and prints "N passed, N failed" as its last line.
+
+Shared helpers: paths, building messages from JSON, the CDR padding walker.
+"""
+
+import importlib
+import os
+import sys
+import time
+import traceback
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+TARGET = os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target"))
+
+
+def cargo_bin(name, example=False):
+    """Path of a binary built by launch_scripts/test_rclpy.sh (debug profile)."""
+    sub = os.path.join("debug", "examples") if example else "debug"
+    return os.path.join(TARGET, sub, name)
+
+
+def ros_class(ros_type):
+    """'pkg/msg/Name' or 'pkg/srv/Name_Request' -> the rclpy class."""
+    pkg, kind, name = ros_type.split("/")
+    module = importlib.import_module(f"{pkg}.{kind}")
+    if kind == "srv" and ("_Request" in name or "_Response" in name):
+        service, part = name.rsplit("_", 1)
+        return getattr(getattr(module, service), part)
+    return getattr(module, name)
+
+
+EMPTY_MEMBER = "structure_needs_at_least_one_member"
+
+
+def _nested_class(slot_type):
+    return ros_class("/".join(slot_type.namespaces + [slot_type.name]))
+
+
+def set_fields(msg, values):
+    """Fills an rclpy message from a dict (as serde_json writes the Rust value).
+    Every field of the message must be in `values` and vice versa."""
+    from rosidl_parser.definition import AbstractNestedType, NamespacedType
+
+    fields = list(msg.get_fields_and_field_types().keys())
+    if not fields and set(values) == {EMPTY_MEMBER}:
+        return msg  # an empty ROS structure: one placeholder byte on the wire
+    if set(fields) != set(values.keys()):
+        raise AssertionError(
+            f"{type(msg).__name__}: field sets differ: ROS {sorted(fields)} vs Rust {sorted(values)}"
+        )
+    for name, slot in zip(fields, msg.SLOT_TYPES):
+        value = values[name]
+        if isinstance(slot, NamespacedType):
+            set_fields(getattr(msg, name), value)
+        elif isinstance(slot, AbstractNestedType) and isinstance(slot.value_type, NamespacedType):
+            cls = _nested_class(slot.value_type)
+            items = []
+            for v in value:
+                item = cls()
+                set_fields(item, v)
+                items.append(item)
+            setattr(msg, name, items)
+        elif getattr(slot, "typename", None) == "octet" and isinstance(value, int):
+            setattr(msg, name, bytes([value]))  # ROS `byte` is bytes of length 1 in rclpy
+        else:
+            setattr(msg, name, value)
+    return msg
+
+
+_BASIC_SIZES = {
+    "boolean": 1, "octet": 1, "char": 1, "uint8": 1, "int8": 1,
+    "uint16": 2, "int16": 2, "uint32": 4, "int32": 4, "float": 4,
+    "uint64": 8, "int64": 8, "double": 8,
+}
+
+
+class CdrWalker:
+    """Walks an XCDR1 sample of `msg` (its own serialisation) and records which
+    byte offsets are alignment padding. Fast CDR leaves padding uninitialised,
+    so byte equality is defined on the non-padding bytes."""
+
+    def __init__(self, data):
+        self.data = data
+        self.pos = 4  # after the encapsulation header; alignment is relative to it
+        self.padding = set()
+
+    def align(self, n):
+        pad = (-(self.pos - 4)) % n
+        self.padding.update(range(self.pos, self.pos + pad))
+        self.pos += pad
+
+    def u32(self):
+        self.align(4)
+        v = int.from_bytes(self.data[self.pos:self.pos + 4], "little")
+        self.pos += 4
+        return v
+
+    def walk_slot(self, slot, value):
+        from rosidl_parser.definition import (AbstractSequence, AbstractString, AbstractWString,
+                                              Array, BasicType, NamespacedType)
+        if isinstance(slot, BasicType):
+            size = _BASIC_SIZES[slot.typename]
+            self.align(size)
+            self.pos += size
+        elif isinstance(slot, AbstractWString):
+            raise AssertionError("wstring not supported")
+        elif isinstance(slot, AbstractString):
+            n = self.u32()
+            self.pos += n
+        elif isinstance(slot, NamespacedType):
+            self.walk_msg(value)
+        elif isinstance(slot, Array):
+            for v in value:
+                self.walk_slot(slot.value_type, v)
+        elif isinstance(slot, AbstractSequence):
+            n = self.u32()
+            if n != len(value):
+                raise AssertionError(f"sequence length {n} != {len(value)}")
+            for v in value:
+                self.walk_slot(slot.value_type, v)
+        else:
+            raise AssertionError(f"unsupported slot {slot}")
+
+    def walk_msg(self, msg):
+        if not msg.get_fields_and_field_types():
+            self.pos += 1  # the placeholder byte of an empty structure
+            return
+        for name, slot in zip(msg.get_fields_and_field_types().keys(), msg.SLOT_TYPES):
+            self.walk_slot(slot, getattr(msg, name))
+
+
+def compare_cdr(ours, theirs, msg):
+    """None if `ours` (Rust) equals `theirs` (rclpy) on every non-padding byte
+    and our padding is zero; else a description of the first difference.
+
+    rclpy may end a sample with up to 3 bytes of padding to a 4-byte boundary
+    (it does for empty structures); those bytes are padding too."""
+    walker = CdrWalker(theirs)
+    walker.walk_msg(msg)
+    end = walker.pos
+    tail = len(theirs) - end
+    if tail < 0 or tail > 3 or (tail and len(theirs) % 4):
+        return f"walker ended at {end}, rclpy sample has {len(theirs)} bytes"
+    if len(ours) != end:
+        return f"length {len(ours)} (Rust) != {end} (rclpy, without end padding)"
+    for i, (a, b) in enumerate(zip(ours, theirs)):
+        if i in walker.padding:
+            if a != 0:
+                return f"padding byte {i} is {a:#04x} in Rust"
+        elif a != b:
+            return (f"byte {i}: Rust {a:#04x} != rclpy {b:#04x}; "
+                    f"Rust ...{ours[max(0, i - 8):i + 8].hex()} rclpy ...{theirs[max(0, i - 8):i + 8].hex()}")
+    return None
+
+
+def short(x, n=400):
+    s = str(x)
+    return s if len(s) <= n else s[:n] + "..."
+
+
+def wait_until(pred, timeout, interval=0.05, spin=None):
+    """Polls `pred` (spinning `spin(interval)` if given) until true or timeout."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if spin is not None:
+            spin(interval)
+        v = pred()
+        if v:
+            return v
+        if spin is None:
+            time.sleep(interval)
+    return pred()
+
+
+def run_modules(module_names):
+    passed = failed = 0
+    for mod_name in module_names:
+        mod = importlib.import_module(mod_name)
+        tests = [(n, f) for n, f in vars(mod).items() if n.startswith("test_") and callable(f)]
+        setup = getattr(mod, "setup_module", None)
+        teardown = getattr(mod, "teardown_module", None)
+        try:
+            if setup:
+                setup()
+        except Exception:
+            traceback.print_exc()
+            print(f"FAIL {mod_name}: setup failed, {len(tests)} tests not run")
+            failed += len(tests)
+            continue
+        try:
+            for name, fn in tests:
+                t0 = time.monotonic()
+                try:
+                    fn()
+                    passed += 1
+                    print(f"ok   {mod_name}.{name} ({time.monotonic() - t0:.1f} s)", flush=True)
+                except Exception:
+                    failed += 1
+                    print(f"FAIL {mod_name}.{name}", flush=True)
+                    traceback.print_exc()
+        finally:
+            if teardown:
+                try:
+                    teardown()
+                except Exception:
+                    traceback.print_exc()
+    return passed, failed
