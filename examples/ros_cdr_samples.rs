@@ -490,7 +490,7 @@ fn decode_any(ros_type: &str, bytes: &[u8]) -> anyhow::Result<String> {
 
 fn unhex(s: &str) -> anyhow::Result<Vec<u8>> {
     let s = s.trim();
-    if s.len() % 2 != 0 {
+    if !s.len().is_multiple_of(2) {
         bail!("odd hex length");
     }
     (0..s.len())
