@@ -356,3 +356,18 @@ async fn garbage_on_the_wire_through_a_relay() {
     assert!(s.up);
     assert_eq!(s.counters.reconnects, 0);
 }
+
+#[test]
+fn spawn_outside_a_runtime_does_not_panic() {
+    let config = fast_config("tcp://127.0.0.1:6006".parse().unwrap());
+    assert!(matches!(
+        link::try_spawn(config.clone()),
+        Err(LinkError::NoRuntime)
+    ));
+    let link = link::spawn(config);
+    assert!(link.state().borrow().last_error.is_some());
+    assert!(matches!(
+        link.send(Message::Heartbeat(Heartbeat {})),
+        Err(LinkError::Closed)
+    ));
+}

@@ -4,7 +4,7 @@
 //!
 //! | kind | variants | effect |
 //! |---|---|---|
-//! | configuration | [`InvalidUrl`](LinkError::InvalidUrl), [`InvalidConfig`](LinkError::InvalidConfig) | returned to the caller; nothing starts |
+//! | configuration | [`InvalidUrl`](LinkError::InvalidUrl), [`InvalidConfig`](LinkError::InvalidConfig), [`NoRuntime`](LinkError::NoRuntime) | returned to the caller; nothing starts |
 //! | per packet | [`Decode`](LinkError::Decode) | counted (`crc_errors`, `resync_bytes`, `decode_errors`), packet skipped, link goes on |
 //! | per call | [`Encode`](LinkError::Encode), [`NotConnected`](LinkError::NotConnected), [`QueueFull`](LinkError::QueueFull), [`NotARequest`](LinkError::NotARequest), [`RequestIdInUse`](LinkError::RequestIdInUse), [`Timeout`](LinkError::Timeout) | returned to that caller only; the link goes on |
 //! | per connection | [`Io`](LinkError::Io), [`ConnectionClosed`](LinkError::ConnectionClosed), [`Silent`](LinkError::Silent) | the connection is dropped and re-established with backoff (counted in `reconnects`) |
@@ -91,6 +91,9 @@ pub enum LinkError {
         /// What is wrong with it.
         reason: String,
     },
+    /// [`spawn`](crate::link::spawn) was called outside a tokio runtime.
+    #[error("a link needs a tokio runtime")]
+    NoRuntime,
     /// A socket operation failed (ends the connection; the driver reconnects).
     #[error("{op} failed for {peer}: {source}")]
     Io {

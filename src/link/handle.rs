@@ -37,9 +37,9 @@ pub struct LinkHandle {
 
 /// Start a link driver for `config` on the current tokio runtime.
 ///
-/// An invalid configuration does not panic: the returned handle is already closed (every
-/// call fails with [`LinkError::Closed`]) and the reason is in `state().last_error`.
-/// Use [`try_spawn`] to get the error instead.
+/// An invalid configuration (or no runtime) does not panic: the returned handle is already
+/// closed (every call fails with [`LinkError::Closed`]) and the reason is in
+/// `state().last_error`. Use [`try_spawn`] to get the error instead.
 pub fn spawn(config: LinkConfig) -> LinkHandle {
     match try_spawn(config.clone()) {
         Ok(handle) => handle,
@@ -65,6 +65,7 @@ pub fn spawn(config: LinkConfig) -> LinkHandle {
 /// Validate `config` and start its driver task (needs a tokio runtime).
 pub fn try_spawn(config: LinkConfig) -> Result<LinkHandle, LinkError> {
     config.validate()?;
+    let runtime = tokio::runtime::Handle::try_current().map_err(|_| LinkError::NoRuntime)?;
     let (commands, command_rx) = mpsc::channel(COMMAND_QUEUE);
     let (packets, _) = broadcast::channel(config.packet_capacity);
     let (state_tx, state) = watch::channel(LinkState::new(config.url.clone()));
@@ -78,7 +79,7 @@ pub fn try_spawn(config: LinkConfig) -> Result<LinkHandle, LinkError> {
         own_entity: config.own_entity,
     };
     let driver = Driver::new(config, command_rx, packets, state_tx, shutdown);
-    tokio::spawn(driver.run());
+    runtime.spawn(driver.run());
     Ok(handle)
 }
 
