@@ -116,3 +116,89 @@ pub fn replies(pkts: &[Packet]) -> Vec<(PlanControlType, u16, String)> {
         })
         .collect()
 }
+
+// ---- loopback clients for the running simulator ----
+
+use std::time::{Duration, Instant};
+
+use imc_ros2::imc::StreamDecoder;
+use imc_ros2::sim::config::VehicleConfig;
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::TcpStream;
+
+/// A vehicle on 127.0.0.1 with ephemeral ports, fast boot, no announces to the
+/// shared discovery ports.
+pub fn test_vehicle(name: &str, imc_id: u16) -> VehicleConfig {
+    let mut v = VehicleConfig::new(name, imc_id, 41.185, -8.7062);
+    v.tcp_port = 0;
+    v.udp_port = Some(0);
+    v.discovery_port = Some(0);
+    v.announce_ports = Vec::new();
+    v.boot_time_s = 0.2;
+    v.udp_contact_refresh_s = 0.2;
+    v
+}
+
+/// Plain TCP client: a tokio stream and the IMC stream decoder.
+pub struct TcpClient {
+    pub stream: TcpStream,
+    pub decoder: StreamDecoder,
+    pub seen: Vec<Packet>,
+}
+
+impl TcpClient {
+    pub async fn connect(addr: std::net::SocketAddr) -> Self {
+        TcpClient {
+            stream: TcpStream::connect(addr).await.unwrap(),
+            decoder: StreamDecoder::new(),
+            seen: Vec::new(),
+        }
+    }
+
+    pub async fn send(&mut self, p: &Packet) {
+        let bytes = p.to_bytes().unwrap();
+        self.stream.write_all(&bytes).await.unwrap();
+    }
+
+    /// Reads packets until `f` matches one (returned) or `timeout` passes.
+    pub async fn recv_until(
+        &mut self,
+        timeout: Duration,
+        mut f: impl FnMut(&Packet) -> bool,
+    ) -> Option<Packet> {
+        let end = Instant::now() + timeout;
+        let mut buf = vec![0u8; 65536];
+        loop {
+            while let Some(r) = self.decoder.next_packet() {
+                let Ok(p) = r else { continue };
+                self.seen.push(p.clone());
+                if f(&p) {
+                    return Some(p);
+                }
+            }
+            let left = end.checked_duration_since(Instant::now())?;
+            match tokio::time::timeout(left, self.stream.read(&mut buf)).await {
+                Ok(Ok(0)) | Ok(Err(_)) | Err(_) => return None,
+                Ok(Ok(n)) => self.decoder.push(&buf[..n]),
+            }
+        }
+    }
+
+    /// Collects everything for `d`.
+    pub async fn collect(&mut self, d: Duration) -> Vec<Packet> {
+        let start = self.seen.len();
+        self.recv_until(d, |_| false).await;
+        self.seen[start..].to_vec()
+    }
+}
+
+pub fn is_reply(p: &Packet, info: &str) -> bool {
+    matches!(&p.message, Message::PlanControl(pc) if pc.r#type != PlanControlType::REQUEST && pc.info == info)
+}
+
+pub fn op_mode_of(p: &Packet) -> Option<imc_ros2::imc::VehicleStateOpMode> {
+    match &p.message {
+        Message::VehicleState(v) => Some(v.op_mode),
+        _ => None,
+    }
+}
