@@ -55,9 +55,6 @@ async fn dump(
     let mut decoder = StreamDecoder::new();
     let mut buf = vec![0u8; 64 * 1024];
     let mut outcome = Ok(ExitCode::SUCCESS);
-    if sink.tally.packets < 1 && matches!(sink.flush(), std::ops::ControlFlow::Break(())) {
-        return Ok(ExitCode::SUCCESS);
-    }
     'read: loop {
         let read = match deadline {
             Some(at) => match tokio::time::timeout_at(at, stream.read(&mut buf)).await {

@@ -64,7 +64,8 @@ impl LogStats {
         let (mut count, mut bytes, mut errors) = (0u64, 0u64, 0u64);
         for (id, row) in &self.rows {
             let span = row.last - row.first;
-            let rate = if row.count > 1 && span > 0.0 {
+            // A rate over a burst shorter than a second says nothing useful.
+            let rate = if row.count > 1 && span >= 1.0 {
                 format!("{:.2}", (row.count - 1) as f64 / span)
             } else {
                 "-".to_owned()
