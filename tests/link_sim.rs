@@ -230,3 +230,54 @@ async fn link_drop_fault_takes_the_link_down_and_back_up() {
     assert_eq!(s.counters.reconnects, 0);
     sim.shutdown().await;
 }
+
+#[tokio::test]
+async fn udp_link_recovers_when_the_sim_restarts_on_the_same_ports() {
+    let sim = SimHandle::spawn(&sim_config(0), None).await.unwrap();
+    let (udp, disc) = (sim.udp_addr().unwrap(), sim.discovery_addr().unwrap());
+    let link = link::spawn(fast_config(udp_url(&sim)));
+    wait_state(&link, WAIT, |s| s.up).await;
+    sim.shutdown().await;
+    wait_state(&link, WAIT, |s| !s.up).await;
+    // The new process knows nothing about us: only a fresh Announce makes it send again.
+    let mut config = sim_config(0);
+    config.udp_port = Some(udp.port());
+    config.discovery_port = Some(disc.port());
+    let sim = SimHandle::spawn(&config, None).await.unwrap();
+    let before = link.state().borrow().counters.rx_packets;
+    let s = wait_state(&link, WAIT, |s| s.up && s.counters.rx_packets > before).await;
+    assert_eq!(s.vehicle_imc_id, Some(SIM_ID));
+    start_plan_and_check_replies(&link).await;
+    sim.shutdown().await;
+}
+
+#[tokio::test]
+async fn two_consoles_with_the_same_request_id_each_get_their_own_reply() {
+    let sim = SimHandle::spawn(&sim_config(0), None).await.unwrap();
+    let a = link::spawn(fast_config(tcp_url(&sim)));
+    let mut config_b = fast_config(tcp_url(&sim));
+    config_b.own_imc_id = OWN_ID + 1;
+    config_b.own_name = "link-test-b".into();
+    let b = link::spawn(config_b);
+    wait_ready(&a).await;
+    wait_ready(&b).await;
+    // Both start a plan with request id 7 at the same time: the sim sends every reply to
+    // every TCP client, so each link must pick the ones addressed to it.
+    let mut start_a = two_goto_start("plan_a");
+    start_a.request_id = 7;
+    let mut start_b = two_goto_start("plan_b");
+    start_b.request_id = 7;
+    let (outcome_a, outcome_b) = tokio::join!(a.plan_control(start_a), b.plan_control(start_b));
+    let (outcome_a, outcome_b) = (outcome_a.unwrap(), outcome_b.unwrap());
+    assert_eq!((outcome_a.request_id, outcome_b.request_id), (7, 7));
+    assert_eq!(outcome_a.final_reply.plan_id.to_string_lossy(), "plan_a");
+    assert_eq!(outcome_b.final_reply.plan_id.to_string_lossy(), "plan_b");
+    for o in [&outcome_a, &outcome_b] {
+        assert_eq!(o.final_reply.info.to_string_lossy(), "plan loaded");
+        assert_eq!(o.replies.len(), 1);
+    }
+    // Each saw the other's traffic (DUNE forwards to everyone) but dropped only its own echoes.
+    let (sa, sb) = (a.state().borrow().clone(), b.state().borrow().clone());
+    assert!(sa.counters.echoes_dropped > 0 && sb.counters.echoes_dropped > 0);
+    sim.shutdown().await;
+}
