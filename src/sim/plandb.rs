@@ -12,6 +12,9 @@ use crate::imc::{
     PlanSpecification,
 };
 
+/// Most plans stored; a SET of a new plan beyond this is refused (bounded memory).
+pub const MAX_PLANS: usize = 1000;
+
 #[derive(Debug, Clone, PartialEq)]
 struct Entry {
     spec: PlanSpecification,
@@ -48,8 +51,12 @@ impl PlanDb {
         self.plans.is_empty()
     }
 
-    /// Stores (or replaces) `spec` under its own plan id.
-    pub fn set(&mut self, spec: PlanSpecification, now: f64, sid: u16) {
+    /// Stores (or replaces) `spec` under its own plan id; false (nothing stored) when
+    /// the store is full.
+    pub fn set(&mut self, spec: PlanSpecification, now: f64, sid: u16) -> bool {
+        if self.plans.len() >= MAX_PLANS && !self.plans.contains_key(spec.plan_id.as_bytes()) {
+            return false;
+        }
         let mut payload = Vec::new();
         // A plan too large to encode was already refused by the codec on the way in.
         let _ = Message::PlanSpecification(spec.clone()).encode_payload(&mut payload);
@@ -64,6 +71,7 @@ impl PlanDb {
         self.plans
             .insert(spec.plan_id.as_bytes().to_vec(), Entry { spec, info });
         self.touch(now, sid);
+        true
     }
 
     fn touch(&mut self, now: f64, sid: u16) {
@@ -127,8 +135,11 @@ impl PlanDb {
                         return fail(reply, "undefined plan id");
                     }
                     reply.plan_id = spec.plan_id.clone();
-                    self.set(spec, now, src);
-                    Some(reply)
+                    if self.set(spec, now, src) {
+                        Some(reply)
+                    } else {
+                        fail(reply, "plan database full")
+                    }
                 }
                 Some(_) => fail(reply, "argument is not a plan specification"),
                 None => fail(reply, "undefined plan"),

@@ -93,9 +93,8 @@ impl SimVehicle {
                 return None;
             }
         };
-        if store {
-            let sid = self.last_request.as_ref().map_or(addr::NULL, |r| r.src);
-            self.db.set(spec.clone(), now, sid);
+        let sid = self.last_request.as_ref().map_or(addr::NULL, |r| r.src);
+        if store && self.db.set(spec.clone(), now, sid) {
             let h = Header {
                 timestamp: now,
                 src: self.cfg.imc_id,
