@@ -25,7 +25,7 @@ pub(crate) enum Command {
 
 /// Handle to a running link (cheap to clone; the driver stops when every handle is gone or
 /// on [`shutdown`](Self::shutdown)).
-#[derive(Clone)]
+#[derive(Clone, Debug)]
 pub struct LinkHandle {
     commands: mpsc::Sender<Command>,
     packets: broadcast::Sender<Packet>,
@@ -151,7 +151,8 @@ impl LinkHandle {
     /// and resent every `request_retry_period` until a reply arrives. Resolves with every
     /// reply up to the first SUCCESS or FAILURE, or fails with [`LinkError::Timeout`]
     /// after `request_deadline`. Later replies with the same id (DUNE's
-    /// "<maneuver>: executing maneuver") still reach [`subscribe`](Self::subscribe)rs.
+    /// "<maneuver>: executing maneuver") still reach every receiver of
+    /// [`subscribe`](Self::subscribe).
     ///
     /// Note: a resend repeats the request; DUNE does not deduplicate, so a resent START
     /// whose first reply was lost starts the plan again (harmless: it is the same plan).

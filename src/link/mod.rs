@@ -29,6 +29,18 @@
 //!
 //! Errors: [`LinkError`]; its docs say which errors are per packet and which end a
 //! connection.
+//!
+//! # Recovery rules
+//!
+//! * Bad bytes never end a connection: the stream decoder skips and resynchronises, and
+//!   the link counts `crc_errors`, `resync_bytes`, `decode_errors`.
+//! * A connection ends on an IO error, on EOF, or after `silence_timeout` without any valid
+//!   packet. The last one also covers a decoder stalled by a false sync whose header
+//!   announces a large payload (it waits for up to 64 KiB that never form a frame).
+//! * Reconnect delays follow [`Backoff`]; the schedule restarts from `backoff_min` once a
+//!   valid packet arrives on a new connection. The link never gives up.
+//! * Requests outlive connections: one in flight when a connection drops is resent on the
+//!   next one, until its deadline.
 
 pub mod backoff;
 pub mod config;
