@@ -37,9 +37,14 @@ fn lower_priority_retreats_the_other_holds_overriding_tc1() {
     assert!((haversine_distance(mp, retreat) - 7.5).abs() < 0.01);
     assert!((bearing(mp, retreat) - bearing(mp, a)).abs() < 1e-6);
     let cmd = r.commands_to(1, |k| *k == CommandKind::Retreat);
-    assert!(
-        matches!(cmd[0].arg.as_ref().unwrap().maneuvers[0].1, Maneuver::Goto { target, .. } if target == retreat)
-    );
+    // The Goto aims goto_tolerance (5 m) beyond the retreat point, on the same
+    // line, at the highest allowed speed (2 m/s).
+    let Maneuver::Goto { target, speed, .. } = cmd[0].arg.as_ref().unwrap().maneuvers[0].1 else {
+        panic!("not a Goto")
+    };
+    assert!((haversine_distance(mp, target) - 12.5).abs() < 0.01);
+    assert!((bearing(mp, target) - bearing(mp, a)).abs() < 1e-6);
+    assert_eq!(speed, 2.0);
     assert_eq!(r.commands_to(0, is_wait).len(), 1, "the holder holds");
     assert!(
         r.strategies().is_empty(),
@@ -78,6 +83,91 @@ fn lower_priority_retreats_the_other_holds_overriding_tc1() {
     assert_eq!(r.commands_to(0, is_resume).len(), 1);
     assert_eq!(r.commands_to(1, is_resume).len(), 1);
     assert_eq!(r.behaviour(0), Behaviour::PathFollowing);
+}
+
+#[test]
+fn a_predicted_conflict_never_sends_the_yielder_closer() {
+    let mut m = load("slave_b_falls_behind.yaml");
+    m.method.prediction_horizon = 10.0;
+    let mut r = Rig::started(m);
+    let mp = r.on_path(0, 50.0, 0.0);
+    let a = destination(mp, std::f64::consts::FRAC_PI_2, 9.0);
+    let b = r.on_path(2, 50.0, 0.0);
+    r.t += 0.2;
+    r.c.handle_input(
+        Input::Navigation {
+            member: 0,
+            position: mp,
+            speed: 0.0,
+            heading: 0.0,
+        },
+        r.t,
+    );
+    r.c.handle_input(
+        Input::Navigation {
+            member: 1,
+            position: a,
+            speed: 1.0,
+            heading: -std::f64::consts::FRAC_PI_2,
+        },
+        r.t,
+    );
+    r.c.handle_input(
+        Input::Navigation {
+            member: 2,
+            position: b,
+            speed: 1.0,
+            heading: 0.0,
+        },
+        r.t,
+    );
+    r.c.tick(r.t);
+    r.drain();
+    let retreat = r.events.iter().find_map(|e| match e.kind {
+        EventKind::Tc2Violated {
+            retreat,
+            predicted: true,
+            ..
+        } => Some(retreat),
+        _ => None,
+    });
+    // 9 m apart: the retreat point is 9 + (1.5 - 1) * 5 = 11.5 m away, not 7.5 m.
+    assert!((haversine_distance(mp, retreat.unwrap()) - 11.5).abs() < 0.01);
+}
+
+#[test]
+fn a_retreat_that_ended_too_close_is_sent_again() {
+    let mut r = Rig::started(load("slave_b_falls_behind.yaml"));
+    let mp = r.on_path(0, 50.0, 0.0);
+    let b = r.on_path(2, 50.0, 0.0);
+    r.step(0.2, &[Some(mp), Some(destination(mp, 2.0, 3.0)), Some(b)]);
+    let n = r.commands_to(1, |k| *k == CommandKind::Retreat).len();
+    assert_eq!(n, 1);
+    r.complete_current(1);
+    r.step(0.2, &[Some(mp), Some(destination(mp, 2.0, 4.0)), Some(b)]);
+    assert_eq!(r.commands_to(1, |k| *k == CommandKind::Retreat).len(), 2);
+}
+
+#[test]
+fn a_closer_actual_threat_re_pairs_a_busy_member() {
+    let mut r = Rig::started(load("slave_b_falls_behind.yaml"));
+    let mp = r.on_path(0, 50.0, 0.0);
+    let a = destination(mp, 2.0, 3.0);
+    let b = r.on_path(2, 50.0, 0.0);
+    r.step(0.2, &[Some(mp), Some(a), Some(b)]); // (master, A)
+    r.clear();
+    r.step(0.2, &[Some(mp), Some(a), Some(destination(a, 0.3, 2.0))]); // B 2 m from A
+    assert_eq!(
+        r.count(|k| matches!(
+            k,
+            EventKind::Tc2Violated {
+                holder: 1,
+                yielder: 2,
+                ..
+            }
+        )),
+        1
+    );
 }
 
 #[test]

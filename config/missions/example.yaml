@@ -75,8 +75,12 @@ method:
   path_model: spherical
   # Lead-in distance of X before the first waypoint, m. Default 20 (thesis).
   lead_in: 20.0
-  # StationKeeping radius used for waiting, m. Default 3.
-  station_keeping_radius: 3.0
+  # StationKeeping radius used for waiting, m. Default 10 (more than a LAUV coasts
+  # after its propeller stops, so it does not loop back to the centre).
+  station_keeping_radius: 10.0
+  # Completion radius of the vehicles' Goto, m: a retreat Goto aims this much
+  # beyond the retreat point so the vehicle does not stop short. Default 5.
+  goto_tolerance: 5.0
   # Speed synchronisation (kind: speed_sync): u_i = u_0 (1 + gain (s_master - s_i)/L)
   # with s/L the fraction of its own path covered, clamped to speed_limits.
   speed_sync:

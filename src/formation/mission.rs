@@ -249,6 +249,10 @@ pub struct MethodOptions {
     /// Radius of the StationKeeping used for waiting, m.
     #[serde(default = "defaults::station_keeping_radius")]
     pub station_keeping_radius: f64,
+    /// Completion radius of the vehicles' Goto, m: a retreat Goto aims this much
+    /// beyond the retreat point so the vehicle does not stop short of it.
+    #[serde(default = "defaults::goto_tolerance")]
+    pub goto_tolerance: f64,
     /// Speed-synchronisation options (used when `kind: speed_sync`).
     #[serde(default)]
     pub speed_sync: SpeedSyncOptions,
@@ -266,6 +270,7 @@ impl Default for MethodOptions {
             path_model: PathModel::default(),
             lead_in: defaults::lead_in(),
             station_keeping_radius: defaults::station_keeping_radius(),
+            goto_tolerance: defaults::goto_tolerance(),
             speed_sync: SpeedSyncOptions::default(),
         }
     }
@@ -319,9 +324,15 @@ pub mod defaults {
     pub fn lead_in() -> f64 {
         20.0
     }
-    /// StationKeeping radius for waits, m.
+    /// StationKeeping radius for waits, m: larger than the distance a LAUV coasts
+    /// after its propeller stops (about 8 m at 1 m/s), so that a waiting vehicle
+    /// comes to rest inside the circle instead of looping back to its centre.
     pub fn station_keeping_radius() -> f64 {
-        3.0
+        10.0
+    }
+    /// Goto completion radius, m (the LAUV simulator completes a Goto within 4 m).
+    pub fn goto_tolerance() -> f64 {
+        5.0
     }
 }
 

@@ -13,6 +13,7 @@
 
 pub mod controller;
 mod error;
+pub mod harness;
 pub mod imc_plan;
 pub mod mission;
 pub mod plan;

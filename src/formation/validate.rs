@@ -235,6 +235,7 @@ impl Mission {
         }
         in_range("method.lead_in", m.lead_in, 0.0, 10_000.0)?;
         positive("method.station_keeping_radius", m.station_keeping_radius)?;
+        in_range("method.goto_tolerance", m.goto_tolerance, 0.0, 1000.0)?;
         let s = &m.speed_sync;
         in_range("method.speed_sync.gain", s.gain, 0.0, 1000.0)?;
         in_range(

@@ -59,6 +59,8 @@ pub(crate) struct Member {
     pub current: Option<CurrentPlan>,
     pub arrived: bool,
     pub finished: bool,
+    /// The vehicle reported its current plan completed.
+    pub plan_done: bool,
     pub executing_at: Option<Time>,
     pub master_waits_used: u32,
     pub lagging: bool,
@@ -99,6 +101,7 @@ impl Member {
             current: None,
             arrived: false,
             finished: false,
+            plan_done: false,
             executing_at: None,
             master_waits_used: 0,
             lagging: false,

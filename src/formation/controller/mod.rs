@@ -49,7 +49,7 @@ use super::request::{
     Command, CommandKind, MemberId, PlanOp, PlanSpec, goto_plan, mission_plan_id, prepare_plan,
     resume_plan, retreat_plan, wait_plan,
 };
-use crate::geo::{Path, Wgs84, lead_in_point};
+use crate::geo::{Path, Wgs84, bearing, destination, haversine_distance, lead_in_point};
 
 /// Requests remembered for outcome tracking (oldest forgotten first).
 const REQUEST_HISTORY: usize = 256;
@@ -485,6 +485,7 @@ impl Controller {
                         request_id,
                     });
                     m.vehicle_progress = -1.0;
+                    m.plan_done = false;
                 }
                 PlanOp::Stop => m.current = None,
                 PlanOp::Load => {}
@@ -543,13 +544,14 @@ impl Controller {
         self.send(id, PlanOp::Start, Some(spec), kind);
     }
 
-    fn command_retreat(&mut self, id: MemberId, point: Wgs84) {
-        let spec = retreat_plan(
-            &self.members[id].base,
-            point,
-            self.mission.depth,
-            self.mission.speed,
-        );
+    /// Retreat to `point` at the highest allowed speed (getting apart is urgent).
+    /// The Goto target lies `goto_tolerance` further along the line from `from`,
+    /// so that the vehicle's own Goto completion radius does not stop it short.
+    fn command_retreat(&mut self, id: MemberId, from: Wgs84, point: Wgs84) {
+        let speed = self.mission.speed_limits.max;
+        let d = haversine_distance(from, point) + self.mission.method.goto_tolerance;
+        let target = destination(from, bearing(from, point), d);
+        let spec = retreat_plan(&self.members[id].base, target, self.mission.depth, speed);
         self.send(id, PlanOp::Start, Some(spec), CommandKind::Retreat);
     }
 

@@ -113,6 +113,7 @@ fn plan_control_state(
     if !completed || !m.active {
         return;
     }
+    m.plan_done = true;
     match (phase, kind) {
         (Phase::Preparing, CommandKind::Prepare) if !m.arrived => {
             m.arrived = true;

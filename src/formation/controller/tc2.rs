@@ -41,6 +41,28 @@ fn release_distance(c: &Controller) -> f64 {
     d_min * (1.0 + (1.0 - rf) * (c.mission.method.retreat_factor - 1.0))
 }
 
+/// Distance of the retreat point from the other vehicle: `retreat_factor * d_min`,
+/// but never closer to it than the yielder already is (a predicted conflict is
+/// found while still farther apart than that): then the current distance plus
+/// `(retreat_factor - 1) d_min`.
+fn retreat_distance(c: &Controller, current: f64) -> f64 {
+    let d_min = c.mission.constraints.d_min;
+    let rf = c.mission.method.retreat_factor;
+    (rf * d_min).max(current + (rf - 1.0) * d_min)
+}
+
+/// End the avoidance of the pair (a, b) without a clearance event (re-pairing).
+fn release_pair(c: &mut Controller, a: MemberId, b: MemberId, now: Time) {
+    for id in [a, b] {
+        if matches!(
+            c.members[id].behaviour,
+            Behaviour::CollisionAvoidance { .. }
+        ) {
+            tc1::resume(c, id, now);
+        }
+    }
+}
+
 pub(super) fn check(c: &mut Controller, now: Time) {
     let d_min = c.mission.constraints.d_min;
     let horizon = c.mission.method.prediction_horizon;
@@ -74,6 +96,12 @@ pub(super) fn check(c: &mut Controller, now: Time) {
                 ) {
                     tc1::resume(c, other, now);
                 }
+            } else if c.members[id].plan_done {
+                // Retreat finished but still too close (the other drifted): retreat
+                // again from the new geometry.
+                let d = retreat_distance(c, haversine_distance(p, q));
+                let retreat = destination(q, bearing(q, p), d);
+                c.command_retreat(id, q, retreat);
             }
         }
     }
@@ -85,11 +113,15 @@ pub(super) fn check(c: &mut Controller, now: Time) {
             if !a.usable() || !b.usable() || a.finished || b.finished {
                 continue;
             }
-            if matches!(a.behaviour, Behaviour::CollisionAvoidance { .. })
-                || matches!(b.behaviour, Behaviour::CollisionAvoidance { .. })
-            {
-                continue;
+            let partner = |m: &super::member::Member| match m.behaviour {
+                Behaviour::CollisionAvoidance { other, .. } => Some(other),
+                _ => None,
+            };
+            let (pa_, pb_) = (partner(a), partner(b));
+            if pa_ == Some(j) {
+                continue; // this pair is already being handled
             }
+            let busy = pa_.is_some() || pb_.is_some();
             let dx = b.xy[0] - a.xy[0];
             let dy = b.xy[1] - a.xy[1];
             let reach = d_min + horizon * (a.speed + b.speed) + 1.0;
@@ -101,11 +133,18 @@ pub(super) fn check(c: &mut Controller, now: Time) {
             };
             let distance = haversine_distance(pa, pb);
             let now_violated = distance <= d_min;
-            let predicted = !now_violated && horizon > 0.0 && {
+            // A member busy with another pair is re-paired only for an actual
+            // violation (the nearer threat wins), never for a prediction.
+            let predicted = !now_violated && !busy && horizon > 0.0 && {
                 let (d, t) = cpa(c, i, j, horizon);
                 d <= d_min && t > 0.0
             };
             if now_violated || predicted {
+                for id in [i, j] {
+                    if let Some(old) = partner(&c.members[id]) {
+                        release_pair(c, id, old, now);
+                    }
+                }
                 start_avoidance(c, i, j, distance, predicted, now);
             }
         }
@@ -137,8 +176,7 @@ fn start_avoidance(
     let (Some(ph), Some(py)) = (c.members[holder].position, c.members[yielder].position) else {
         return;
     };
-    let d = c.mission.method.retreat_factor * c.mission.constraints.d_min;
-    let retreat = destination(ph, bearing(ph, py), d);
+    let retreat = destination(ph, bearing(ph, py), retreat_distance(c, distance));
     c.members[holder].behaviour = Behaviour::CollisionAvoidance {
         other: yielder,
         yielding: false,
@@ -148,7 +186,7 @@ fn start_avoidance(
         yielding: true,
     };
     c.command_wait(holder);
-    c.command_retreat(yielder, retreat);
+    c.command_retreat(yielder, ph, retreat);
     c.emit(
         now,
         EventKind::Tc2Violated {

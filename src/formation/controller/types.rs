@@ -123,7 +123,8 @@ pub enum ReplyType {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Input<'a> {
     /// Position (from EstimatedState with DUNE's displace), speed over ground (m/s)
-    /// and heading (rad clockwise from north).
+    /// and course over ground (rad clockwise from north; from EstimatedState vx/vy,
+    /// or the heading psi when nearly stopped). Used for TC2 prediction.
     Navigation {
         /// Member.
         member: MemberId,
@@ -131,7 +132,7 @@ pub enum Input<'a> {
         position: Wgs84,
         /// Speed over ground, m/s.
         speed: f64,
-        /// Course/heading, rad clockwise from north.
+        /// Course over ground, rad clockwise from north.
         heading: f64,
     },
     /// VehicleState.

@@ -1,0 +1,378 @@
+//! Scenario harness on a virtual clock: N simulated LAUVs (the simulator's
+//! sans-IO [`SimVehicle`], with DUNE's plan engine) plus the controller, joined by
+//! a bridge model with delays, dropped messages, retries and "never acknowledged"
+//! FAILUREs; scripted faults; metrics for the comparison report.
+//!
+//! Deterministic: one seeded RNG, ordered queues, no clock. The same scenario and
+//! variant give the same events, commands and metrics every time.
+//!
+//! (This module depends on `sim` for the vehicles; the controller itself does not.)
+
+mod bridge;
+mod metrics;
+pub mod report;
+pub mod scenarios;
+
+use rand::SeedableRng;
+use rand::rngs::SmallRng;
+
+pub use metrics::Metrics;
+
+use super::Controller;
+use super::controller::{Event, EventKind, Input, Phase};
+use super::error::FormationError;
+use super::mission::{Method, MethodOptions, Mission};
+use super::request::{Command, MemberId};
+use crate::geo::{Ned, Wgs84, bearing, displace};
+use crate::sim::engine::{SimVehicle, SimVehicleConfig};
+use crate::sim::faults::Fault as SimFault;
+
+/// Virtual epoch of every run (any value works; an epoch keeps headers realistic).
+pub const T0: f64 = 1_700_000_000.0;
+
+/// Network and loop knobs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Knobs {
+    /// Simulation step, s.
+    pub dt: f64,
+    /// Controller tick period, s (thesis: 5 Hz).
+    pub tick: f64,
+    /// Delay of every observation (vehicle -> controller), s.
+    pub obs_delay: f64,
+    /// Delay of every command (controller -> vehicle), s.
+    pub cmd_delay: f64,
+    /// Probability that one message (either way) is lost.
+    pub drop: f64,
+    /// RNG seed.
+    pub seed: u64,
+    /// The bridge re-sends a request not acknowledged within this, s.
+    pub ack_timeout: f64,
+    /// Attempts before the bridge reports FAILURE ("never acknowledged").
+    pub attempts: u32,
+}
+
+impl Default for Knobs {
+    fn default() -> Self {
+        Self {
+            dt: 0.1,
+            tick: 0.2,
+            obs_delay: 0.0,
+            cmd_delay: 0.0,
+            drop: 0.0,
+            seed: 1,
+            ack_timeout: 1.0,
+            attempts: 3,
+        }
+    }
+}
+
+/// A scripted action.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// Inject a simulator fault (stop, speed degradation, error, current...).
+    Fault {
+        /// Vehicle (member id).
+        vehicle: MemberId,
+        /// The fault.
+        fault: SimFault,
+    },
+    /// Cut every message of a vehicle, both ways, for `duration` s.
+    LinkLoss {
+        /// Vehicle.
+        vehicle: MemberId,
+        /// How long, s.
+        duration: f64,
+    },
+    /// Operator detaches a member.
+    Detach(MemberId),
+    /// Operator attaches a member back.
+    Attach(MemberId),
+    /// Someone else sends `vehicle` a Goto towards `toward`'s current position
+    /// (a wrong plan from another console): provokes a near-collision.
+    Rogue {
+        /// Vehicle sent astray.
+        vehicle: MemberId,
+        /// Target vehicle.
+        toward: MemberId,
+    },
+}
+
+/// An action at a time after the mission start.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scripted {
+    /// Seconds after START.
+    pub at: f64,
+    /// What.
+    pub action: Action,
+}
+
+/// How the team starts.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Start {
+    /// Spawned at the lead-in points X, prepare `[X, A]`, start when all arrived.
+    Prepared,
+    /// Spawned at each first waypoint A moved by an offset (metres north, east),
+    /// started at once without prepare.
+    Direct(Vec<Ned>),
+}
+
+/// A scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Short name.
+    pub name: &'static str,
+    /// What it shows.
+    pub description: &'static str,
+    /// The mission (its method options are replaced by the variant's).
+    pub mission: Mission,
+    /// Start mode.
+    pub start: Start,
+    /// Scripted actions.
+    pub script: Vec<Scripted>,
+    /// Knobs.
+    pub knobs: Knobs,
+    /// Longest mission time simulated after START, s.
+    pub max_time: f64,
+}
+
+/// The method settings compared by the report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variant {
+    /// The thesis: stop-and-wait, vehicle progress, STOP to wait, distance band,
+    /// no hysteresis (resume_fraction 1).
+    Seed,
+    /// Stop-and-wait with our defaults: geometric progress, station keeping,
+    /// position error, hysteresis 0.5.
+    Ours,
+    /// Speed synchronisation with our defaults.
+    SpeedSync,
+}
+
+impl Variant {
+    /// Every variant, in report order.
+    pub const ALL: [Variant; 3] = [Variant::Seed, Variant::Ours, Variant::SpeedSync];
+
+    /// Report label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Variant::Seed => "seed",
+            Variant::Ours => "ours",
+            Variant::SpeedSync => "speed-sync",
+        }
+    }
+
+    /// The mission with this variant's method settings (the scenario's
+    /// prediction horizon and retreat factor are kept).
+    pub fn apply(self, m: &Mission) -> Mission {
+        let mut m = m.clone();
+        let keep = m.method;
+        let mut opts = match self {
+            Variant::Seed => MethodOptions::seed(),
+            Variant::Ours => MethodOptions::default(),
+            Variant::SpeedSync => MethodOptions {
+                kind: Method::SpeedSync,
+                ..MethodOptions::default()
+            },
+        };
+        opts.prediction_horizon = keep.prediction_horizon;
+        opts.retreat_factor = keep.retreat_factor;
+        opts.lead_in = keep.lead_in;
+        m.method = opts;
+        m.constraints.resume_fraction = match self {
+            Variant::Seed => 1.0,
+            _ => super::mission::defaults::resume_fraction(),
+        };
+        m
+    }
+}
+
+/// What a run produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// Every event, in order (times in seconds after [`T0`]).
+    pub events: Vec<Event>,
+    /// Every command the controller issued, with its time after [`T0`].
+    pub commands: Vec<(f64, Command)>,
+    /// Mission start time after [`T0`] (None if never started).
+    pub start_time: Option<f64>,
+    /// Metrics.
+    pub metrics: Metrics,
+    /// Final phase.
+    pub phase: Phase,
+}
+
+impl Run {
+    /// Events of one kind (predicate), with their time after START.
+    pub fn events_where(&self, f: impl Fn(&EventKind) -> bool) -> Vec<(f64, EventKind)> {
+        let s = self.start_time.unwrap_or(0.0);
+        self.events
+            .iter()
+            .filter(|e| f(&e.kind))
+            .map(|e| (e.time - s, e.kind))
+            .collect()
+    }
+}
+
+/// Run one scenario with one variant.
+pub fn run(sc: &Scenario, variant: Variant) -> Result<Run, FormationError> {
+    let mission = variant.apply(&sc.mission);
+    mission.validate()?;
+    let plan = super::plan::plan_team(&mission)?;
+    let k = sc.knobs;
+    let mut rng = SmallRng::seed_from_u64(k.seed);
+
+    // Vehicles at X (prepared) or at A + offset (direct), heading along the first leg.
+    let mut vehicles: Vec<SimVehicle> = plan
+        .members
+        .iter()
+        .enumerate()
+        .map(|(i, mp)| {
+            let w = mp.path.waypoints();
+            let (a, b) = (
+                w.first().copied().unwrap_or_default(),
+                w.get(1).copied().unwrap_or_default(),
+            );
+            let start: Wgs84 = match &sc.start {
+                Start::Prepared => mp.lead_in,
+                Start::Direct(offsets) => displace(a, offsets.get(i).copied().unwrap_or_default()),
+            };
+            let mut cfg = SimVehicleConfig::new(
+                &mp.name,
+                0x0100 + i as u16,
+                Wgs84 {
+                    height: 0.0,
+                    ..start
+                },
+            );
+            cfg.heading_rad = bearing(a, b);
+            cfg.rates.estimated_state_hz = 5.0;
+            SimVehicle::new(cfg)
+        })
+        .collect();
+
+    // Boot the vehicles (DUNE refuses plans in BOOT).
+    let mut t = 0.0;
+    while t < 3.0 {
+        for v in vehicles.iter_mut() {
+            v.step(T0 + t);
+            v.drain_outputs();
+        }
+        t += k.dt;
+    }
+
+    let mut c = Controller::new(mission.clone(), t)?;
+    let mut net = bridge::Bridge::new(vehicles.len());
+    let mut out = Run {
+        events: Vec::new(),
+        commands: Vec::new(),
+        start_time: None,
+        metrics: Metrics::default(),
+        phase: c.phase(),
+    };
+    let mut acc = metrics::Accumulator::default();
+    let mut positions: Vec<Wgs84> = Vec::with_capacity(vehicles.len());
+    match sc.start {
+        Start::Prepared => c.prepare(t)?,
+        Start::Direct(_) => {
+            c.start(t)?;
+            out.start_time = Some(t);
+        }
+    }
+    let mut script: Vec<&Scripted> = sc.script.iter().collect();
+    script.sort_by(|a, b| a.at.total_cmp(&b.at));
+    let mut next_action = 0;
+    let mut next_tick = t;
+    let mut end_at: Option<f64> = None;
+    let prepare_deadline = t + 300.0;
+
+    loop {
+        t += k.dt;
+        // Scripted actions (relative to START).
+        if let Some(s0) = out.start_time {
+            while let Some(s) = script.get(next_action).filter(|s| s0 + s.at <= t + 1e-9) {
+                apply_action(&s.action, &mut c, &mut vehicles, &mut net, t);
+                next_action += 1;
+            }
+        }
+        // Commands due at the vehicles, vehicles stepped, observations queued.
+        net.deliver_commands(&mut vehicles, t);
+        for (i, v) in vehicles.iter_mut().enumerate() {
+            v.step(T0 + t);
+            while let Some(pkt) = v.poll_output() {
+                net.observe(i, pkt, t, &k, &mut rng);
+            }
+        }
+        net.deliver_observations(&mut c, t);
+        net.bridge_timeouts(&mut c, t, &k, &mut rng);
+        for (i, up) in net.link_changes(t) {
+            c.handle_input(Input::Link { member: i, up }, t);
+        }
+        if t + 1e-9 >= next_tick {
+            next_tick += k.tick;
+            c.tick(t);
+            while let Some(cmd) = c.poll_command() {
+                net.send(&cmd, t, &k, &mut rng);
+                out.commands.push((t, cmd));
+            }
+            while let Some(e) = c.poll_event() {
+                out.events.push(e);
+            }
+            if c.phase() == Phase::Ready && out.start_time.is_none() {
+                c.start(t)?;
+                out.start_time = Some(t);
+                while let Some(cmd) = c.poll_command() {
+                    net.send(&cmd, t, &k, &mut rng);
+                    out.commands.push((t, cmd));
+                }
+            }
+            if c.phase() == Phase::Running {
+                positions.clear();
+                positions.extend(vehicles.iter().map(|v| v.state().position));
+                acc.sample(c.status(), c.team_plan(), &positions, k.tick);
+                acc.sample_separation(c.status(), &positions);
+            }
+        }
+        match (c.phase(), end_at) {
+            (Phase::Done | Phase::Aborted, None) => end_at = Some(t + 5.0),
+            (_, Some(e)) if t >= e => break,
+            _ => {}
+        }
+        let limit = out.start_time.map_or(prepare_deadline, |s| s + sc.max_time);
+        if t >= limit && end_at.is_none() {
+            break;
+        }
+    }
+    out.phase = c.phase();
+    out.metrics = acc.finish(&out, c.phase());
+    Ok(out)
+}
+
+fn apply_action(
+    a: &Action,
+    c: &mut Controller,
+    vehicles: &mut [SimVehicle],
+    net: &mut bridge::Bridge,
+    t: f64,
+) {
+    match a {
+        Action::Fault { vehicle, fault } => {
+            if let Some(v) = vehicles.get_mut(*vehicle) {
+                // Scenario faults are written by us and valid.
+                let _ = v.inject(fault, T0 + t);
+            }
+        }
+        Action::LinkLoss { vehicle, duration } => net.cut(*vehicle, t, *duration),
+        Action::Detach(m) => {
+            let _ = c.detach(*m, t);
+        }
+        Action::Attach(m) => {
+            let _ = c.attach(*m, t);
+        }
+        Action::Rogue { vehicle, toward } => {
+            let target = vehicles.get(*toward).map(|v| v.state().position);
+            if let (Some(target), Some(v)) = (target, vehicles.get_mut(*vehicle)) {
+                bridge::send_rogue(v, target, t);
+            }
+        }
+    }
+}
