@@ -117,6 +117,31 @@ async fn plan_control_acknowledged_later_replies_reach_subscribers() {
 }
 
 #[tokio::test]
+async fn replies_to_others_or_for_another_op_do_not_count() {
+    let vehicle = TcpVehicle::start().await;
+    vehicle
+        .behaviour
+        .decoy_replies
+        .store(true, Ordering::SeqCst);
+    let link = link::spawn(fast_config(vehicle.url()));
+    let mut packets = link.subscribe();
+    let outcome = link.plan_control(start_request()).await.unwrap();
+    assert_eq!(outcome.final_reply.r#type, PlanControlType::SUCCESS);
+    assert_eq!(outcome.final_reply.info.to_string_lossy(), "plan loaded");
+    assert_eq!(outcome.replies.len(), 1);
+    // The decoys did arrive (subscribers see everything), they just did not match.
+    let mut decoys = 0;
+    while let Ok(p) = packets.try_recv() {
+        if let Message::PlanControl(pc) = &p.message
+            && pc.r#type == PlanControlType::FAILURE
+        {
+            decoys += 1;
+        }
+    }
+    assert_eq!(decoys, 2);
+}
+
+#[tokio::test]
 async fn lost_requests_are_resent_until_acknowledged() {
     let vehicle = TcpVehicle::start().await;
     vehicle.behaviour.drop_requests.store(2, Ordering::SeqCst);
@@ -312,4 +337,22 @@ async fn invalid_config_gives_a_closed_handle() {
         link.plan_control(start_request()).await,
         Err(LinkError::Closed)
     ));
+}
+
+#[tokio::test]
+async fn garbage_on_the_wire_through_a_relay() {
+    let vehicle = TcpVehicle::start().await;
+    let relay = Relay::start(vehicle.addr).await;
+    let link = link::spawn(fast_config(relay.url()));
+    wait_state(&link, WAIT, |s| s.up).await;
+    for _ in 0..3 {
+        relay.inject.lock().unwrap().extend(garbage(100));
+        tokio::time::sleep(Duration::from_millis(120)).await;
+    }
+    let s = wait_state(&link, WAIT, |s| s.counters.crc_errors >= 3).await;
+    assert!(s.counters.resync_bytes >= 300, "{:?}", s.counters);
+    let before = s.counters.rx_packets;
+    let s = wait_state(&link, WAIT, |s| s.counters.rx_packets > before + 5).await;
+    assert!(s.up);
+    assert_eq!(s.counters.reconnects, 0);
 }
