@@ -6,6 +6,15 @@
 //! than one read chunk plus one partial frame in memory. [`LsfWriter`] writes
 //! frames (plain or gzip) the way DUNE does.
 
+// Input-facing code: no panics, indexing or unchecked arithmetic on data.
+#![deny(
+    clippy::indexing_slicing,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::arithmetic_side_effects
+)]
+
 use std::fs::File;
 use std::io::{self, BufWriter, Read, Write};
 use std::ops::ControlFlow;
@@ -35,15 +44,15 @@ pub fn is_gzip(head: &[u8]) -> bool {
 pub fn decompressing_reader<'a, R: Read + 'a>(mut reader: R) -> io::Result<Box<dyn Read + 'a>> {
     let mut head = [0u8; 2];
     let mut filled = 0;
-    while filled < head.len() {
-        match reader.read(&mut head[filled..]) {
+    while let Some(rest) = head.get_mut(filled..).filter(|r| !r.is_empty()) {
+        match reader.read(rest) {
             Ok(0) => break,
-            Ok(n) => filled += n,
+            Ok(n) => filled = filled.saturating_add(n).min(head.len()),
             Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
             Err(e) => return Err(e),
         }
     }
-    let gzip = is_gzip(&head[..filled]);
+    let gzip = is_gzip(head.get(..filled).unwrap_or_default());
     let whole = io::Cursor::new(head).take(filled as u64).chain(reader);
     if gzip {
         Ok(Box::new(MultiGzDecoder::new(whole)))
@@ -266,8 +275,8 @@ impl<W: Write> LsfWriter<W> {
             Sink::Plain(w) => w.write_all(frame)?,
             Sink::Gzip(w) => w.write_all(frame)?,
         }
-        self.frames += 1;
-        self.bytes += frame.len() as u64;
+        self.frames = self.frames.saturating_add(1);
+        self.bytes = self.bytes.saturating_add(frame.len() as u64);
         Ok(())
     }
 

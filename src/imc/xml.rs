@@ -8,6 +8,15 @@
 //! field is its `abbrev` attribute and the name of a message is its `abbrev`;
 //! those are the names used here and in JSON.
 
+// Input-facing code: no panics, indexing or unchecked arithmetic on data.
+#![deny(
+    clippy::indexing_slicing,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::arithmetic_side_effects
+)]
+
 mod codec;
 mod parse;
 

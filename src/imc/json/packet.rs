@@ -1,5 +1,14 @@
 //! Frames to JSON lines (and summary lines), JSON lines back to frames.
 
+// Input-facing code: no panics, indexing or unchecked arithmetic on data.
+#![deny(
+    clippy::indexing_slicing,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::arithmetic_side_effects
+)]
+
 use std::fmt::Write as _;
 
 use base64::Engine as _;
@@ -482,6 +491,8 @@ pub fn utc_time(t: f64) -> String {
 
 /// Proleptic Gregorian date of a day count since 1970-01-01 (the well-known
 /// era-based conversion: 400-year eras of 146 097 days).
+// `days` is bounded by the range check in `utc_time` (years 0..9999): no overflow.
+#[allow(clippy::arithmetic_side_effects)]
 fn civil_from_days(days: i64) -> (i64, i64, i64) {
     let z = days + 719_468;
     let era = z.div_euclid(146_097);
@@ -497,7 +508,12 @@ fn civil_from_days(days: i64) -> (i64, i64, i64) {
 
 #[cfg(test)]
 mod tests {
-    #![allow(clippy::unwrap_used)]
+    #![allow(
+        clippy::unwrap_used,
+        clippy::indexing_slicing,
+        clippy::panic,
+        clippy::arithmetic_side_effects
+    )]
     use super::*;
 
     #[test]

@@ -2,6 +2,15 @@
 //! order) and JSON back to [`Value`] trees, both guided by a message
 //! definition for enumeration names and exact IMC types.
 
+// Input-facing code: no panics, indexing or unchecked arithmetic on data.
+#![deny(
+    clippy::indexing_slicing,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::arithmetic_side_effects
+)]
+
 use std::borrow::Cow;
 
 use base64::Engine as _;
@@ -484,7 +493,12 @@ pub(super) fn write_json<T: Serialize>(out: &mut Vec<u8>, value: &T) {
 
 #[cfg(test)]
 mod tests {
-    #![allow(clippy::unwrap_used)]
+    #![allow(
+        clippy::unwrap_used,
+        clippy::indexing_slicing,
+        clippy::panic,
+        clippy::arithmetic_side_effects
+    )]
     use super::*;
 
     fn f32_roundtrip(x: f32) -> f32 {

@@ -3,6 +3,15 @@
 //! ([`crate::imc::wire`]) so that a run-time message is read exactly like a
 //! compiled one (same byte orders, same bounds, same nesting limit).
 
+// Input-facing code: no panics, indexing or unchecked arithmetic on data.
+#![deny(
+    clippy::indexing_slicing,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::arithmetic_side_effects
+)]
+
 use std::borrow::Cow;
 
 use super::{Definitions, FieldSpec, ImcType, MessageSpec};

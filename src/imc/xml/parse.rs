@@ -2,6 +2,15 @@
 //! quick-xml, then resolution of `enum-def`/`bitfield-def` references (global
 //! definitions may come after the messages that use them).
 
+// Input-facing code: no panics, indexing or unchecked arithmetic on data.
+#![deny(
+    clippy::indexing_slicing,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::arithmetic_side_effects
+)]
+
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -323,7 +332,12 @@ fn required(
 
 #[cfg(test)]
 mod tests {
-    #![allow(clippy::unwrap_used)]
+    #![allow(
+        clippy::unwrap_used,
+        clippy::indexing_slicing,
+        clippy::panic,
+        clippy::arithmetic_side_effects
+    )]
     use super::*;
 
     const SMALL: &str = r#"<?xml version="1.0"?>
