@@ -39,6 +39,7 @@ async fn dump(args: &[&str]) -> std::process::Output {
         .args(args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
+        .kill_on_drop(true)
         .spawn()
         .unwrap();
     tokio::time::timeout(Duration::from_secs(60), child.wait_with_output())
@@ -87,9 +88,13 @@ async fn dump_stops_after_count_or_duration() {
 
 #[tokio::test]
 async fn dump_reports_bad_urls_and_refused_connections() {
-    let output = dump(&["udp://127.0.0.1:1"]).await;
+    let output = dump(&["ws://127.0.0.1:1"]).await;
     assert_eq!(output.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&output.stderr).contains("unsupported URL"));
+    // Our UDP identity must be a CCU address.
+    let output = dump(&["--imc-id", "0x0001", "udp://127.0.0.1:6002"]).await;
+    assert_eq!(output.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("own_imc_id"));
     // A port nobody listens on (bound, then released).
     let port = {
         let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
@@ -98,4 +103,49 @@ async fn dump_reports_bad_urls_and_refused_connections() {
     let output = dump(&[&format!("tcp://127.0.0.1:{port}")]).await;
     assert_eq!(output.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&output.stderr).contains("cannot connect"));
+}
+
+#[tokio::test]
+async fn dump_joins_a_udp_transport_through_the_link() {
+    // A fake vehicle UDP transport: answers the first datagram it gets (our
+    // Heartbeat) with frames of the real log, one per datagram.
+    let vehicle = tokio::net::UdpSocket::bind("127.0.0.1:0").await.unwrap();
+    let url = format!("udp://{}?discovery=none", vehicle.local_addr().unwrap());
+    let frames: Vec<Vec<u8>> = frames_of(&log_bytes())
+        .into_iter()
+        .filter(|f| u16::from_le_bytes([f[14], f[15]]) == 0x00D1)
+        .take(40)
+        .collect();
+    let sent = frames.clone();
+    let server = tokio::spawn(async move {
+        let mut buf = [0u8; 2048];
+        let (n, peer) = vehicle.recv_from(&mut buf).await.unwrap();
+        assert!(n >= 22, "an IMC frame from the tool");
+        for f in &sent {
+            vehicle.send_to(f, peer).await.unwrap();
+            tokio::time::sleep(Duration::from_millis(2)).await;
+        }
+        buf[..n].to_vec()
+    });
+    let output = dump(&[
+        "--count",
+        "40",
+        "--duration",
+        "20",
+        "--imc-id",
+        "0x4101",
+        &url,
+    ])
+    .await;
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let first = server.await.unwrap();
+    let hello = json_lines(&run_ok(&["decode", "-q"], &first)).remove(0);
+    assert_eq!(hello["src"], 0x4101, "{hello}");
+    let lines = json_lines(&output.stdout);
+    assert_eq!(lines.len(), 40);
+    assert_eq!(run_ok(&["encode"], &output.stdout), frames.concat());
 }

@@ -51,7 +51,12 @@ pub enum Command {
     /// Connects to a live IMC stream and prints its packets.
     ///
     /// URL is `tcp://HOST:PORT` (for instance DUNE's BackSeat server,
-    /// tcp://127.0.0.1:6006). Runs until the peer closes, --count packets or
+    /// tcp://127.0.0.1:6006): the raw frames are printed, byte order
+    /// included. Or `udp://HOST:PORT[?local_port=N&discovery=...]` (DUNE's
+    /// UDP transport, 6002): the tool then joins as a CCU through the `link`
+    /// module (Announce to the discovery ports, Heartbeat every second, see
+    /// --imc-id) and prints the packets the vehicle sends, re-encoded
+    /// little-endian. Runs until the peer closes (TCP), --count packets or
     /// --duration seconds, whichever comes first.
     Dump(DumpArgs),
     /// Per-message statistics of a log: count, time span, rate and bytes.
@@ -117,6 +122,12 @@ pub struct DumpArgs {
     /// Stop after this many seconds.
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
+    /// Our IMC address on udp:// links (CCU range 0x4000-0x5FFF; decimal or 0x hex).
+    #[arg(long, default_value = "0x4F00", value_parser = parse_imc_id)]
+    pub imc_id: u16,
+    /// Our system name in the Announce of udp:// links.
+    #[arg(long, default_value = "imc-tool")]
+    pub name: String,
     /// Definitions for messages the tool does not know (PATH only; `auto` has
     /// no log folder to look in).
     #[command(flatten)]
@@ -134,4 +145,13 @@ pub struct StatsArgs {
     /// Names for message ids without a compiled definition.
     #[command(flatten)]
     pub xml: XmlArgs,
+}
+
+/// An IMC address: decimal or `0x` hexadecimal.
+fn parse_imc_id(text: &str) -> Result<u16, String> {
+    let parsed = match text.strip_prefix("0x").or_else(|| text.strip_prefix("0X")) {
+        Some(hex) => u16::from_str_radix(hex, 16),
+        None => text.parse::<u16>(),
+    };
+    parsed.map_err(|e| format!("{text:?} is not an IMC address (0-65535, or 0x0000-0xFFFF): {e}"))
 }
