@@ -305,3 +305,43 @@ fn auto_uses_the_imc_xml_of_the_log_folder() {
     );
     assert!(encoded == log_bytes());
 }
+
+#[test]
+fn compiled_message_with_a_nested_xml_only_message_falls_back_to_xml() {
+    // PlanControl (compiled) carrying an EulerAngles (only in IMC.xml): the typed
+    // decoder cannot know the nested length, the IMC.xml definitions can.
+    let mut xml = std::fs::read_to_string(test_xml_path()).unwrap();
+    let generated = xml_of_compiled(0, Some(559));
+    let plan_control = generated
+        .trim_start_matches("<messages version=\"generated\">\n")
+        .trim_end_matches("</messages>\n");
+    xml = xml.replace("</messages>", &format!("{plan_control}</messages>"));
+    let dir = tempfile::tempdir().unwrap();
+    let xml_path = dir.path().join("IMC.xml");
+    std::fs::write(&xml_path, xml).unwrap();
+    let xml_path = xml_path.to_str().unwrap();
+
+    let mut p = vec![0, 0, 8, 0, 0, 0, 0, 0];
+    p.extend_from_slice(&254u16.to_le_bytes());
+    for v in [12.5f64, 0.1, -0.2, 1.5, 1.4] {
+        p.extend_from_slice(&v.to_le_bytes());
+    }
+    p.extend_from_slice(&[1, 0, b'!']);
+    let input = frame(559, p);
+
+    let raw = json_lines(&run_ok(&["decode", "-q"], &input)).remove(0);
+    assert!(raw["msg"].is_null());
+    assert!(
+        raw["decode_error"].as_str().unwrap().contains("254"),
+        "{raw}"
+    );
+
+    let stdout = run_ok(&["decode", "-q", "--imc-xml", xml_path], &input);
+    let line = json_lines(&stdout).remove(0);
+    assert_eq!(line["msg"], "PlanControl");
+    assert_eq!(line["fields"]["type"], "REQUEST");
+    assert_eq!(line["fields"]["arg"]["msg"], "EulerAngles");
+    assert_eq!(line["fields"]["arg"]["fields"]["time"], 12.5);
+    assert_eq!(line["fields"]["info"], "!");
+    assert_eq!(run_ok(&["encode", "--imc-xml", xml_path], &stdout), input);
+}
