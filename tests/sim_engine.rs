@@ -719,3 +719,110 @@ fn progress_is_unknown_for_cyclic_plans() {
                 && s.plan_eta == -1)
     );
 }
+
+#[test]
+fn calibrate_flag_calibrates_first_without_an_executing_reply() {
+    let mut h = Harness::new();
+    let spec = goto_plan("cal", &[offset(origin(), 80.0, 0.0)], 1.5);
+    let mut pc = request(
+        PlanControlOp::START,
+        3,
+        "cal",
+        Some(Message::PlanSpecification(spec)),
+    );
+    pc.flags = imc_ros2::imc::PlanControlFlags::CALIBRATE;
+    let r = replies(&h.send(pc));
+    assert_eq!(r, vec![(PlanControlType::SUCCESS, 3, "plan loaded".into())]);
+    h.run(1.0);
+    assert_eq!(h.v.op_mode(), VehicleStateOpMode::CALIBRATION);
+    assert_eq!(h.v.plan_state(), PlanControlStateState::INITIALIZING);
+    // Progress during calibration is known and small (calibration is part of the total).
+    let cal_progress: Vec<f32> = h
+        .log
+        .iter()
+        .filter_map(|p| match &p.message {
+            Message::PlanControlState(s)
+                if s.state == PlanControlStateState::INITIALIZING && s.plan_progress >= 0.0 =>
+            {
+                Some(s.plan_progress)
+            }
+            _ => None,
+        })
+        .collect();
+    assert!(
+        !cal_progress.is_empty() && cal_progress.iter().all(|p| *p < 10.0),
+        "{cal_progress:?}"
+    );
+    h.clear();
+    h.run(3.0);
+    assert_eq!(h.v.op_mode(), VehicleStateOpMode::MANEUVER);
+    assert_eq!(h.v.plan_state(), PlanControlStateState::EXECUTING);
+    assert!(
+        replies(&h.log).is_empty(),
+        "no reply when the maneuver starts after calibration"
+    );
+}
+
+#[test]
+fn a_new_start_replaces_the_running_plan() {
+    let mut h = Harness::new();
+    let first = goto_plan("first", &[offset(origin(), 500.0, 0.0)], 1.5);
+    h.send(request(
+        PlanControlOp::START,
+        1,
+        "first",
+        Some(Message::PlanSpecification(first)),
+    ));
+    h.run(5.0);
+    let second = goto_plan("second", &[offset(origin(), 0.0, 20.0)], 1.5);
+    let r = replies(&h.send(request(
+        PlanControlOp::START,
+        2,
+        "second",
+        Some(Message::PlanSpecification(second)),
+    )));
+    assert_eq!(r.iter().map(|x| x.1).collect::<Vec<_>>(), vec![2, 2]);
+    let done = h.run_until(
+        120.0,
+        |p| matches!(&p.message, Message::PlanControl(pc) if pc.info == "plan completed"),
+    );
+    let Message::PlanControl(pc) = &done.unwrap().message else {
+        unreachable!()
+    };
+    assert_eq!(
+        (pc.request_id, pc.plan_id.to_string()),
+        (2, "second".to_string())
+    );
+}
+
+#[test]
+fn entity_list_query_is_answered_and_entities_report_each_second() {
+    let mut h = Harness::new();
+    let q = imc_ros2::imc::EntityList {
+        op: imc_ros2::imc::EntityListOp::QUERY,
+        list: "".into(),
+    };
+    let out = h.send(q);
+    let rep = out
+        .iter()
+        .find_map(|p| match &p.message {
+            Message::EntityList(e) if e.op == imc_ros2::imc::EntityListOp::REPORT => {
+                Some(e.list.to_string())
+            }
+            _ => None,
+        })
+        .unwrap();
+    assert!(
+        rep.contains("Plan Engine=5") && rep.contains("Navigation=3"),
+        "{rep}"
+    );
+    h.clear();
+    h.run(10.0);
+    let es: Vec<_> = h.log.iter().filter(|p| p.message.id() == 1).collect();
+    assert!(
+        (50..=55).contains(&es.len()),
+        "{} EntityState in 10 s",
+        es.len()
+    );
+    assert!(es.iter().all(|p| matches!(&p.message, Message::EntityState(s) if s.state == imc_ros2::imc::EntityStateState::NORMAL)));
+}

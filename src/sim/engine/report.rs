@@ -2,9 +2,9 @@
 //! Heartbeat, Announce, PlanDB BOOT, EntityList replies.
 
 use crate::imc::{
-    Announce, CLoopsMask, EntityList, EntityListOp, EstimatedState, Header, Heartbeat, Message,
-    Plaintext, PlanControlState, PlanDB, PlanDBOp, PlanDBType, SystemType, VehicleState,
-    VehicleStateFlags, VehicleStateOpMode, addr,
+    Announce, CLoopsMask, EntityList, EntityListOp, EntityState, EntityStateState, EstimatedState,
+    Header, Heartbeat, Message, Plaintext, PlanControlState, PlanDB, PlanDBOp, PlanDBType,
+    SystemType, VehicleState, VehicleStateFlags, VehicleStateOpMode, addr,
 };
 
 use super::super::engine::OutputRates;
@@ -25,6 +25,8 @@ pub mod entity {
     /// `Label=id;...` as in an EntityList REPORT.
     pub const LIST: &str =
         "Daemon=0;Navigation=3;Vehicle Supervisor=4;Plan Engine=5;Plan Database=6";
+    /// Every entity id, for the periodic EntityState.
+    pub const ALL: [u8; 5] = [DAEMON, NAVIGATION, VEHICLE_SUPERVISOR, PLAN_ENGINE, PLAN_DB];
 }
 
 /// Answer to an EntityList QUERY.
@@ -72,6 +74,7 @@ pub(super) struct Reporter {
     vstate: Ticker,
     pcs: Ticker,
     heartbeat: Ticker,
+    entity_state: Ticker,
     announce: Ticker,
     last_vstate: Option<VehicleState>,
     last_pcs: Option<PlanControlState>,
@@ -90,6 +93,8 @@ impl Reporter {
             vstate: Ticker::new(rates.vehicle_state_hz),
             pcs: Ticker::new(rates.plan_control_state_hz),
             heartbeat: Ticker::new(rates.heartbeat_hz),
+            // DUNE's daemon reports every entity once a second.
+            entity_state: Ticker::new(1.0),
             announce: Ticker::new(announce_hz),
             last_vstate: None,
             last_pcs: None,
@@ -103,6 +108,7 @@ impl Reporter {
             &mut self.vstate,
             &mut self.pcs,
             &mut self.heartbeat,
+            &mut self.entity_state,
             &mut self.announce,
         ] {
             if t.period.is_finite() {
@@ -291,6 +297,23 @@ impl SimVehicle {
         if self.report.heartbeat.due(now) {
             let h = self.header(entity::DAEMON, now);
             self.push(h, Message::Heartbeat(Heartbeat {}));
+        }
+        if self.report.entity_state.due(now) {
+            let booting = self.op_mode_at(now) == VehicleStateOpMode::BOOT;
+            let (state, description) = if booting {
+                (EntityStateState::BOOT, "booting")
+            } else {
+                (EntityStateState::NORMAL, "active")
+            };
+            for ent in entity::ALL {
+                let h = self.header(ent, now);
+                let m = EntityState {
+                    state,
+                    description: description.into(),
+                    ..Default::default()
+                };
+                self.push(h, Message::EntityState(m));
+            }
         }
         if self.report.announce.due(now) {
             let h = Header {
