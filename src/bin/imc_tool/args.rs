@@ -79,7 +79,9 @@ pub struct DecodeArgs {
     /// Input: raw IMC frames, Data.lsf or Data.lsf.gz; `-` for standard input.
     #[arg(default_value = "-")]
     pub file: String,
-    /// Print one human-readable line per packet instead of JSON.
+    /// Print one human-readable line per packet instead of JSON: UTC time,
+    /// source -> destination (address/entity, hex/decimal), name(id), frame
+    /// size and the first fields.
     #[arg(long)]
     pub summary: bool,
     /// Definitions for messages the tool does not know.
@@ -111,9 +113,11 @@ pub struct EncodeArgs {
 /// `dump` options.
 #[derive(Debug, Args)]
 pub struct DumpArgs {
-    /// Stream to connect to: tcp://HOST:PORT.
+    /// Stream to connect to: tcp://HOST:PORT or udp://HOST:PORT[?local_port=N&discovery=...].
     pub url: String,
-    /// Print one human-readable line per packet instead of JSON.
+    /// Print one human-readable line per packet instead of JSON: UTC time,
+    /// source -> destination (address/entity, hex/decimal), name(id), frame
+    /// size and the first fields.
     #[arg(long)]
     pub summary: bool,
     /// Stop after this many packets.

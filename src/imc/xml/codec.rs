@@ -347,3 +347,138 @@ fn write_bytes<O: Order>(bytes: &[u8], out: &mut Vec<u8>) -> Result<(), DynCodec
     out.extend_from_slice(bytes);
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(
+        clippy::unwrap_used,
+        clippy::indexing_slicing,
+        clippy::panic,
+        clippy::arithmetic_side_effects
+    )]
+    use super::*;
+
+    const XML: &str = r#"<messages version="t">
+      <message id="9100" name="Box" abbrev="Box">
+        <field name="Tag" abbrev="tag" type="uint8_t"/>
+        <field name="Inner" abbrev="inner" type="message"/>
+      </message>
+      <message id="9101" name="Many" abbrev="Many">
+        <field name="Items" abbrev="items" type="message-list"/>
+        <field name="Text" abbrev="text" type="plaintext"/>
+      </message>
+    </messages>"#;
+
+    fn defs() -> Definitions {
+        Definitions::from_xml_str(XML).unwrap()
+    }
+
+    /// A Box inside a Box ... `depth` times, then null.
+    fn nested(depth: usize) -> Vec<u8> {
+        let mut payload = Vec::new();
+        for _ in 0..depth {
+            payload.push(1);
+            payload.extend_from_slice(&9100u16.to_le_bytes());
+        }
+        payload.push(1);
+        payload.extend_from_slice(&NULL_ID.to_le_bytes());
+        payload
+    }
+
+    #[test]
+    fn round_trips_both_byte_orders() {
+        let d = defs();
+        let payload = nested(3);
+        let m = d.decode_payload(9100, ByteOrder::Little, &payload).unwrap();
+        let mut le = Vec::new();
+        d.encode_payload(&m, ByteOrder::Little, &mut le).unwrap();
+        assert_eq!(le, payload);
+        let mut be = Vec::new();
+        d.encode_payload(&m, ByteOrder::Big, &mut be).unwrap();
+        assert_eq!(d.decode_payload(9100, ByteOrder::Big, &be).unwrap(), m);
+        assert_eq!(&be[1..3], &9100u16.to_be_bytes());
+    }
+
+    #[test]
+    fn nesting_is_bounded() {
+        let d = defs();
+        assert!(
+            d.decode_payload(9100, ByteOrder::Little, &nested(10))
+                .is_ok()
+        );
+        let err = d
+            .decode_payload(9100, ByteOrder::Little, &nested(40))
+            .unwrap_err();
+        assert!(
+            matches!(
+                &err,
+                DynCodecError::Decode {
+                    source: DecodeError::NestingTooDeep { .. },
+                    ..
+                }
+            ),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn bad_payloads_are_errors_not_panics() {
+        let d = defs();
+        // Truncated, trailing bytes, unknown nested id, forged list count, null element.
+        let cases: [(&[u8], &str); 5] = [
+            (&[1, 0x8c], "truncated"),
+            (&[1, 0xff, 0xff, 9], "beyond"),
+            (&[1, 0x01, 0x00], "no definition"),
+            (&[0xff, 0xff, 0, 0], "message id 0 has no definition"),
+            (&[1, 0, 0xff, 0xff, 0, 0], "null element"),
+        ];
+        for (i, (payload, text)) in cases.iter().enumerate() {
+            let id = if i >= 3 { 9101 } else { 9100 };
+            let err = d
+                .decode_payload(id, ByteOrder::Little, payload)
+                .unwrap_err();
+            assert!(err.to_string().contains(text), "{i}: {err}");
+        }
+        assert!(matches!(
+            d.decode_payload(1, ByteOrder::Little, &[]),
+            Err(DynCodecError::NoDefinition { id: 1, .. })
+        ));
+    }
+
+    #[test]
+    fn encoding_checks_the_value_tree() {
+        let d = defs();
+        let mut m = d
+            .decode_payload(9100, ByteOrder::Little, &nested(0))
+            .unwrap();
+        m.fields[0].1 = Value::U16(300);
+        let mut out = vec![7];
+        let err = d
+            .encode_payload(&m, ByteOrder::Little, &mut out)
+            .unwrap_err();
+        assert!(matches!(err, DynCodecError::WrongType { .. }), "{err}");
+        assert_eq!(out, [7], "nothing appended on error");
+        m.fields[0].1 = Value::U8(1);
+        m.fields.pop();
+        assert!(matches!(
+            d.encode_payload(&m, ByteOrder::Little, &mut out),
+            Err(DynCodecError::MissingField { .. })
+        ));
+        let big = DynMessage {
+            id: 9101,
+            name: None,
+            fields: vec![
+                ("items".into(), Value::MessageList(Vec::new())),
+                (
+                    "text".into(),
+                    Value::Plaintext(Plaintext::from(vec![b'x'; 70_000])),
+                ),
+            ],
+            raw: None,
+        };
+        assert!(matches!(
+            d.encode_payload(&big, ByteOrder::Little, &mut out),
+            Err(DynCodecError::TooLarge { .. })
+        ));
+    }
+}
