@@ -8,10 +8,14 @@
 //! * [`formation`]: the cooperative formation method, pure logic.
 //! * [`sim`]: `lauv_sim`, a LAUV that behaves like DUNE's simulator.
 //! * [`ros`]: ROS 2 message structs, QoS, participant setup and the nodes.
+//! * [`bag`]: rosbag2 (MCAP) bags: writer, reader, schemas, CDR codec.
+//! * [`plot`]: figures of a run (SVG/PNG) from a bag or a summary.
 
+pub mod bag;
 pub mod formation;
 pub mod geo;
 pub mod imc;
 pub mod link;
+pub mod plot;
 pub mod ros;
 pub mod sim;
