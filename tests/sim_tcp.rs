@@ -314,3 +314,30 @@ async fn three_simulators_in_one_process_do_not_interfere() {
     );
     team.shutdown().await;
 }
+
+#[tokio::test]
+async fn timed_faults_from_the_configuration_fire() {
+    let mut cfg = test_vehicle("lauv-timed", VEHICLE);
+    cfg.faults = vec![imc_ros2::sim::faults::TimedFault {
+        at_s: 0.6,
+        fault: Fault::Error {
+            entity: "GPS".into(),
+            description: "no fix".into(),
+            duration_s: Some(1.0),
+        },
+    }];
+    let sim = SimHandle::spawn(&cfg, None).await.unwrap();
+    let mut c = TcpClient::connect(sim.tcp_addr()).await;
+    wait_service(&mut c).await;
+    let err = c
+        .recv_until(SECS(3), |p| matches!(&p.message, Message::VehicleState(v) if v.op_mode == VehicleStateOpMode::ERROR && v.error_ents == "GPS"))
+        .await;
+    assert!(err.is_some(), "timed error fault never showed up");
+    let back = c
+        .recv_until(SECS(3), |p| {
+            op_mode_of(p) == Some(VehicleStateOpMode::SERVICE)
+        })
+        .await;
+    assert!(back.is_some(), "error fault did not end");
+    sim.shutdown().await;
+}

@@ -207,7 +207,12 @@ impl VehicleConfig {
             }
         };
         finite_pos("boot_time_s", self.boot_time_s)?;
-        finite_pos("udp_contact_refresh_s", self.udp_contact_refresh_s)?;
+        let refresh = finite_pos("udp_contact_refresh_s", self.udp_contact_refresh_s)?;
+        if !(0.01..=3600.0).contains(&refresh) {
+            return Err(bad(format!(
+                "udp_contact_refresh_s must be in [0.01, 3600], got {refresh}"
+            )));
+        }
         if !self.heading_deg.is_finite() {
             return Err(bad("heading_deg must be finite".into()));
         }

@@ -4,6 +4,9 @@
 //! simulator terms ([`ManeuverSpec`]) and the transition graph (only the **first**
 //! outgoing transition of a maneuver is ever followed, its condition text ignored).
 //! Every rejection is a [`PlanError`] whose text goes into the FAILURE reply.
+//!
+//! The model is a surface vehicle: `z` is checked (finite, not deeper than the
+//! vehicle's maximum depth) but not followed.
 
 use crate::geo::Wgs84;
 use crate::imc::{
