@@ -97,6 +97,24 @@ pub fn write_sample_bag() -> (tempfile::TempDir, std::path::PathBuf) {
         let id = w.add_topic(topic(&registry, name, ty, qos)).unwrap();
         w.write(id, &bytes, 2_000_000_000).unwrap();
     }
+    // An own type, whose definition comes from msg/ (comments and all).
+    let st = "imc_ros_msgs/msg/FormationStatus";
+    let schema = parse_schema(st, &registry.schema_text(st).unwrap()).unwrap();
+    let mut status = Value::zero(&schema, st).unwrap();
+    let mut member = Value::zero(&schema, "imc_ros_msgs/msg/FormationMember").unwrap();
+    assert!(member.set_path("name", Value::String("lauv_2".into())));
+    assert!(member.set_path("epsilon", Value::Float(5.5)));
+    assert!(status.set_path("members", Value::Array(vec![member])));
+    let id = w
+        .add_topic(topic(
+            &registry,
+            "/formation/status",
+            st,
+            OfferedQos::reliable(10),
+        ))
+        .unwrap();
+    w.write(id, &cdr::encode(&schema, &status).unwrap(), 2_500_000_000)
+        .unwrap();
     // The converter-style entry point.
     let s_schema = registry.schema_text("std_msgs/msg/String").unwrap();
     let schema = parse_schema("std_msgs/msg/String", &s_schema).unwrap();
@@ -112,7 +130,7 @@ pub fn write_sample_bag() -> (tempfile::TempDir, std::path::PathBuf) {
     )
     .unwrap();
     let summary = w.finish().unwrap();
-    assert_eq!(summary.message_count, 9);
+    assert_eq!(summary.message_count, 10);
     assert_eq!(summary.time_range_ns, Some((1_000_000_000, 3_000_000_000)));
     (tmp, dir)
 }
@@ -132,8 +150,8 @@ fn mcap_file_has_ros2_profile_schemas_and_channels() {
     let summary = mcap::Summary::read(&bytes)
         .unwrap()
         .expect("summary section");
-    assert_eq!(summary.stats.as_ref().unwrap().message_count, 9);
-    assert_eq!(summary.channels.len(), 5);
+    assert_eq!(summary.stats.as_ref().unwrap().message_count, 10);
+    assert_eq!(summary.channels.len(), 6);
     assert!(!summary.chunk_indexes.is_empty(), "chunk index written");
     let fix = summary
         .channels
@@ -172,7 +190,7 @@ fn metadata_yaml_describes_the_bag() {
     assert_eq!(info["version"].as_u64(), Some(9));
     assert_eq!(info["storage_identifier"].as_str(), Some("mcap"));
     assert_eq!(info["relative_file_paths"][0].as_str(), Some("run1_0.mcap"));
-    assert_eq!(info["message_count"].as_u64(), Some(9));
+    assert_eq!(info["message_count"].as_u64(), Some(10));
     assert_eq!(
         info["duration"]["nanoseconds"].as_u64(),
         Some(2_000_000_000)
@@ -182,9 +200,9 @@ fn metadata_yaml_describes_the_bag() {
         Some(1_000_000_000)
     );
     assert_eq!(info["files"][0]["path"].as_str(), Some("run1_0.mcap"));
-    assert_eq!(info["files"][0]["message_count"].as_u64(), Some(9));
+    assert_eq!(info["files"][0]["message_count"].as_u64(), Some(10));
     let topics = info["topics_with_message_count"].as_sequence().unwrap();
-    assert_eq!(topics.len(), 5);
+    assert_eq!(topics.len(), 6);
     let fix = topics
         .iter()
         .find(|t| t["topic_metadata"]["name"].as_str() == Some("/lauv_1/fix"))
@@ -207,7 +225,7 @@ fn metadata_yaml_describes_the_bag() {
     );
     // And our own typed parse agrees.
     let parsed = MetadataFile::from_yaml(&text).unwrap();
-    assert_eq!(parsed.rosbag2_bagfile_information.message_count, 9);
+    assert_eq!(parsed.rosbag2_bagfile_information.message_count, 10);
 }
 
 #[test]
@@ -215,7 +233,7 @@ fn reader_decodes_every_message_back() {
     let (_tmp, dir) = write_sample_bag();
     let bag = BagReader::open(&dir).unwrap();
     let msgs = bag.decoded_messages().unwrap();
-    assert_eq!(msgs.len(), 9);
+    assert_eq!(msgs.len(), 10);
     let fixes: Vec<_> = msgs.iter().filter(|m| m.topic == "/lauv_1/fix").collect();
     assert_eq!(fixes.len(), 5);
     let lat = fixes[3].value.path("latitude").unwrap().as_f64().unwrap();
@@ -252,12 +270,18 @@ fn reader_decodes_every_message_back() {
     let diag = msgs.iter().find(|m| m.topic == "/diagnostics").unwrap();
     let status = &diag.value.path("status").unwrap().as_array().unwrap()[0];
     assert_eq!(status.path("name").unwrap().as_str(), Some("lauv_1 link"));
+    let status = msgs
+        .iter()
+        .find(|m| m.topic == "/formation/status")
+        .unwrap();
+    let member = &status.value.path("members").unwrap().as_array().unwrap()[0];
+    assert_eq!(member.path("epsilon").unwrap().as_f64(), Some(5.5));
     let note = msgs.iter().find(|m| m.topic == "/note").unwrap();
     assert_eq!(note.value.path("data").unwrap().as_str(), Some("hello"));
     // A single .mcap file opens too, without metadata.
     let single = BagReader::open(&dir.join("run1_0.mcap")).unwrap();
     assert!(single.metadata.is_none());
-    assert_eq!(single.raw_messages().unwrap().len(), 9);
+    assert_eq!(single.raw_messages().unwrap().len(), 10);
 }
 
 #[test]
@@ -378,5 +402,5 @@ fn python_readers_decode_every_message() {
         out.status.success(),
         "check_bag.py failed:\n{stdout}\n{stderr}"
     );
-    assert!(stdout.contains("ok: 9 messages on 5 topics"), "{stdout}");
+    assert!(stdout.contains("ok: 10 messages on 6 topics"), "{stdout}");
 }

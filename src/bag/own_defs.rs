@@ -3,4 +3,69 @@
 //! from what ROS users build with colcon.
 
 /// Every `imc_ros_msgs` message type, by full name.
-pub const OWN_TYPES: &[(&str, &str)] = &[];
+pub const OWN_TYPES: &[(&str, &str)] = &[
+    (
+        "imc_ros_msgs/msg/EstimatedState",
+        include_str!("../../msg/msg/EstimatedState.msg"),
+    ),
+    (
+        "imc_ros_msgs/msg/FormationEvent",
+        include_str!("../../msg/msg/FormationEvent.msg"),
+    ),
+    (
+        "imc_ros_msgs/msg/FormationMember",
+        include_str!("../../msg/msg/FormationMember.msg"),
+    ),
+    (
+        "imc_ros_msgs/msg/FormationStatus",
+        include_str!("../../msg/msg/FormationStatus.msg"),
+    ),
+    (
+        "imc_ros_msgs/msg/Goto",
+        include_str!("../../msg/msg/Goto.msg"),
+    ),
+    (
+        "imc_ros_msgs/msg/ImcRaw",
+        include_str!("../../msg/msg/ImcRaw.msg"),
+    ),
+    (
+        "imc_ros_msgs/msg/LinkState",
+        include_str!("../../msg/msg/LinkState.msg"),
+    ),
+    (
+        "imc_ros_msgs/msg/Loiter",
+        include_str!("../../msg/msg/Loiter.msg"),
+    ),
+    (
+        "imc_ros_msgs/msg/Maneuver",
+        include_str!("../../msg/msg/Maneuver.msg"),
+    ),
+    (
+        "imc_ros_msgs/msg/PlanControl",
+        include_str!("../../msg/msg/PlanControl.msg"),
+    ),
+    (
+        "imc_ros_msgs/msg/PlanControlState",
+        include_str!("../../msg/msg/PlanControlState.msg"),
+    ),
+    (
+        "imc_ros_msgs/msg/PlanManeuver",
+        include_str!("../../msg/msg/PlanManeuver.msg"),
+    ),
+    (
+        "imc_ros_msgs/msg/PlanSpecification",
+        include_str!("../../msg/msg/PlanSpecification.msg"),
+    ),
+    (
+        "imc_ros_msgs/msg/PlanTransition",
+        include_str!("../../msg/msg/PlanTransition.msg"),
+    ),
+    (
+        "imc_ros_msgs/msg/StationKeeping",
+        include_str!("../../msg/msg/StationKeeping.msg"),
+    ),
+    (
+        "imc_ros_msgs/msg/VehicleState",
+        include_str!("../../msg/msg/VehicleState.msg"),
+    ),
+];
