@@ -310,6 +310,23 @@ pub fn dependencies(full_name: &str, text: &str) -> Result<Vec<String>, BagError
     Ok(out)
 }
 
+/// Constants of a `.msg` text: `(name, value text)` in order, e.g.
+/// `("STRATEGY_CS1", "1")`.
+pub fn parse_constants(text: &str) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for raw_line in text.lines() {
+        let line = raw_line.split('#').next().unwrap_or("").trim();
+        let mut tokens = line.splitn(2, char::is_whitespace);
+        let (Some(_ty), Some(rest)) = (tokens.next(), tokens.next()) else {
+            continue;
+        };
+        if let Some((name, value)) = rest.split_once('=') {
+            out.push((name.trim().to_string(), value.trim().to_string()));
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]
@@ -339,6 +356,12 @@ mod tests {
         assert!(parse_schema("a/msg/B", "c/D d\n").is_err());
         assert!(full_type_name("nope").is_err());
         assert!(full_type_name("a/srv/B").is_err());
+    }
+
+    #[test]
+    fn constants_are_listed() {
+        let c = parse_constants("uint8 A=1 # x\nint8 B = -2\nuint8 a\n");
+        assert_eq!(c, [("A".into(), "1".into()), ("B".into(), "-2".into())]);
     }
 
     #[test]

@@ -102,3 +102,12 @@ impl SchemaRegistry {
 fn short_name(full: &str) -> String {
     full.replacen("/msg/", "/", 1)
 }
+
+impl SchemaRegistry {
+    /// The `.msg` text registered for `type_name` (its own, without
+    /// dependencies).
+    pub fn definition(&self, type_name: &str) -> Option<&str> {
+        let full = full_type_name(type_name).ok()?;
+        self.definitions.get(&full).map(String::as_str)
+    }
+}
