@@ -320,6 +320,10 @@ fn stop_load_get_and_stored_plans_follow_dune() {
         (rep.r#type, rep.op, rep.request_id),
         (PlanDBType::SUCCESS, PlanDBOp::SET, 9)
     );
+    assert_eq!(rep.info, "OK (new entry)");
+    assert!(
+        matches!(rep.arg.as_deref(), Some(Message::PlanDBInformation(i)) if i.md5.len() == 16 && i.plan_id == "stored")
+    );
     let get_state = PlanDB {
         r#type: PlanDBType::REQUEST,
         op: PlanDBOp::GET_STATE,
@@ -389,6 +393,15 @@ fn stop_load_get_and_stored_plans_follow_dune() {
     assert_eq!(
         (pc.r#type, pc.info.to_string(), pc.plan_id.to_string()),
         (PlanControlType::SUCCESS, "OK".into(), "stored".into())
+    );
+    // Like DUNE, the STOP reply carries the plan's statistics (DUNE's duration format).
+    let Some(Message::PlanStatistics(st)) = pc.arg.as_deref() else {
+        panic!("STOP reply without PlanStatistics")
+    };
+    let d = st.durations.to_string();
+    assert!(
+        d.starts_with("Total=") && d.contains(",Execution=") && d.contains(",Maneuver goto1="),
+        "{d}"
     );
     h.run(0.5);
     assert_eq!(h.v.plan_state(), PlanControlStateState::READY);
@@ -813,14 +826,14 @@ fn entity_list_query_is_answered_and_entities_report_each_second() {
         })
         .unwrap();
     assert!(
-        rep.contains("Plan Engine=5") && rep.contains("Navigation=3"),
+        rep.contains("Plan Engine=51") && rep.contains("Navigation=49"),
         "{rep}"
     );
     h.clear();
     h.run(10.0);
     let es: Vec<_> = h.log.iter().filter(|p| p.message.id() == 1).collect();
     assert!(
-        (50..=55).contains(&es.len()),
+        (60..=66).contains(&es.len()),
         "{} EntityState in 10 s",
         es.len()
     );

@@ -51,11 +51,19 @@ impl PlanDb {
         self.plans.is_empty()
     }
 
-    /// Stores (or replaces) `spec` under its own plan id; false (nothing stored) when
-    /// the store is full.
-    pub fn set(&mut self, spec: PlanSpecification, now: f64, sid: u16) -> bool {
-        if self.plans.len() >= MAX_PLANS && !self.plans.contains_key(spec.plan_id.as_bytes()) {
-            return false;
+    /// Stores (or replaces) `spec` under its own plan id, changed by system `sid`
+    /// named `sname`. Returns the entry's information and whether it is new, or
+    /// `None` (nothing stored) when the store is full.
+    pub fn set(
+        &mut self,
+        spec: PlanSpecification,
+        now: f64,
+        sid: u16,
+        sname: &str,
+    ) -> Option<(PlanDBInformation, bool)> {
+        let is_new = !self.plans.contains_key(spec.plan_id.as_bytes());
+        if self.plans.len() >= MAX_PLANS && is_new {
+            return None;
         }
         let mut payload = Vec::new();
         // A plan too large to encode was already refused by the codec on the way in.
@@ -65,13 +73,28 @@ impl PlanDb {
             plan_size: u16::try_from(payload.len()).unwrap_or(u16::MAX),
             change_time: now,
             change_sid: sid,
-            change_sname: Plaintext::new(),
+            change_sname: sname.into(),
             md5: md5::compute(&payload).0.to_vec(),
         };
-        self.plans
-            .insert(spec.plan_id.as_bytes().to_vec(), Entry { spec, info });
+        self.plans.insert(
+            spec.plan_id.as_bytes().to_vec(),
+            Entry {
+                spec,
+                info: info.clone(),
+            },
+        );
         self.touch(now, sid);
-        true
+        self.change_sname = sname.into();
+        Some((info, is_new))
+    }
+
+    /// DUNE's reply text for a SET.
+    pub fn set_info(is_new: bool) -> &'static str {
+        if is_new {
+            "OK (new entry)"
+        } else {
+            "OK (updated)"
+        }
     }
 
     fn touch(&mut self, now: f64, sid: u16) {
@@ -105,9 +128,10 @@ impl PlanDb {
         }
     }
 
-    /// Handles one request; returns the reply (SUCCESS or FAILURE with a reason),
-    /// or `None` for anything that is not a REQUEST.
-    pub fn handle(&mut self, req: &PlanDB, src: u16, now: f64) -> Option<PlanDB> {
+    /// Handles one request from system `src` (named `sname`, empty if unknown);
+    /// returns the reply (SUCCESS or FAILURE with a reason), or `None` for anything
+    /// that is not a REQUEST.
+    pub fn handle(&mut self, req: &PlanDB, src: u16, sname: &str, now: f64) -> Option<PlanDB> {
         if req.r#type != PlanDBType::REQUEST {
             return None;
         }
@@ -135,10 +159,13 @@ impl PlanDb {
                         return fail(reply, "undefined plan id");
                     }
                     reply.plan_id = spec.plan_id.clone();
-                    if self.set(spec, now, src) {
-                        Some(reply)
-                    } else {
-                        fail(reply, "plan database full")
+                    match self.set(spec, now, src, sname) {
+                        Some((info, is_new)) => {
+                            reply.arg = Some(Box::new(Message::PlanDBInformation(info)));
+                            reply.info = Self::set_info(is_new).into();
+                            Some(reply)
+                        }
+                        None => fail(reply, "plan database full"),
                     }
                 }
                 Some(_) => fail(reply, "argument is not a plan specification"),

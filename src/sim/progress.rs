@@ -99,36 +99,28 @@ impl TimeProfile {
         }
     }
 
-    /// PREPLAN statistics (durations and distances as `id=value` tuple lists).
+    /// PREPLAN statistics in DUNE's format: `durations` =
+    /// `Total=87.2,Execution=87.2,Calibration=0.0,Maneuver goto1=42.2,...` (seconds,
+    /// one decimal); `distances`, `actions`, `fuel` empty (DUNE leaves distances
+    /// empty; fuel is not modelled).
     pub fn statistics(&self, plan: &ParsedPlan) -> PlanStatistics {
-        let name = |i: usize| {
-            plan.maneuvers
-                .get(i)
-                .map(|m| m.id.clone())
-                .unwrap_or_default()
-        };
-        let mut durations: Vec<String> = Vec::new();
+        let mut durations = vec![
+            format!("Total={:.1}", self.total_s),
+            format!("Execution={:.1}", self.exec_s),
+            format!("Calibration={:.1}", self.total_s - self.exec_s),
+        ];
         let mut prev = 0.0;
         for &(i, t) in &self.cumulative {
-            if let Some(t) = t {
-                durations.push(format!("{}={:.0}", name(i), t - prev));
+            if let (Some(t), Some(m)) = (t, plan.maneuvers.get(i)) {
+                durations.push(format!("Maneuver {}={:.1}", m.id, t - prev));
                 prev = t;
             }
         }
-        durations.push(format!("Total={:.0}", self.total_s));
-        let total_dist: f64 = self.distances.iter().map(|(_, d)| d).sum();
-        let mut distances: Vec<String> = self
-            .distances
-            .iter()
-            .map(|&(i, d)| format!("{}={:.0}", name(i), d))
-            .collect();
-        distances.push(format!("Total={total_dist:.0}"));
         PlanStatistics {
             plan_id: plan.spec.plan_id.clone(),
             r#type: PlanStatisticsType::PREPLAN,
             properties: self.properties,
-            durations: durations.join(";").into(),
-            distances: distances.join(";").into(),
+            durations: durations.join(",").into(),
             ..Default::default()
         }
     }

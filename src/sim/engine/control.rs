@@ -94,7 +94,10 @@ impl SimVehicle {
             }
         };
         let sid = self.last_request.as_ref().map_or(addr::NULL, |r| r.src);
-        if store && self.db.set(spec.clone(), now, sid) {
+        let sname = self.systems.get(&sid).cloned().unwrap_or_default();
+        // DUNE's Plan.DB stores a START's specification named like the request and
+        // tells everyone (dst 0xFFFF).
+        if store && let Some((info, is_new)) = self.db.set(spec.clone(), now, sid, &sname) {
             let h = Header {
                 timestamp: now,
                 src: self.cfg.imc_id,
@@ -106,8 +109,8 @@ impl SimVehicle {
                 op: PlanDBOp::SET,
                 request_id: 0,
                 plan_id: spec.plan_id.clone(),
-                arg: None,
-                info: Plaintext::new(),
+                arg: Some(Box::new(Message::PlanDBInformation(info))),
+                info: crate::sim::plandb::PlanDb::set_info(is_new).into(),
             };
             self.push(h, Message::PlanDB(note));
         }
@@ -206,7 +209,10 @@ impl SimVehicle {
             Some(e) => {
                 self.model.set_command(Guidance::Idle);
                 self.last_outcome = PlanControlStateLastOutcome::FAILURE;
-                self.reply(PlanControlType::SUCCESS, Some(e.plan_id), None, "OK", now);
+                // DUNE's STOP reply carries the plan's statistics too.
+                let stats = e.progress.profile().statistics(&e.plan);
+                let arg = Some(Message::PlanStatistics(stats));
+                self.reply(PlanControlType::SUCCESS, Some(e.plan_id), arg, "OK", now);
             }
             None => self.reply(
                 PlanControlType::FAILURE,

@@ -311,7 +311,8 @@ impl SimVehicle {
             Message::PlanControl(pc) if to_me => self.handle_plan_control(pc, &pkt.header, now),
             Message::PlanDB(req) => {
                 let src = self.requester(&pkt.header);
-                if let Some(reply) = self.db.handle(req, src, now) {
+                let sname = self.systems.get(&src).cloned().unwrap_or_default();
+                if let Some(reply) = self.db.handle(req, src, &sname, now) {
                     let h = self.reply_header(&pkt.header, entity::PLAN_DB, now);
                     self.push(h, Message::PlanDB(reply));
                 }

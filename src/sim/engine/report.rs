@@ -10,23 +10,34 @@ use crate::imc::{
 use super::super::engine::OutputRates;
 use super::SimVehicle;
 
-/// Entity ids of the simulated vehicle (stable; listed by EntityList REPORT).
+/// Entity ids of the simulated vehicle: those of DUNE's lauv-simulator-1 (as its
+/// EntityList REPORT gives them), so logs and filters look the same.
 pub mod entity {
-    /// The system itself (Heartbeat, Announce).
+    /// The system itself.
     pub const DAEMON: u8 = 0;
     /// Navigation (EstimatedState).
-    pub const NAVIGATION: u8 = 3;
-    /// Vehicle supervisor (VehicleState).
-    pub const VEHICLE_SUPERVISOR: u8 = 4;
-    /// Plan engine (PlanControl, PlanControlState).
-    pub const PLAN_ENGINE: u8 = 5;
+    pub const NAVIGATION: u8 = 49;
     /// Plan database (PlanDB).
-    pub const PLAN_DB: u8 = 6;
+    pub const PLAN_DB: u8 = 50;
+    /// Plan engine (PlanControl, PlanControlState).
+    pub const PLAN_ENGINE: u8 = 51;
+    /// Vehicle supervisor (VehicleState).
+    pub const VEHICLE_SUPERVISOR: u8 = 71;
+    /// Service announcer (Announce).
+    pub const SERVICE_ANNOUNCER: u8 = 72;
+    /// DUNE sends Heartbeat with the "any" entity.
+    pub const HEARTBEAT: u8 = 0xFF;
     /// `Label=id;...` as in an EntityList REPORT.
-    pub const LIST: &str =
-        "Daemon=0;Navigation=3;Vehicle Supervisor=4;Plan Engine=5;Plan Database=6";
+    pub const LIST: &str = "Daemon=0;Navigation=49;Plan Database=50;Plan Engine=51;Vehicle Supervisor=71;Service Announcer=72";
     /// Every entity id, for the periodic EntityState.
-    pub const ALL: [u8; 5] = [DAEMON, NAVIGATION, VEHICLE_SUPERVISOR, PLAN_ENGINE, PLAN_DB];
+    pub const ALL: [u8; 6] = [
+        DAEMON,
+        NAVIGATION,
+        PLAN_DB,
+        PLAN_ENGINE,
+        VEHICLE_SUPERVISOR,
+        SERVICE_ANNOUNCER,
+    ];
 }
 
 /// Answer to an EntityList QUERY.
@@ -198,8 +209,13 @@ impl SimVehicle {
             } else {
                 u16::MAX
             },
+            // What DUNE's LAUV reports while a Goto runs (1225).
             control_loops: if maneuvering {
-                CLoopsMask::PATH | CLoopsMask::SPEED | CLoopsMask::YAW
+                CLoopsMask::PATH
+                    | CLoopsMask::DEPTH
+                    | CLoopsMask::YAW
+                    | CLoopsMask::SPEED
+                    | CLoopsMask::TORQUE
             } else {
                 CLoopsMask::NONE
             },
@@ -225,10 +241,11 @@ impl SimVehicle {
             ),
             None => (Plaintext::new(), 0xFFFF),
         };
+        // DUNE copies VehicleState.maneuver_eta: 65535 when unknown or idle.
         let man_eta = if run.is_some() {
             i32::from(self.maneuver_eta(now))
         } else {
-            -1
+            i32::from(u16::MAX)
         };
         PlanControlState {
             state: self.plan_state_at(now),
@@ -295,7 +312,7 @@ impl SimVehicle {
             self.send_plan_control_state(now);
         }
         if self.report.heartbeat.due(now) {
-            let h = self.header(entity::DAEMON, now);
+            let h = self.header(entity::HEARTBEAT, now);
             self.push(h, Message::Heartbeat(Heartbeat {}));
         }
         if self.report.entity_state.due(now) {
@@ -318,7 +335,7 @@ impl SimVehicle {
         if self.report.announce.due(now) {
             let h = Header {
                 dst: addr::ANNOUNCE,
-                ..self.header(entity::DAEMON, now)
+                ..self.header(entity::SERVICE_ANNOUNCER, now)
             };
             let a = self.announce();
             self.push(h, Message::Announce(a));
