@@ -4,7 +4,9 @@
 //!
 //! Built on `ros2-client`/`rustdds`: no ROS installation is needed.
 
+pub mod bridge;
 pub mod cdr;
+pub mod convert;
 pub mod msg;
 pub mod participant;
 pub mod qos;

@@ -1,0 +1,19 @@
+//! The `imc_bridge` node: one ROS 2 node per vehicle, in namespace `/<vehicle>`,
+//! translating IMC telemetry into ROS topics and ROS requests into IMC commands
+//! with acknowledgement. See `docs/ros-interface.md` for the topics, services,
+//! frames and QoS.
+//!
+//! * [`config`]: YAML configuration and CLI-resolved node settings.
+//! * [`validate`]: pure request validation.
+//! * [`watchdog`]: the coordinator watchdog state machine.
+//! * [`status`]: LinkState / diagnostics messages from the link state.
+//! * [`node`]: the async node (publishers, services, loops).
+
+pub mod config;
+pub mod node;
+pub mod status;
+pub mod validate;
+pub mod watchdog;
+
+pub use config::{BridgeFile, NodeSettings};
+pub use node::{BridgeError, BridgeNode};

@@ -1,0 +1,830 @@
+//! The async bridge node: creates the ROS entities of one vehicle and runs its
+//! loops (telemetry, link state and diagnostics, services, coordinator channel,
+//! watchdog). Every loop only moves messages; decisions are in the pure modules
+//! (`convert`, `validate`, `watchdog`, `status`).
+
+use std::sync::{Arc, Mutex, PoisonError};
+use std::time::{Duration, Instant};
+
+use ros2_client::{
+    Context, Name, Node, NodeName, NodeOptions, Publisher, ServiceMapping, ServiceTypeName,
+};
+use serde::Serialize;
+use tokio::task::JoinHandle;
+
+use crate::geo::Wgs84;
+use crate::imc;
+use crate::link::{self, LinkError, LinkHandle, RequestOutcome};
+use crate::ros::RosType;
+use crate::ros::convert::{self, FrameIds, RequestError, imc_header};
+use crate::ros::msg;
+use crate::ros::qos;
+use crate::ros::std_types::{
+    DiagnosticArray, Header, NavSatFix, Odometry, Time, TriggerRequest, TriggerResponse,
+};
+
+use super::config::{NodeSettings, ParkAction};
+use super::status::{self, BridgeFacts};
+use super::validate;
+use super::watchdog::Watchdog;
+
+/// Plan id of the StationKeeping plan the watchdog starts.
+pub const PARK_PLAN_ID: &str = "imc_bridge_park";
+
+/// Errors creating a bridge node.
+#[derive(Debug, thiserror::Error)]
+pub enum BridgeError {
+    /// A ROS name could not be built (bad vehicle name or topic).
+    #[error("bad ROS name {name:?}: {reason}")]
+    Name {
+        /// The name.
+        name: String,
+        /// Why.
+        reason: String,
+    },
+    /// ros2-client / RustDDS refused to create an entity.
+    #[error("cannot create {what}: {reason}")]
+    Create {
+        /// Which entity.
+        what: String,
+        /// Why.
+        reason: String,
+    },
+}
+
+fn name(ns: &str, base: &str) -> Result<Name, BridgeError> {
+    Name::new(ns, base).map_err(|e| BridgeError::Name {
+        name: format!("{ns}/{base}"),
+        reason: format!("{e:?}"),
+    })
+}
+
+fn create<T>(what: &str, r: Result<T, impl std::fmt::Debug>) -> Result<T, BridgeError> {
+    r.map_err(|e| BridgeError::Create {
+        what: what.to_string(),
+        reason: format!("{e:?}"),
+    })
+}
+
+fn publisher<T: RosType + Serialize>(
+    node: &mut Node,
+    topic: &Name,
+    qos: ros2_client::QosProfile,
+) -> Result<Publisher<T>, BridgeError> {
+    let what = format!("topic {topic:?}");
+    let t = create(&what, node.create_topic(topic, T::type_name(), &qos))?;
+    create(&what, node.create_publisher::<T>(&t, Some(qos)))
+}
+
+/// Seconds since the Unix epoch (for stamps of messages the bridge makes itself).
+fn epoch_now() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs_f64())
+        .unwrap_or(0.0)
+}
+
+fn now_header(frame_id: &str) -> Header {
+    Header {
+        stamp: Time::from_secs_f64(epoch_now()),
+        frame_id: frame_id.to_string(),
+    }
+}
+
+fn publish<T: Serialize + std::fmt::Debug>(p: &Publisher<T>, what: &str, m: T) {
+    if let Err(e) = p.publish(m) {
+        tracing::debug!("publish {what}: {e:?}");
+    }
+}
+
+struct Pubs {
+    estimated_state: Publisher<msg::EstimatedState>,
+    vehicle_state: Publisher<msg::VehicleState>,
+    plan_control_state: Publisher<msg::PlanControlState>,
+    plan_control_reply: Publisher<msg::PlanControl>,
+    fix: Publisher<NavSatFix>,
+    odom: Publisher<Odometry>,
+    link: Publisher<msg::LinkState>,
+    diagnostics: Publisher<DiagnosticArray>,
+    events: Publisher<msg::FormationEvent>,
+    raw: Option<Publisher<msg::ImcRaw>>,
+}
+
+struct Shared {
+    odom_origin: Option<Wgs84>,
+    position: Option<Wgs84>,
+    watchdog: Watchdog,
+    facts: BridgeFacts,
+}
+
+struct Inner {
+    name: String,
+    settings: NodeSettings,
+    link: LinkHandle,
+    frames: FrameIds,
+    pubs: Pubs,
+    shared: Mutex<Shared>,
+}
+
+impl Inner {
+    fn shared(&self) -> std::sync::MutexGuard<'_, Shared> {
+        // A panic while holding the lock cannot leave Shared inconsistent in a
+        // harmful way (plain values), so keep going.
+        self.shared.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+}
+
+/// A running bridge node; dropping it stops its loops.
+pub struct BridgeNode {
+    name: String,
+    tasks: Vec<JoinHandle<()>>,
+    _node: Node,
+}
+
+impl Drop for BridgeNode {
+    fn drop(&mut self) {
+        for t in &self.tasks {
+            t.abort();
+        }
+    }
+}
+
+impl BridgeNode {
+    /// Creates the node `/<vehicle>/imc_bridge` on `context` and starts its loops
+    /// on the current tokio runtime. `link` is the vehicle's IMC link.
+    pub fn start(
+        context: &Context,
+        settings: NodeSettings,
+        link: LinkHandle,
+    ) -> Result<BridgeNode, BridgeError> {
+        let vname = settings.name.clone();
+        let ns = format!("/{vname}");
+        let node_name = NodeName::new(&ns, "imc_bridge").map_err(|e| BridgeError::Name {
+            name: ns.clone(),
+            reason: format!("{e:?}"),
+        })?;
+        let mut node = create(
+            "node",
+            context.new_node(node_name, NodeOptions::new().enable_rosout(true)),
+        )?;
+        let spinner = create("spinner", node.spinner())?;
+
+        let pubs = Pubs {
+            estimated_state: publisher(
+                &mut node,
+                &name("imc", "estimated_state")?,
+                qos::telemetry(),
+            )?,
+            vehicle_state: publisher(&mut node, &name("imc", "vehicle_state")?, qos::latched())?,
+            plan_control_state: publisher(
+                &mut node,
+                &name("imc", "plan_control_state")?,
+                qos::latched(),
+            )?,
+            plan_control_reply: publisher(
+                &mut node,
+                &name("imc", "plan_control_reply")?,
+                qos::commands(),
+            )?,
+            fix: publisher(&mut node, &name("", "fix")?, qos::telemetry())?,
+            odom: publisher(&mut node, &name("", "odom")?, qos::telemetry())?,
+            link: publisher(&mut node, &name("", "link")?, qos::latched())?,
+            diagnostics: publisher(&mut node, &name("/", "diagnostics")?, qos::telemetry())?,
+            events: publisher(&mut node, &name("/formation", "events")?, qos::commands())?,
+            raw: if settings.publish_raw {
+                Some(publisher(
+                    &mut node,
+                    &name("imc", "raw")?,
+                    qos::telemetry(),
+                )?)
+            } else {
+                None
+            },
+        };
+
+        let request_topic = create(
+            "topic imc/plan_control",
+            node.create_topic(
+                &name("imc", "plan_control")?,
+                msg::PlanControl::type_name(),
+                &qos::commands(),
+            ),
+        )?;
+        let requests = create(
+            "subscription imc/plan_control",
+            node.create_subscription::<msg::PlanControl>(&request_topic, Some(qos::commands())),
+        )?;
+        let status_name =
+            Name::parse(&settings.watchdog.status_topic).map_err(|e| BridgeError::Name {
+                name: settings.watchdog.status_topic.clone(),
+                reason: format!("{e:?}"),
+            })?;
+        let status_topic = create(
+            "topic formation status",
+            node.create_topic(
+                &status_name,
+                msg::FormationStatus::type_name(),
+                &qos::telemetry(),
+            ),
+        )?;
+        let statuses = create(
+            "subscription formation status",
+            node.create_subscription::<msg::FormationStatus>(&status_topic, Some(qos::telemetry())),
+        )?;
+
+        let pc_server = create(
+            "service plan_control",
+            node.create_server::<msg::PlanControlRequest, msg::PlanControlResponse>(
+                ServiceMapping::Enhanced,
+                &name("", "plan_control")?,
+                &ServiceTypeName::new(msg::PACKAGE, "PlanControl"),
+                qos::service(),
+                qos::service(),
+            ),
+        )?;
+        let trigger = |node: &mut Node, base: &str| {
+            let n = name("", base)?;
+            create(
+                &format!("service {base}"),
+                node.create_server::<TriggerRequest, TriggerResponse>(
+                    ServiceMapping::Enhanced,
+                    &n,
+                    &ServiceTypeName::new("std_srvs", "Trigger"),
+                    qos::service(),
+                    qos::service(),
+                ),
+            )
+        };
+        let abort_server = trigger(&mut node, "abort")?;
+        let stop_server = trigger(&mut node, "stop_plan")?;
+
+        let timeout = Duration::try_from_secs_f64(settings.watchdog.timeout_s)
+            .unwrap_or(Duration::from_secs(5));
+        let inner = Arc::new(Inner {
+            name: vname.clone(),
+            frames: FrameIds::for_vehicle(&vname),
+            shared: Mutex::new(Shared {
+                odom_origin: settings.odom_origin,
+                position: None,
+                watchdog: Watchdog::new(vname.clone(), timeout),
+                facts: BridgeFacts::default(),
+            }),
+            settings,
+            link,
+            pubs,
+        });
+
+        let mut tasks = vec![tokio::spawn(async move {
+            if let Err(e) = spinner.spin().await {
+                tracing::warn!("spinner ended: {e:?}");
+            }
+        })];
+        tasks.push(tokio::spawn(telemetry_loop(inner.clone())));
+        tasks.push(tokio::spawn(link_loop(inner.clone())));
+        tasks.push(tokio::spawn(coordinator_loop(inner.clone(), requests)));
+        tasks.push(tokio::spawn(status_loop(inner.clone(), statuses)));
+        tasks.push(tokio::spawn(plan_control_service(inner.clone(), pc_server)));
+        tasks.push(tokio::spawn(trigger_service(
+            inner.clone(),
+            abort_server,
+            Trigger::Abort,
+        )));
+        tasks.push(tokio::spawn(trigger_service(
+            inner,
+            stop_server,
+            Trigger::StopPlan,
+        )));
+        tracing::info!("imc_bridge {ns}: started");
+        Ok(BridgeNode {
+            name: vname,
+            tasks,
+            _node: node,
+        })
+    }
+
+    /// The vehicle name (namespace without the slash).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+// ---------------------------------------------------------------- telemetry
+
+async fn telemetry_loop(inner: Arc<Inner>) {
+    let mut rx = inner.link.subscribe();
+    loop {
+        match rx.recv().await {
+            Ok(pkt) => on_packet(&inner, &pkt),
+            Err(tokio::sync::broadcast::error::RecvError::Lagged(n)) => {
+                tracing::warn!("{}: telemetry lagged, {n} packets skipped", inner.name);
+            }
+            Err(tokio::sync::broadcast::error::RecvError::Closed) => break,
+        }
+    }
+}
+
+fn on_packet(inner: &Inner, pkt: &imc::Packet) {
+    // Through DUNE's TCP server other systems' packets arrive too: once the
+    // vehicle is known, only its own packets are the vehicle's state.
+    let vehicle = inner.link.state().borrow().vehicle_imc_id;
+    if vehicle.is_some_and(|v| v != pkt.header.src) {
+        return;
+    }
+    let ts = pkt.header.timestamp;
+    let p = &inner.pubs;
+    if let Some(raw) = &p.raw {
+        let mut payload = Vec::new();
+        if pkt.message.encode_payload(&mut payload).is_ok() {
+            let h = &pkt.header;
+            publish(
+                raw,
+                "imc/raw",
+                msg::ImcRaw {
+                    header: imc_header(ts, ""),
+                    mgid: pkt.message.id(),
+                    timestamp: ts,
+                    src: h.src,
+                    src_ent: h.src_ent,
+                    dst: h.dst,
+                    dst_ent: h.dst_ent,
+                    payload,
+                },
+            );
+        }
+    }
+    match &pkt.message {
+        imc::Message::EstimatedState(es) => {
+            let mut m = msg::EstimatedState::from(es);
+            m.header = imc_header(ts, &format!("{}/ned", inner.name));
+            let origin = {
+                let mut s = inner.shared();
+                s.position = Some(convert::wgs84_position(es));
+                *s.odom_origin
+                    .get_or_insert_with(|| Wgs84::new(es.lat, es.lon, f64::from(es.height)))
+            };
+            publish(&p.estimated_state, "estimated_state", m);
+            publish(
+                &p.fix,
+                "fix",
+                convert::nav_sat_fix(es, imc_header(ts, &inner.frames.base_link)),
+            );
+            publish(
+                &p.odom,
+                "odom",
+                convert::odometry(es, origin, &inner.frames, imc_header(ts, "")),
+            );
+        }
+        imc::Message::VehicleState(vs) => {
+            let mut m = msg::VehicleState::from(vs);
+            m.header = imc_header(ts, "");
+            publish(&p.vehicle_state, "vehicle_state", m);
+        }
+        imc::Message::PlanControlState(pcs) => {
+            let mut m = msg::PlanControlState::from(pcs);
+            m.header = imc_header(ts, "");
+            publish(&p.plan_control_state, "plan_control_state", m);
+        }
+        imc::Message::PlanControl(pc) if pc.r#type != imc::PlanControlType::REQUEST => {
+            let mut m = msg::PlanControl::from(pc);
+            m.header = imc_header(ts, "");
+            publish(&p.plan_control_reply, "plan_control_reply", m);
+        }
+        _ => {}
+    }
+}
+
+// ---------------------------------------------------------- link + diagnostics
+
+async fn link_loop(inner: Arc<Inner>) {
+    let mut state_rx = inner.link.state();
+    let mut last = state_rx.borrow().clone();
+    publish_link(&inner, &last);
+    let mut diag_tick = tokio::time::interval(Duration::from_secs(1));
+    let mut watchdog_tick = tokio::time::interval(Duration::from_millis(100));
+    loop {
+        tokio::select! {
+            changed = state_rx.changed() => {
+                if changed.is_err() {
+                    break;
+                }
+                let now = state_rx.borrow_and_update().clone();
+                if status::significant_change(&last, &now) {
+                    publish_link(&inner, &now);
+                    if last.connected != now.connected || last.up != now.up {
+                        tracing::info!("{}: link connected={} up={}", inner.name, now.connected, now.up);
+                    }
+                }
+                last = now;
+            }
+            _ = diag_tick.tick() => {
+                let s = state_rx.borrow().clone();
+                publish_link(&inner, &s);
+                let facts = {
+                    let sh = inner.shared();
+                    BridgeFacts { watchdog_armed: sh.watchdog.armed(), ..sh.facts.clone() }
+                };
+                publish(&inner.pubs.diagnostics, "/diagnostics", DiagnosticArray {
+                    header: now_header(""),
+                    status: vec![status::diagnostic_status(&inner.name, &s, &facts)],
+                });
+            }
+            _ = watchdog_tick.tick() => {
+                let trip = {
+                    let mut sh = inner.shared();
+                    if inner.settings.watchdog.enabled { sh.watchdog.poll(Instant::now()) } else { None }
+                };
+                if let Some(trip) = trip {
+                    park(&inner, trip.silent_for_s);
+                }
+            }
+        }
+    }
+}
+
+fn publish_link(inner: &Inner, s: &link::LinkState) {
+    let m = status::link_state(&inner.name, inner.link.own_imc_id(), s, now_header(""));
+    publish(&inner.pubs.link, "link", m);
+}
+
+/// The watchdog fired: park the vehicle and say so.
+fn park(inner: &Arc<Inner>, silent_for_s: f64) {
+    let w = &inner.settings.watchdog;
+    let position = inner.shared().position;
+    let (request, what) = match (w.action, position) {
+        (ParkAction::StationKeeping, Some(p)) => (
+            imc::PlanControl {
+                r#type: imc::PlanControlType::REQUEST,
+                op: imc::PlanControlOp::START,
+                plan_id: PARK_PLAN_ID.into(),
+                arg: Some(Box::new(imc::Message::StationKeeping(
+                    imc::StationKeeping {
+                        lat: p.lat,
+                        lon: p.lon,
+                        z: 0.0,
+                        z_units: imc::ZUnits::DEPTH,
+                        radius: w.radius_m,
+                        duration: 0,
+                        speed: w.speed_mps,
+                        speed_units: imc::SpeedUnits::METERS_PS,
+                        custom: imc::Plaintext::new(),
+                    },
+                ))),
+                ..Default::default()
+            },
+            format!("station keeping at {:.6}, {:.6}", p.lat_deg(), p.lon_deg()),
+        ),
+        _ => (
+            imc::PlanControl {
+                r#type: imc::PlanControlType::REQUEST,
+                op: imc::PlanControlOp::STOP,
+                ..Default::default()
+            },
+            "plan stopped".to_string(),
+        ),
+    };
+    let text = format!(
+        "coordinator status {} silent for {silent_for_s:.1} s during its mission: {what}",
+        w.status_topic
+    );
+    tracing::warn!("{}: {text}", inner.name);
+    inner.shared().facts.parked = Some(text.clone());
+    publish(
+        &inner.pubs.events,
+        "/formation/events",
+        msg::FormationEvent {
+            header: now_header(""),
+            kind: msg::FormationEvent::COORDINATOR_LOST,
+            vehicles: vec![inner.name.clone()],
+            text,
+        },
+    );
+    let inner = inner.clone();
+    tokio::spawn(async move {
+        match inner.link.plan_control(request).await {
+            Ok(o) => tracing::warn!(
+                "{}: park request answered: {}",
+                inner.name,
+                o.final_reply.info.to_string_lossy()
+            ),
+            Err(e) => tracing::error!("{}: park request failed: {e}", inner.name),
+        }
+    });
+}
+
+// ------------------------------------------------- coordinator channel + status
+
+async fn coordinator_loop(
+    inner: Arc<Inner>,
+    requests: ros2_client::Subscription<msg::PlanControl>,
+) {
+    loop {
+        match requests.async_take().await {
+            Ok((pc, _)) => {
+                let inner = inner.clone();
+                tokio::spawn(async move { coordinator_request(&inner, pc).await });
+            }
+            Err(e) => {
+                tracing::warn!("{}: imc/plan_control: {e:?}", inner.name);
+                tokio::time::sleep(Duration::from_millis(100)).await;
+            }
+        }
+    }
+}
+
+/// A FAILURE reply the bridge publishes itself for a request it could not deliver.
+fn bridge_failure(req: &msg::PlanControl, request_id: u16, info: String) -> msg::PlanControl {
+    msg::PlanControl {
+        header: now_header(""),
+        r#type: msg::PlanControl::TYPE_FAILURE,
+        op: req.op,
+        request_id,
+        plan_id: req.plan_id.clone(),
+        flags: req.flags,
+        plan_specification: Vec::new(),
+        maneuver: Vec::new(),
+        arg_name: String::new(),
+        info,
+    }
+}
+
+fn checked(inner: &Inner, pc: &msg::PlanControl) -> Result<imc::PlanControl, RequestError> {
+    validate::check_plan_control(pc, &inner.settings.limits)
+        .and_then(|()| imc::PlanControl::try_from(pc))
+        .inspect_err(|_| inner.shared().facts.rejected_requests += 1)
+}
+
+async fn coordinator_request(inner: &Inner, pc: msg::PlanControl) {
+    let imc_pc = match checked(inner, &pc) {
+        Ok(p) => p,
+        Err(e) => {
+            tracing::warn!(
+                "{}: imc/plan_control request {} rejected: {e}",
+                inner.name,
+                pc.request_id
+            );
+            let reply = bridge_failure(&pc, pc.request_id, format!("rejected by imc_bridge: {e}"));
+            publish(&inner.pubs.plan_control_reply, "plan_control_reply", reply);
+            return;
+        }
+    };
+    {
+        let mut sh = inner.shared();
+        sh.watchdog.on_coordinator_request(Instant::now());
+        sh.facts.parked = None;
+    }
+    if let Err(e) = inner.link.plan_control(imc_pc).await {
+        // The vehicle's replies (if any) were published by the telemetry loop; a
+        // request that never got one is failed here, with the same request id.
+        let request_id = match &e {
+            LinkError::Timeout { request_id, .. } => *request_id,
+            _ => pc.request_id,
+        };
+        tracing::warn!(
+            "{}: imc/plan_control request {request_id} failed: {e}",
+            inner.name
+        );
+        let reply = bridge_failure(&pc, request_id, format!("imc_bridge: {e}"));
+        publish(&inner.pubs.plan_control_reply, "plan_control_reply", reply);
+    }
+}
+
+async fn status_loop(inner: Arc<Inner>, statuses: ros2_client::Subscription<msg::FormationStatus>) {
+    loop {
+        match statuses.async_take().await {
+            Ok((s, _)) => inner.shared().watchdog.on_status(&s, Instant::now()),
+            Err(e) => {
+                tracing::debug!("{}: formation status: {e:?}", inner.name);
+                tokio::time::sleep(Duration::from_millis(100)).await;
+            }
+        }
+    }
+}
+
+// ------------------------------------------------------------------ services
+
+type PcServer = ros2_client::Server<msg::PlanControlRequest, msg::PlanControlResponse>;
+type TriggerServer = ros2_client::Server<TriggerRequest, TriggerResponse>;
+
+async fn plan_control_service(inner: Arc<Inner>, server: PcServer) {
+    let server = Arc::new(server);
+    loop {
+        match server.async_receive_request().await {
+            Ok((id, req)) => {
+                let (inner, server) = (inner.clone(), server.clone());
+                tokio::spawn(async move {
+                    let resp = plan_control_call(&inner, req).await;
+                    if let Err(e) = server.async_send_response(id, resp).await {
+                        tracing::warn!("{}: plan_control response: {e:?}", inner.name);
+                    }
+                });
+            }
+            Err(e) => {
+                tracing::warn!("{}: plan_control request: {e:?}", inner.name);
+                tokio::time::sleep(Duration::from_millis(100)).await;
+            }
+        }
+    }
+}
+
+fn response_failure(
+    error: u8,
+    info: String,
+    request_id: u16,
+    attempts: u32,
+) -> msg::PlanControlResponse {
+    msg::PlanControlResponse {
+        success: false,
+        error,
+        r#type: msg::PlanControl::TYPE_FAILURE,
+        info,
+        request_id,
+        attempts,
+        replies: Vec::new(),
+    }
+}
+
+fn response_from(outcome: RequestOutcome<imc::PlanControl>) -> msg::PlanControlResponse {
+    let last = &outcome.final_reply;
+    msg::PlanControlResponse {
+        success: last.r#type == imc::PlanControlType::SUCCESS,
+        error: msg::PlanControlResponse::ERROR_NONE,
+        r#type: last.r#type.into(),
+        info: last.info.to_string_lossy().into_owned(),
+        request_id: outcome.request_id,
+        attempts: outcome.attempts,
+        replies: outcome
+            .replies
+            .iter()
+            .map(|r| msg::PlanControl {
+                header: now_header(""),
+                ..msg::PlanControl::from(r)
+            })
+            .collect(),
+    }
+}
+
+/// Runs one `plan_control` service call; always returns (never hangs).
+async fn plan_control_call(
+    inner: &Inner,
+    req: msg::PlanControlRequest,
+) -> msg::PlanControlResponse {
+    let pc = msg::PlanControl {
+        header: now_header(""),
+        r#type: msg::PlanControl::TYPE_REQUEST,
+        op: req.op,
+        request_id: 0,
+        plan_id: req.plan_id,
+        flags: req.flags,
+        plan_specification: req.plan_specification,
+        maneuver: req.maneuver,
+        arg_name: String::new(),
+        info: String::new(),
+    };
+    if !req.timeout.is_finite() || !(0.0..=3600.0).contains(&req.timeout) {
+        inner.shared().facts.rejected_requests += 1;
+        let info = format!(
+            "rejected by imc_bridge: timeout: {} s outside [0, 3600]",
+            req.timeout
+        );
+        return response_failure(msg::PlanControlResponse::ERROR_REJECTED, info, 0, 0);
+    }
+    let imc_pc = match checked(inner, &pc) {
+        Ok(p) => p,
+        Err(e) => {
+            tracing::warn!("{}: plan_control rejected: {e}", inner.name);
+            let info = format!("rejected by imc_bridge: {e}");
+            return response_failure(msg::PlanControlResponse::ERROR_REJECTED, info, 0, 0);
+        }
+    };
+    let wait = if req.timeout > 0.0 {
+        req.timeout
+    } else {
+        inner.settings.request_timeout_s
+    };
+    let wait = Duration::try_from_secs_f64(wait).unwrap_or(Duration::from_secs(15));
+    outcome_response(inner, &pc, wait, inner.link.plan_control(imc_pc)).await
+}
+
+async fn outcome_response(
+    inner: &Inner,
+    pc: &msg::PlanControl,
+    wait: Duration,
+    call: impl Future<Output = Result<RequestOutcome<imc::PlanControl>, LinkError>>,
+) -> msg::PlanControlResponse {
+    if !inner.link.state().borrow().connected {
+        let info = "imc_bridge: the link to the vehicle is not connected".to_string();
+        return response_failure(msg::PlanControlResponse::ERROR_LINK, info, 0, 0);
+    }
+    match tokio::time::timeout(wait, call).await {
+        Ok(Ok(outcome)) => response_from(outcome),
+        Ok(Err(LinkError::Timeout {
+            request_id,
+            attempts,
+        })) => {
+            let info = format!("imc_bridge: no reply from the vehicle after {attempts} attempts");
+            publish(
+                &inner.pubs.plan_control_reply,
+                "plan_control_reply",
+                bridge_failure(pc, request_id, info.clone()),
+            );
+            response_failure(
+                msg::PlanControlResponse::ERROR_TIMEOUT,
+                info,
+                request_id,
+                attempts,
+            )
+        }
+        Ok(Err(e)) => response_failure(
+            msg::PlanControlResponse::ERROR_LINK,
+            format!("imc_bridge: {e}"),
+            0,
+            0,
+        ),
+        Err(_) => {
+            let info = format!(
+                "imc_bridge: no final reply within {:.1} s",
+                wait.as_secs_f64()
+            );
+            response_failure(msg::PlanControlResponse::ERROR_TIMEOUT, info, 0, 0)
+        }
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Trigger {
+    Abort,
+    StopPlan,
+}
+
+async fn trigger_service(inner: Arc<Inner>, server: TriggerServer, kind: Trigger) {
+    let server = Arc::new(server);
+    loop {
+        match server.async_receive_request().await {
+            Ok((id, _)) => {
+                let (inner, server) = (inner.clone(), server.clone());
+                tokio::spawn(async move {
+                    let resp = match kind {
+                        Trigger::Abort => abort_call(&inner),
+                        Trigger::StopPlan => stop_call(&inner).await,
+                    };
+                    if let Err(e) = server.async_send_response(id, resp).await {
+                        tracing::warn!("{}: trigger response: {e:?}", inner.name);
+                    }
+                });
+            }
+            Err(e) => {
+                tracing::warn!("{}: trigger request: {e:?}", inner.name);
+                tokio::time::sleep(Duration::from_millis(100)).await;
+            }
+        }
+    }
+}
+
+fn abort_call(inner: &Inner) -> TriggerResponse {
+    // IMC Abort has no reply: success means it was handed to a connected link
+    // (VehicleState then shows ERROR, PlanControlState BLOCKED).
+    let (connected, known) = {
+        let s = inner.link.state();
+        let s = s.borrow();
+        (s.connected, s.vehicle_imc_id.is_some())
+    };
+    if !connected || !known {
+        return TriggerResponse {
+            success: false,
+            message: "imc_bridge: vehicle not connected or its IMC address unknown".into(),
+        };
+    }
+    match inner.link.send(imc::Message::Abort(imc::Abort {})) {
+        Ok(()) => {
+            tracing::warn!("{}: Abort sent", inner.name);
+            TriggerResponse {
+                success: true,
+                message: "Abort sent to the vehicle".into(),
+            }
+        }
+        Err(e) => TriggerResponse {
+            success: false,
+            message: format!("imc_bridge: {e}"),
+        },
+    }
+}
+
+async fn stop_call(inner: &Inner) -> TriggerResponse {
+    let pc = msg::PlanControl {
+        op: msg::PlanControl::OP_STOP,
+        header: now_header(""),
+        ..Default::default()
+    };
+    let imc_pc = imc::PlanControl {
+        r#type: imc::PlanControlType::REQUEST,
+        op: imc::PlanControlOp::STOP,
+        ..Default::default()
+    };
+    let wait = Duration::try_from_secs_f64(inner.settings.request_timeout_s)
+        .unwrap_or(Duration::from_secs(15));
+    let r = outcome_response(inner, &pc, wait, inner.link.plan_control(imc_pc)).await;
+    TriggerResponse {
+        success: r.success,
+        message: r.info,
+    }
+}
