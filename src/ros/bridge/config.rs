@@ -325,8 +325,10 @@ impl BridgeDefaults {
         if !(w.timeout_s.is_finite() && w.timeout_s > 0.0) {
             return Err(invalid("bridge.watchdog.timeout_s", "must be > 0"));
         }
-        if !(w.radius_m.is_finite() && w.radius_m > 0.0)
-            || !(w.speed_mps.is_finite() && w.speed_mps > 0.0)
+        if !(w.radius_m.is_finite()
+            && w.radius_m > 0.0
+            && w.speed_mps.is_finite()
+            && w.speed_mps > 0.0)
         {
             return Err(invalid(
                 "bridge.watchdog",
@@ -462,5 +464,30 @@ mod tests {
         for bad in ["", "_a", "1a", "a__b", "a-b", "a/b", "lauv 1"] {
             assert!(check_vehicle_name(bad).is_err(), "{bad}");
         }
+    }
+}
+
+#[cfg(test)]
+mod example_files {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    #[test]
+    fn the_commented_team_example_parses() {
+        let f = BridgeFile::from_yaml(include_str!("../../../config/vehicles.yaml")).unwrap();
+        assert!(f.dds.localhost_only);
+        let nodes = f.node_settings().unwrap();
+        assert_eq!(nodes.len(), 2);
+        assert_eq!(nodes[0].link.vehicle_imc_id, Some(0x00D1));
+        assert_eq!(nodes[1].limits.max_speed_mps, 2.0);
+        assert!(nodes[1].publish_raw && !nodes[0].publish_raw);
+        assert_eq!(nodes[0].watchdog, WatchdogConfig::default());
+    }
+
+    #[test]
+    fn the_single_vehicle_defaults_parse() {
+        let f = BridgeFile::from_yaml(include_str!("../../../config/bridge.yaml")).unwrap();
+        assert!(f.vehicles.is_empty());
+        assert_eq!(f.bridge.limits.max_depth_m, 100.0);
     }
 }

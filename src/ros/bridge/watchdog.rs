@@ -102,6 +102,7 @@ impl Watchdog {
 
 #[cfg(test)]
 mod tests {
+    #![allow(clippy::unwrap_used)]
     use super::*;
     use crate::ros::msg::FormationMember;
 

@@ -1,0 +1,78 @@
+# imc_bridge team file: every option, commented. Start it with
+#   imc_bridge --vehicles config/vehicles.yaml
+# All bridge nodes of the file run in one process and share one DDS participant.
+# Unknown keys are errors. Durations in seconds, distances in metres.
+
+dds:
+  # ROS domain id. Default: $ROS_DOMAIN_ID, else 0. The --domain-id flag wins.
+  domain_id: null
+  # Keep DDS on loopback (127.0.0.1 only). Also switched on by
+  # ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (or ROS_LOCALHOST_ONLY=1).
+  localhost_only: true
+
+bridge:
+  # IMC system name prefix; each link announces itself as "<prefix>-<vehicle>".
+  system_name: imc-bridge
+  # How long the plan_control / stop_plan services wait for the vehicle's final
+  # reply when the request does not say (request field `timeout` = 0).
+  request_timeout_s: 15.0
+  # Publish every IMC frame on /<vehicle>/imc/raw (imc_ros_msgs/ImcRaw).
+  publish_raw: false
+  # Origin of every vehicle's odom frame (ENU). null = each vehicle's first
+  # EstimatedState reference point. Give one shared origin to see a whole team
+  # in one frame.
+  odom_origin: null
+  #   lat_deg: 41.185
+  #   lon_deg: -8.706
+  #   height_m: 0.0
+  # Requests outside these limits are rejected before they reach a vehicle.
+  limits:
+    max_speed_mps: 3.0        # SPEED_UNITS_METERS_PS
+    max_speed_rpm: 2000.0     # SPEED_UNITS_RPM
+    max_speed_percent: 100.0  # SPEED_UNITS_PERCENTAGE
+    max_depth_m: 100.0        # Z_UNITS_DEPTH (DUNE's LAUV absolute maximum: 100 m)
+    max_altitude_m: 100.0     # Z_UNITS_ALTITUDE
+    max_radius_m: 10000.0     # Loiter / StationKeeping radius (and Loiter length)
+    max_maneuvers: 500        # maneuvers in one PlanSpecification
+    max_text_len: 1024        # bytes in any id or text field
+  # Coordinator watchdog: once a request arrived on imc/plan_control and the
+  # coordinator's status says PHASE_RUNNING with this vehicle as a member, a
+  # silence of the status longer than timeout_s parks the vehicle (once) and
+  # publishes a COORDINATOR_LOST event on /formation/events.
+  watchdog:
+    enabled: true
+    timeout_s: 5.0
+    action: station_keeping   # station_keeping (at the current position) | stop
+    radius_m: 15.0            # StationKeeping radius
+    speed_mps: 1.0            # StationKeeping speed (must be within limits)
+    status_topic: /formation/status
+  # IMC link timing (every key optional; see config/link_tuning.example.yaml).
+  link:
+    rx_timeout_s: 3.0            # link "up" while a packet arrived within this
+    request_retry_period_s: 1.0  # resend an unanswered PlanControl after this
+    request_deadline_s: 10.0     # give a request up after this
+
+vehicles:
+  # name: ROS name = node namespace (/lauv_1/imc_bridge); letters, digits, '_'.
+  # link: tcp://host:port (DUNE BackSeat 6006, lauv_sim) or udp://host:port (6002).
+  # bridge_imc_id: the bridge's own IMC address on this link (CCU range
+  #   0x4000-0x5FFF, one per vehicle; avoid 0x4000, Neptus' default).
+  # vehicle_imc_id: optional; learnt from the vehicle's packets when absent.
+  # limits / publish_raw: optional per-vehicle overrides of the bridge section.
+  - name: lauv_1
+    link: tcp://127.0.0.1:6006
+    bridge_imc_id: 0x4001
+    vehicle_imc_id: 0x00D1
+  - name: lauv_2
+    link: tcp://127.0.0.1:6016
+    bridge_imc_id: 0x4002
+    limits:
+      max_speed_mps: 2.0
+      max_speed_rpm: 1500.0
+      max_speed_percent: 80.0
+      max_depth_m: 50.0
+      max_altitude_m: 50.0
+      max_radius_m: 1000.0
+      max_maneuvers: 100
+      max_text_len: 512
+    publish_raw: true

@@ -1,0 +1,202 @@
+//! Shared helpers of the ROS tests: an in-process lauv_sim, a bridge on it, a raw
+//! IMC tap on the simulator's TCP server (what the simulator sent), and a Rust
+//! ROS peer on its own loopback-only DDS participant.
+#![allow(clippy::unwrap_used, dead_code)]
+
+use std::sync::atomic::{AtomicU16, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use imc_ros2::imc::{Packet, StreamDecoder};
+use imc_ros2::link::{self, LinkHandle};
+use imc_ros2::ros::RosType;
+use imc_ros2::ros::bridge::config::{BridgeDefaults, VehicleConfig as BridgeVehicle};
+use imc_ros2::ros::bridge::{BridgeNode, NodeSettings};
+use imc_ros2::ros::participant::{DdsSettings, create_context};
+use imc_ros2::sim::config::VehicleConfig as SimVehicle;
+use imc_ros2::sim::team::SimHandle;
+use ros2_client::{Context, Name, Node, NodeName, NodeOptions, QosProfile};
+use serde::de::DeserializeOwned;
+use tokio::io::AsyncReadExt;
+
+/// The simulated vehicle's IMC address.
+pub const SIM_ID: u16 = 0x00D1;
+/// The bridge's IMC address.
+pub const BRIDGE_ID: u16 = 0x4001;
+/// Start position of the simulator (APDL, Porto).
+pub const START: (f64, f64) = (41.185, -8.706);
+
+/// A ROS domain of this test alone (tests of one binary run in parallel; other
+/// test binaries and the rclpy suite use other ranges).
+pub fn domain() -> u16 {
+    static NEXT: AtomicU16 = AtomicU16::new(0);
+    let base = 120 + (std::process::id() % 20) as u16 * 5;
+    base + NEXT.fetch_add(1, Ordering::SeqCst) % 5
+}
+
+/// Starts a simulator on 127.0.0.1 with free ports and no UDP/announces.
+pub async fn start_sim(name: &str) -> SimHandle {
+    let mut cfg = SimVehicle::new(name, SIM_ID, START.0, START.1);
+    cfg.tcp_port = 0;
+    cfg.udp_port = None;
+    cfg.discovery_port = Some(0);
+    cfg.announce_ports = Vec::new();
+    cfg.boot_time_s = 0.2;
+    SimHandle::spawn(&cfg, None).await.unwrap()
+}
+
+/// Every packet the simulator sends to a TCP client, as received by a plain client.
+#[derive(Clone, Default)]
+pub struct Tap(pub Arc<Mutex<Vec<Packet>>>);
+
+impl Tap {
+    /// Connects to `addr` and records packets until the test ends.
+    pub async fn connect(addr: std::net::SocketAddr) -> Tap {
+        let tap = Tap::default();
+        let mut stream = tokio::net::TcpStream::connect(addr).await.unwrap();
+        let store = tap.0.clone();
+        tokio::spawn(async move {
+            let mut dec = StreamDecoder::new();
+            let mut buf = vec![0u8; 65536];
+            while let Ok(n) = stream.read(&mut buf).await {
+                if n == 0 {
+                    break;
+                }
+                dec.push(&buf[..n]);
+                while let Some(p) = dec.next_packet() {
+                    if let Ok(p) = p {
+                        store.lock().unwrap().push(p);
+                    }
+                }
+            }
+        });
+        tap
+    }
+
+    /// A copy of what was recorded.
+    pub fn packets(&self) -> Vec<Packet> {
+        self.0.lock().unwrap().clone()
+    }
+}
+
+/// Node settings for a bridge of the simulator at `addr`.
+pub fn bridge_settings(
+    name: &str,
+    addr: std::net::SocketAddr,
+    f: impl FnOnce(&mut BridgeDefaults),
+) -> NodeSettings {
+    let mut d = BridgeDefaults::default();
+    f(&mut d);
+    d.node_settings(&BridgeVehicle {
+        name: name.into(),
+        link: format!("tcp://{addr}"),
+        bridge_imc_id: BRIDGE_ID,
+        vehicle_imc_id: None,
+        limits: None,
+        publish_raw: None,
+    })
+    .unwrap()
+}
+
+/// A bridge node and its link, on their own participant.
+pub struct Bridge {
+    pub node: BridgeNode,
+    pub link: LinkHandle,
+    pub context: Context,
+}
+
+pub fn start_bridge(domain: u16, settings: NodeSettings) -> Bridge {
+    let context = create_context(DdsSettings::localhost(domain)).unwrap();
+    let link = link::try_spawn(settings.link.clone()).unwrap();
+    let node = BridgeNode::start(&context, settings, link.clone()).unwrap();
+    Bridge {
+        node,
+        link,
+        context,
+    }
+}
+
+/// A Rust ROS peer (its own participant, loopback only) with a running spinner.
+pub struct Peer {
+    pub node: Node,
+    pub context: Context,
+}
+
+impl Peer {
+    pub fn new(domain: u16) -> Peer {
+        let context = create_context(DdsSettings::localhost(domain)).unwrap();
+        let mut node = context
+            .new_node(
+                NodeName::new("/test", &format!("peer_{}", std::process::id())).unwrap(),
+                NodeOptions::new(),
+            )
+            .unwrap();
+        let spinner = node.spinner().unwrap();
+        tokio::spawn(spinner.spin());
+        Peer { node, context }
+    }
+
+    /// Subscribes `topic` (absolute name) and collects every message in the background.
+    pub fn collect<T: RosType + DeserializeOwned + Send + Sync + 'static>(
+        &mut self,
+        topic: &str,
+        qos: QosProfile,
+    ) -> Collected<T> {
+        let name = Name::parse(topic).unwrap();
+        let t = self.node.create_topic(&name, T::type_name(), &qos).unwrap();
+        let sub = self.node.create_subscription::<T>(&t, Some(qos)).unwrap();
+        let out = Collected(Arc::new(Mutex::new(Vec::new())));
+        let store = out.0.clone();
+        tokio::spawn(async move {
+            loop {
+                if let Ok((m, _)) = sub.async_take().await {
+                    store.lock().unwrap().push(m);
+                }
+            }
+        });
+        out
+    }
+
+    pub fn publisher<T: RosType + serde::Serialize>(
+        &mut self,
+        topic: &str,
+        qos: QosProfile,
+    ) -> ros2_client::Publisher<T> {
+        let name = Name::parse(topic).unwrap();
+        let t = self.node.create_topic(&name, T::type_name(), &qos).unwrap();
+        self.node.create_publisher::<T>(&t, Some(qos)).unwrap()
+    }
+}
+
+/// Messages received on a topic.
+pub struct Collected<T>(pub Arc<Mutex<Vec<T>>>);
+
+impl<T: Clone> Collected<T> {
+    pub fn all(&self) -> Vec<T> {
+        self.0.lock().unwrap().clone()
+    }
+
+    pub fn len(&self) -> usize {
+        self.0.lock().unwrap().len()
+    }
+
+    pub fn last(&self) -> Option<T> {
+        self.0.lock().unwrap().last().cloned()
+    }
+
+    /// Waits until a received message satisfies `pred`; returns it.
+    pub async fn wait_for(&self, what: &str, timeout: Duration, pred: impl Fn(&T) -> bool) -> T {
+        let deadline = tokio::time::Instant::now() + timeout;
+        loop {
+            // Snapshot first: `pred` may look at the collection itself.
+            let now = self.all();
+            if let Some(m) = now.iter().find(|m| pred(m)) {
+                return m.clone();
+            }
+            if tokio::time::Instant::now() > deadline {
+                panic!("timed out waiting for {what}");
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    }
+}
