@@ -23,7 +23,8 @@ vehicles:
       coast_time_constant_s: 8.0   # speed decay with the propeller off
       max_yaw_rate_rad_s: 0.35
       min_turn_radius_m: 12.0      # yaw rate also limited to u / radius
-      acceptance_radius_m: 4.0     # a Goto is done within this distance
+      acceptance_radius_m: 4.0     # a Goto is done within this distance...
+      arrival_time_s: 5.0          # ...or this many seconds before arrival at the current speed (DUNE)
       lookahead_m: 15.0            # line-of-sight guidance look-ahead
     faults:                    # timed faults, seconds after start (none by default)
       - at_s: 120

@@ -46,11 +46,13 @@ fn goto_arrives_within_acceptance_radius_at_about_commanded_speed() {
     let t = run_until(&mut m, 0.05, 2000.0, |m| m.arrived());
     assert!(m.arrived(), "not arrived after {t} s");
     let miss = displacement(m.state().position, target).horizontal_norm();
+    // DUNE-like early arrival: about 5 s before the target at cruise speed.
+    let early = m.params().arrival_time_s * m.state().u_mps;
     assert!(
-        miss <= m.params().acceptance_radius_m + 0.1,
-        "arrived {miss} m from the target"
+        miss <= early + 0.1 && miss > early - 1.0,
+        "arrived {miss} m from the target, expected ~{early}"
     );
-    let straight = 300f64.hypot(100.0);
+    let straight = 300f64.hypot(100.0) - early;
     // Straight line at 1.5 m/s plus a turn and the speed ramp: not faster, not much slower.
     assert!(
         t > straight / 1.5 * 0.95 && t < straight / 1.5 * 1.3,
@@ -174,7 +176,29 @@ fn reference_moves_past_1000_m_and_position_stays_continuous() {
     assert!(rebased, "reference never moved");
     assert!(m.arrived());
     let miss = displacement(m.state().position, target).horizontal_norm();
-    assert!(miss < m.params().acceptance_radius_m + 0.5, "miss {miss}");
+    let early = m.params().arrival_time_s * m.state().u_mps;
+    assert!(miss < early + 0.5, "miss {miss}");
+}
+
+#[test]
+fn without_early_arrival_the_acceptance_radius_decides() {
+    let p = ModelParams {
+        arrival_time_s: 0.0,
+        ..ModelParams::default()
+    };
+    let mut m = VehicleModel::new(p, start(), 2.0);
+    let target = offset(-120.0, 60.0);
+    m.set_command(Guidance::Goto {
+        target,
+        speed_mps: 1.2,
+    });
+    run_until(&mut m, 0.05, 600.0, |m| m.arrived());
+    assert!(m.arrived());
+    let miss = displacement(m.state().position, target).horizontal_norm();
+    assert!(
+        miss <= p.acceptance_radius_m + 0.1 && miss > p.acceptance_radius_m - 1.0,
+        "miss {miss}"
+    );
 }
 
 #[test]

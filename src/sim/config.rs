@@ -89,6 +89,8 @@ pub struct ModelOverrides {
     pub min_turn_radius_m: Option<f64>,
     /// Waypoint acceptance radius, m (4).
     pub acceptance_radius_m: Option<f64>,
+    /// A Goto also arrives this many seconds early at the current speed, s (5).
+    pub arrival_time_s: Option<f64>,
     /// Line-of-sight look-ahead, m (15).
     pub lookahead_m: Option<f64>,
 }
@@ -229,7 +231,7 @@ impl VehicleConfig {
             ..ModelParams::default()
         };
         let o = self.model;
-        let fields: [(&str, Option<f64>, &mut f64); 8] = [
+        let fields: [(&str, Option<f64>, &mut f64); 9] = [
             ("min_speed_mps", o.min_speed_mps, &mut model.min_speed_mps),
             ("max_speed_mps", o.max_speed_mps, &mut model.max_speed_mps),
             (
@@ -256,6 +258,11 @@ impl VehicleConfig {
                 "acceptance_radius_m",
                 o.acceptance_radius_m,
                 &mut model.acceptance_radius_m,
+            ),
+            (
+                "arrival_time_s",
+                o.arrival_time_s,
+                &mut model.arrival_time_s,
             ),
             ("lookahead_m", o.lookahead_m, &mut model.lookahead_m),
         ];

@@ -36,8 +36,12 @@ pub struct ModelParams {
     pub min_turn_radius_m: f64,
     /// Heading controller gain: commanded yaw rate per radian of heading error, 1/s.
     pub heading_gain: f64,
-    /// A Goto is complete within this distance of its target, m.
+    /// A Goto is complete within this distance of its target, m...
     pub acceptance_radius_m: f64,
+    /// ...or when it would reach the target within this time at its current speed, s
+    /// (DUNE's path control declares arrival about 5 s early: `Time Of Arrival
+    /// Factor`).
+    pub arrival_time_s: f64,
     /// Line-of-sight look-ahead distance, m.
     pub lookahead_m: f64,
     /// Current (ground velocity of the water) towards north, m/s.
@@ -61,6 +65,7 @@ impl Default for ModelParams {
             min_turn_radius_m: 12.0,
             heading_gain: 1.0,
             acceptance_radius_m: 4.0,
+            arrival_time_s: 5.0,
             lookahead_m: 15.0,
             current_north_mps: 0.0,
             current_east_mps: 0.0,
@@ -359,7 +364,11 @@ impl VehicleModel {
                 };
                 // Arrived inside the acceptance circle, or past the end of the leg
                 // close to it (avoids orbiting a point inside the turning circle).
-                if dist <= self.params.acceptance_radius_m
+                let accept = self
+                    .params
+                    .acceptance_radius_m
+                    .max(self.params.arrival_time_s * self.u);
+                if dist <= accept
                     || len <= 1e-6
                     || (along >= len && cross.abs() <= self.params.lookahead_m)
                 {
