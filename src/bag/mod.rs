@@ -15,8 +15,10 @@ pub mod msgdef;
 mod own_defs;
 pub mod qos;
 pub mod reader;
+pub mod record;
 pub mod schema;
 pub mod std_defs;
+pub mod topics;
 pub mod value;
 pub mod writer;
 

@@ -32,7 +32,7 @@ pub struct TopicInfo {
 }
 
 /// Handle of a topic added to a writer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct TopicId(usize);
 
 struct TopicState {

@@ -2,13 +2,18 @@
 //!
 //! * `imc_bag plot BAG_OR_JSON -o DIR`: figures (SVG and PNG) and `run_data.json`.
 //! * `imc_bag info BAG`: topics, types and message counts.
+//! * `imc_bag record -o OUT (--topic T ... | --all) [--duration S]`: record a
+//!   live ROS 2 graph.
 
 use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
-use imc_ros2::bag::BagReader;
+use imc_ros2::bag::record::{Progress, RecordOptions, record};
+use imc_ros2::bag::topics::{Selection, absolute_topic};
+use imc_ros2::bag::{BagReader, SchemaRegistry};
 use imc_ros2::plot;
+use imc_ros2::ros::participant::{DdsSettings, RosEnv, create_context};
 
 /// rosbag2 (MCAP) bags of an imc_ros2 run: record a live ROS 2 graph, plot a run.
 #[derive(Debug, Parser)]
@@ -32,6 +37,35 @@ enum Command {
         #[arg(short, long)]
         output: PathBuf,
     },
+    /// Record topics of a live ROS 2 graph into a rosbag2 bag (MCAP storage),
+    /// readable by `ros2 bag info/play`. Stops on Ctrl-C or after --duration,
+    /// finishing the file (index, summary) and metadata.yaml. Honours
+    /// ROS_DOMAIN_ID and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST.
+    Record {
+        /// Bag folder to create (must not exist).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// A topic to record (repeatable), e.g. /lauv_1/fix.
+        #[arg(
+            short,
+            long = "topic",
+            value_name = "TOPIC",
+            required_unless_present = "all"
+        )]
+        topics: Vec<String>,
+        /// Record every topic discovered (of a type with a known schema).
+        #[arg(short, long, conflicts_with = "topics")]
+        all: bool,
+        /// Stop after this many seconds.
+        #[arg(short, long, value_name = "SECONDS")]
+        duration: Option<f64>,
+        /// Keep DDS on loopback (as ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).
+        #[arg(long)]
+        localhost: bool,
+        /// ROS domain id (default: ROS_DOMAIN_ID, else 0).
+        #[arg(long)]
+        domain_id: Option<u16>,
+    },
     /// Print a bag's topics, types and message counts.
     Info {
         /// A rosbag2 bag folder or a single .mcap file.
@@ -39,9 +73,94 @@ enum Command {
     },
 }
 
+fn print_progress(p: &Progress) {
+    let counts: Vec<String> = p
+        .per_topic
+        .iter()
+        .map(|(topic, n)| format!("{topic}: {n}"))
+        .collect();
+    let line = if counts.is_empty() {
+        "waiting for publishers of the selected topics".to_string()
+    } else {
+        counts.join(", ")
+    };
+    eprintln!("[{:7.1} s] {line}", p.elapsed_s);
+}
+
+fn run_record(
+    output: PathBuf,
+    topics: Vec<String>,
+    all: bool,
+    duration: Option<f64>,
+    localhost: bool,
+    domain_id: Option<u16>,
+) -> anyhow::Result<()> {
+    let duration = match duration {
+        Some(s) if s.is_finite() && s > 0.0 && s < 1e9 => {
+            Some(std::time::Duration::from_secs_f64(s))
+        }
+        Some(s) => anyhow::bail!("--duration must be a positive number of seconds, got {s}"),
+        None => None,
+    };
+    let selection = if all {
+        Selection::All
+    } else {
+        Selection::Topics(topics.iter().map(|t| absolute_topic(t)).collect())
+    };
+    let settings = DdsSettings::resolve(&RosEnv::from_process(), domain_id, localhost)?;
+    let runtime = tokio::runtime::Runtime::new()?;
+    let summary = runtime.block_on(async {
+        let context = create_context(settings)?;
+        eprintln!(
+            "recording to {} (domain {}, {:?}); Ctrl-C stops",
+            output.display(),
+            settings.domain_id,
+            settings.range
+        );
+        let options = RecordOptions {
+            output,
+            selection,
+            duration,
+            registry: SchemaRegistry::with_known_types(),
+        };
+        let mut reported_skips = std::collections::BTreeSet::new();
+        let stop = async {
+            // If the signal handler cannot be installed, only --duration stops.
+            if tokio::signal::ctrl_c().await.is_err() {
+                std::future::pending::<()>().await;
+            }
+        };
+        let summary = record(context.domain_participant(), options, stop, |p| {
+            for (topic, why) in &p.skipped {
+                if reported_skips.insert(topic.clone()) {
+                    eprintln!("not recording {topic}: {why}");
+                }
+            }
+            print_progress(p);
+        })
+        .await?;
+        anyhow::Ok(summary)
+    })?;
+    eprintln!(
+        "wrote {}: {} messages on {} topics",
+        summary.dir.display(),
+        summary.message_count,
+        summary.per_topic.len()
+    );
+    Ok(())
+}
+
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
+        Command::Record {
+            output,
+            topics,
+            all,
+            duration,
+            localhost,
+            domain_id,
+        } => run_record(output, topics, all, duration, localhost, domain_id)?,
         Command::Plot { input, output } => {
             let data =
                 plot::load(&input).with_context(|| format!("reading {}", input.display()))?;
