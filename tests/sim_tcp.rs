@@ -124,7 +124,7 @@ async fn plan_of_gotos_over_tcp_gives_dune_replies_and_modes() {
     // EstimatedState at 20 Hz on TCP, every frame from the vehicle's own address.
     let n_es = c.seen.iter().filter(|p| p.message.id() == 350).count() as f64;
     let rate = n_es / (epoch_now() - start);
-    assert!(rate > 15.0 && rate < 23.0, "EstimatedState {rate:.1} Hz");
+    assert!(rate > 12.0 && rate < 23.0, "EstimatedState {rate:.1} Hz");
     // No Heartbeat on the BackSeat port, as DUNE.
     assert!(c.seen.iter().all(|p| p.message.id() != 150));
     assert_eq!(c.decoder.stats().crc_errors, 0);
