@@ -443,6 +443,81 @@ mod tests {
         }
     }
 
+    #[derive(Debug, Clone)]
+    enum Step {
+        Insert,
+        Reply(u16, u8),
+        Advance(u16),
+        Transmit,
+    }
+
+    fn step() -> impl proptest::strategy::Strategy<Value = Step> {
+        use proptest::prelude::*;
+        prop_oneof![
+            Just(Step::Insert),
+            (1u16..12, 0u8..3).prop_map(|(id, c)| Step::Reply(id, c)),
+            (0u16..3000).prop_map(Step::Advance),
+            Just(Step::Transmit),
+        ]
+    }
+
+    proptest::proptest! {
+        /// Whatever happens, every request ends exactly once, never after its deadline,
+        /// and an acknowledged one ends with a final reply.
+        #[test]
+        fn every_request_ends_exactly_once_by_its_deadline(
+            steps in proptest::collection::vec(step(), 0..200)
+        ) {
+            let t0 = Instant::now();
+            let mut now = t0;
+            let mut t: RequestTracker<u16, ReplyClass> = RequestTracker::new(2 * S, 5 * S);
+            let mut started = std::collections::HashMap::new();
+            let mut ended = std::collections::HashMap::new();
+            let drain = |t: &mut RequestTracker<u16, ReplyClass>,
+                         ended: &mut std::collections::HashMap<u16, u32>| {
+                while let Some(e) = t.poll_event() {
+                    if let TrackerEvent::Acknowledged { replies, .. } = &e {
+                        proptest::prop_assert!(replies.last().is_some_and(|c| c.is_final()));
+                    }
+                    *ended.entry(e.request_id()).or_insert(0) += 1;
+                }
+                Ok(())
+            };
+            for s in steps {
+                match s {
+                    Step::Insert => {
+                        if let Ok(id) = t.allocate_id() {
+                            t.insert(id, id, now).unwrap();
+                            proptest::prop_assert!(started.insert(id, now).is_none());
+                        }
+                    }
+                    Step::Reply(id, c) => {
+                        let class = [ReplyClass::InProgress, ReplyClass::Success, ReplyClass::Failure][c as usize];
+                        t.on_reply(id, class, class);
+                    }
+                    Step::Advance(ms) => {
+                        now += Duration::from_millis(u64::from(ms));
+                        t.handle_timeout(now);
+                    }
+                    Step::Transmit => while t.poll_transmit(now).is_some() {},
+                }
+                drain(&mut t, &mut ended)?;
+                // The clock only moves with handle_timeout, so nothing in flight is past
+                // its deadline.
+                for id in t.in_flight() {
+                    proptest::prop_assert!(started[&id] + 5 * S > now);
+                }
+            }
+            // Run the clock out: everything ends.
+            now += 6 * S;
+            t.handle_timeout(now);
+            drain(&mut t, &mut ended)?;
+            proptest::prop_assert!(t.is_empty());
+            proptest::prop_assert_eq!(ended.len(), started.len());
+            proptest::prop_assert!(ended.values().all(|&n| n == 1));
+        }
+    }
+
     #[test]
     fn unknown_reply_is_not_matched() {
         let mut t = tracker();
