@@ -63,9 +63,12 @@ vehicles:
     link: tcp://127.0.0.1:6006
     bridge_imc_id: 0x4001
     vehicle_imc_id: 0x00D1
+  # The same three vehicles as the simulated team config/team.yaml (lauv-1..3,
+  # TCP ports 6006-6008, IMC ids 0x00D1-0x00D3): launch_scripts/sim_team.sh.
   - name: lauv_2
-    link: tcp://127.0.0.1:6016
+    link: tcp://127.0.0.1:6007
     bridge_imc_id: 0x4002
+    vehicle_imc_id: 0x00D2
     limits:
       max_speed_mps: 2.0
       max_speed_rpm: 1500.0
@@ -76,3 +79,7 @@ vehicles:
       max_maneuvers: 100
       max_text_len: 512
     publish_raw: true
+  - name: lauv_3
+    link: tcp://127.0.0.1:6008
+    bridge_imc_id: 0x4003
+    vehicle_imc_id: 0x00D3

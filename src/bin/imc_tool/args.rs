@@ -61,6 +61,13 @@ pub enum Command {
     Dump(DumpArgs),
     /// Per-message statistics of a log: count, time span, rate and bytes.
     Stats(StatsArgs),
+    /// A DUNE log to a rosbag2 (MCAP) bag of the topics imc_bridge publishes.
+    ///
+    /// /<vehicle>/imc/estimated_state, imc/vehicle_state, imc/plan_control_state,
+    /// imc/plan_control_reply, fix, odom (and imc/raw with --raw), translated
+    /// exactly as the bridge does; receive time and header.stamp = the IMC
+    /// timestamp. Progress and a per-topic summary go to standard error.
+    Lsf2bag(crate::lsf2bag::Lsf2BagArgs),
 }
 
 /// Where definitions for messages without a compiled definition come from.

@@ -6,6 +6,7 @@ mod dump;
 mod encode;
 mod frames;
 mod input;
+mod lsf2bag;
 mod output;
 mod stats;
 
@@ -22,6 +23,7 @@ fn main() -> ExitCode {
         Command::Encode(args) => encode::run(args),
         Command::Dump(args) => dump::run(args),
         Command::Stats(args) => stats::run(args),
+        Command::Lsf2bag(args) => lsf2bag::run(args),
     };
     match result {
         Ok(code) => code,

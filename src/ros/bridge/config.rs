@@ -477,7 +477,7 @@ mod example_files {
         let f = BridgeFile::from_yaml(include_str!("../../../config/vehicles.yaml")).unwrap();
         assert!(f.dds.localhost_only);
         let nodes = f.node_settings().unwrap();
-        assert_eq!(nodes.len(), 2);
+        assert_eq!(nodes.len(), 3);
         assert_eq!(nodes[0].link.vehicle_imc_id, Some(0x00D1));
         assert_eq!(nodes[1].limits.max_speed_mps, 2.0);
         assert!(nodes[1].publish_raw && !nodes[0].publish_raw);

@@ -7,13 +7,16 @@
 //! * [`validate`]: pure request validation.
 //! * [`watchdog`]: the coordinator watchdog state machine.
 //! * [`status`]: LinkState / diagnostics messages from the link state.
+//! * [`translate`]: pure IMC packet -> published messages (also used offline).
 //! * [`node`]: the async node (publishers, services, loops).
 
 pub mod config;
 pub mod node;
 pub mod status;
+pub mod translate;
 pub mod validate;
 pub mod watchdog;
 
 pub use config::{BridgeFile, NodeSettings};
 pub use node::{BridgeError, BridgeNode};
+pub use translate::{Output, Translator};

@@ -1,7 +1,7 @@
 //! The async bridge node: creates the ROS entities of one vehicle and runs its
 //! loops (telemetry, link state and diagnostics, services, coordinator channel,
 //! watchdog). Every loop only moves messages; decisions are in the pure modules
-//! (`convert`, `validate`, `watchdog`, `status`).
+//! (`translate`, `validate`, `watchdog`, `status`).
 
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
@@ -12,11 +12,10 @@ use ros2_client::{
 use serde::Serialize;
 use tokio::task::JoinHandle;
 
-use crate::geo::Wgs84;
 use crate::imc;
 use crate::link::{self, LinkError, LinkHandle, RequestOutcome};
 use crate::ros::RosType;
-use crate::ros::convert::{self, FrameIds, RequestError, imc_header};
+use crate::ros::convert::RequestError;
 use crate::ros::msg;
 use crate::ros::qos;
 use crate::ros::std_types::{
@@ -25,6 +24,7 @@ use crate::ros::std_types::{
 
 use super::config::{NodeSettings, ParkAction};
 use super::status::{self, BridgeFacts};
+use super::translate::{Output, Translator};
 use super::validate;
 use super::watchdog::Watchdog;
 
@@ -111,8 +111,7 @@ struct Pubs {
 }
 
 struct Shared {
-    odom_origin: Option<Wgs84>,
-    position: Option<Wgs84>,
+    translator: Translator,
     watchdog: Watchdog,
     facts: BridgeFacts,
 }
@@ -121,7 +120,6 @@ struct Inner {
     name: String,
     settings: NodeSettings,
     link: LinkHandle,
-    frames: FrameIds,
     pubs: Pubs,
     shared: Mutex<Shared>,
 }
@@ -262,10 +260,8 @@ impl BridgeNode {
             .unwrap_or(Duration::from_secs(5));
         let inner = Arc::new(Inner {
             name: vname.clone(),
-            frames: FrameIds::for_vehicle(&vname),
             shared: Mutex::new(Shared {
-                odom_origin: settings.odom_origin,
-                position: None,
+                translator: Translator::new(&vname, settings.odom_origin, settings.publish_raw),
                 watchdog: Watchdog::new(vname.clone(), timeout),
                 facts: BridgeFacts::default(),
             }),
@@ -327,69 +323,22 @@ fn on_packet(inner: &Inner, pkt: &imc::Packet) {
     // Through DUNE's TCP server other systems' packets arrive too: once the
     // vehicle is known, only its own packets are the vehicle's state.
     let vehicle = inner.link.state().borrow().vehicle_imc_id;
-    if vehicle.is_some_and(|v| v != pkt.header.src) {
-        return;
-    }
-    let ts = pkt.header.timestamp;
+    let outputs = inner.shared().translator.translate(pkt, vehicle);
     let p = &inner.pubs;
-    if let Some(raw) = &p.raw {
-        let mut payload = Vec::new();
-        if pkt.message.encode_payload(&mut payload).is_ok() {
-            let h = &pkt.header;
-            publish(
-                raw,
-                "imc/raw",
-                msg::ImcRaw {
-                    header: imc_header(ts, ""),
-                    mgid: pkt.message.id(),
-                    timestamp: ts,
-                    src: h.src,
-                    src_ent: h.src_ent,
-                    dst: h.dst,
-                    dst_ent: h.dst_ent,
-                    payload,
-                },
-            );
+    for o in outputs {
+        match o {
+            Output::EstimatedState(m) => publish(&p.estimated_state, "estimated_state", m),
+            Output::Fix(m) => publish(&p.fix, "fix", m),
+            Output::Odom(m) => publish(&p.odom, "odom", m),
+            Output::VehicleState(m) => publish(&p.vehicle_state, "vehicle_state", m),
+            Output::PlanControlState(m) => publish(&p.plan_control_state, "plan_control_state", m),
+            Output::PlanControlReply(m) => publish(&p.plan_control_reply, "plan_control_reply", m),
+            Output::Raw(m) => {
+                if let Some(raw) = &p.raw {
+                    publish(raw, "imc/raw", m);
+                }
+            }
         }
-    }
-    match &pkt.message {
-        imc::Message::EstimatedState(es) => {
-            let mut m = msg::EstimatedState::from(es);
-            m.header = imc_header(ts, &format!("{}/ned", inner.name));
-            let origin = {
-                let mut s = inner.shared();
-                s.position = Some(convert::wgs84_position(es));
-                *s.odom_origin
-                    .get_or_insert_with(|| Wgs84::new(es.lat, es.lon, f64::from(es.height)))
-            };
-            publish(&p.estimated_state, "estimated_state", m);
-            publish(
-                &p.fix,
-                "fix",
-                convert::nav_sat_fix(es, imc_header(ts, &inner.frames.base_link)),
-            );
-            publish(
-                &p.odom,
-                "odom",
-                convert::odometry(es, origin, &inner.frames, imc_header(ts, "")),
-            );
-        }
-        imc::Message::VehicleState(vs) => {
-            let mut m = msg::VehicleState::from(vs);
-            m.header = imc_header(ts, "");
-            publish(&p.vehicle_state, "vehicle_state", m);
-        }
-        imc::Message::PlanControlState(pcs) => {
-            let mut m = msg::PlanControlState::from(pcs);
-            m.header = imc_header(ts, "");
-            publish(&p.plan_control_state, "plan_control_state", m);
-        }
-        imc::Message::PlanControl(pc) if pc.r#type != imc::PlanControlType::REQUEST => {
-            let mut m = msg::PlanControl::from(pc);
-            m.header = imc_header(ts, "");
-            publish(&p.plan_control_reply, "plan_control_reply", m);
-        }
-        _ => {}
     }
 }
 
@@ -449,7 +398,7 @@ fn publish_link(inner: &Inner, s: &link::LinkState) {
 /// The watchdog fired: park the vehicle and say so.
 fn park(inner: &Arc<Inner>, silent_for_s: f64) {
     let w = &inner.settings.watchdog;
-    let position = inner.shared().position;
+    let position = inner.shared().translator.position();
     let (request, what) = match (w.action, position) {
         (ParkAction::StationKeeping, Some(p)) => (
             imc::PlanControl {

@@ -1,0 +1,215 @@
+//! launch_scripts/: the sim and bridge team files describe the same vehicles,
+//! the scripts pass bash -n (and shellcheck when installed), the ROS 2 launch
+//! file compiles, and sim_team.sh starts a team (on free loopback ports) whose
+//! bridges connect, then stops it cleanly on Ctrl-C (SIGINT).
+#![allow(clippy::unwrap_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use imc_ros2::link::LinkUrl;
+use imc_ros2::ros::bridge::BridgeFile;
+use imc_ros2::sim::config::TeamConfig;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn team_and_vehicles_files_describe_the_same_vehicles() {
+    let team = TeamConfig::load(&root().join("config/team.yaml")).unwrap();
+    let text = std::fs::read_to_string(root().join("config/vehicles.yaml")).unwrap();
+    let bridges = BridgeFile::from_yaml(&text)
+        .unwrap()
+        .node_settings()
+        .unwrap();
+    assert_eq!(team.vehicles.len(), bridges.len());
+    for (sim, bridge) in team.vehicles.iter().zip(&bridges) {
+        // lauv-1 (IMC system name) is /lauv_1 in ROS.
+        assert_eq!(sim.name.replace('-', "_"), bridge.name);
+        assert_eq!(
+            bridge.link.vehicle_imc_id,
+            Some(sim.imc_id),
+            "{}",
+            bridge.name
+        );
+        match &bridge.link.url {
+            LinkUrl::Tcp { host, port } => {
+                assert_eq!((host.as_str(), *port), ("127.0.0.1", sim.tcp_port));
+            }
+            other => panic!("{}: expected the sim's TCP port, got {other}", bridge.name),
+        }
+        assert_eq!(sim.bind.to_string(), "127.0.0.1");
+    }
+    let mut own: Vec<u16> = bridges.iter().map(|b| b.link.own_imc_id).collect();
+    own.sort_unstable();
+    own.dedup();
+    assert_eq!(
+        own.len(),
+        bridges.len(),
+        "one bridge IMC address per vehicle"
+    );
+}
+
+fn scripts() -> Vec<PathBuf> {
+    ["sim_team.sh", "real_team.sh"]
+        .iter()
+        .map(|s| root().join("launch_scripts").join(s))
+        .collect()
+}
+
+#[test]
+fn shell_scripts_pass_bash_n_and_shellcheck() {
+    for s in scripts() {
+        let o = Command::new("bash").arg("-n").arg(&s).output().unwrap();
+        assert!(
+            o.status.success(),
+            "{}: {}",
+            s.display(),
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    match Command::new("shellcheck").args(scripts()).output() {
+        Ok(o) => assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout)),
+        Err(_) => println!("SKIPPED shellcheck: not installed (apt-get install shellcheck)"),
+    }
+}
+
+#[test]
+fn the_ros2_launch_file_is_valid_python() {
+    let tmp = tempfile::tempdir().unwrap();
+    // py_compile writes into the cache prefix, never into the repository.
+    let o = match Command::new("python3")
+        .env("PYTHONPYCACHEPREFIX", tmp.path())
+        .args(["-m", "py_compile"])
+        .arg(root().join("launch_scripts/team.launch.py"))
+        .output()
+    {
+        Ok(o) => o,
+        Err(_) => {
+            println!("SKIPPED: no python3");
+            return;
+        }
+    };
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn real_team_sh_without_a_file_explains_its_usage() {
+    let o = Command::new(root().join("launch_scripts/real_team.sh"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("real_team.sh config/vehicles.yaml"));
+}
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+fn alive(pid: &str) -> bool {
+    Command::new("kill")
+        .args(["-0", pid])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+#[test]
+fn sim_team_sh_starts_a_team_and_stops_it_on_ctrl_c() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ports: Vec<u16> = (0..2).map(|_| free_port()).collect();
+    let mut team = String::from("vehicles:\n");
+    let mut vehicles = String::from("dds:\n  localhost_only: true\nvehicles:\n");
+    for (i, port) in ports.iter().enumerate() {
+        let n = i + 1;
+        team += &format!(
+            "  - {{name: lauv-{n}, imc_id: 0x00D{n}, lat_deg: 41.185, lon_deg: -8.706, \
+             tcp_port: {port}, udp_port: null, announce_ports: []}}\n"
+        );
+        vehicles += &format!(
+            "  - {{name: lauv_{n}, link: 'tcp://127.0.0.1:{port}', bridge_imc_id: 0x400{n}, \
+             vehicle_imc_id: 0x00D{n}}}\n"
+        );
+    }
+    let (team_file, vehicles_file, logs) = (
+        tmp.path().join("team.yaml"),
+        tmp.path().join("vehicles.yaml"),
+        tmp.path().join("logs"),
+    );
+    std::fs::write(&team_file, team).unwrap();
+    std::fs::write(&vehicles_file, vehicles).unwrap();
+    let bin_dir = Path::new(env!("CARGO_BIN_EXE_lauv_sim")).parent().unwrap();
+    assert!(bin_dir.join("imc_bridge").exists());
+    let mut child = Command::new(root().join("launch_scripts/sim_team.sh"))
+        .args(["--no-build", "--team"])
+        .arg(&team_file)
+        .arg("--vehicles")
+        .arg(&vehicles_file)
+        .arg("--log-dir")
+        .arg(&logs)
+        .env("IMC_ROS2_BIN", bin_dir)
+        .env("ROS_DOMAIN_ID", "97")
+        .env_remove("ROS_AUTOMATIC_DISCOVERY_RANGE")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+
+    // Both bridges connect to their simulated vehicle.
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let connected = loop {
+        let log = std::fs::read_to_string(logs.join("imc_bridge.log")).unwrap_or_default();
+        let n = log.matches("connected=true").count();
+        if n >= 2 || Instant::now() > deadline {
+            break n;
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "sim_team.sh ended early: {log}"
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    };
+    let bridge_log = std::fs::read_to_string(logs.join("imc_bridge.log")).unwrap_or_default();
+    assert_eq!(connected, 2, "bridge log:\n{bridge_log}");
+    let sim_log = std::fs::read_to_string(logs.join("lauv_sim.log")).unwrap();
+    assert!(
+        sim_log.contains(&format!("tcp://127.0.0.1:{}", ports[1])),
+        "{sim_log}"
+    );
+    std::thread::sleep(Duration::from_secs(3));
+
+    // Ctrl-C: the script and every process it started end, status 0.
+    let pids = std::fs::read_to_string(logs.join("pids")).unwrap();
+    let pids: Vec<String> = pids
+        .lines()
+        .filter_map(|l| l.split_whitespace().nth(1).map(String::from))
+        .collect();
+    assert_eq!(pids.len(), 2, "{pids:?}");
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if Instant::now() > deadline {
+            child.kill().unwrap();
+            panic!("sim_team.sh did not stop within 20 s of SIGINT");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    assert!(status.success(), "{status:?}");
+    for p in &pids {
+        assert!(!alive(p), "pid {p} still running");
+    }
+    // The simulated vehicles wrote their DUNE-like logs into the log folder.
+    assert!(logs.join("lsf").read_dir().unwrap().next().is_some());
+}
