@@ -94,9 +94,13 @@ async fn telemetry_on_every_topic_equals_what_the_simulator_sent() {
     let d = domain();
     let sim = start_sim("lauv-sim-1").await;
     let tap = Tap::connect(sim.tcp_addr()).await;
-    let _bridge = start_bridge(d, bridge_settings("lauv_1", sim.tcp_addr(), |_| {}));
+    let _bridge = start_bridge(
+        d,
+        bridge_settings("lauv_1", sim.tcp_addr(), |b| b.publish_raw = true),
+    );
     let mut peer = Peer::new(d);
     let es = peer.collect::<EstimatedState>("/lauv_1/imc/estimated_state", qos::telemetry());
+    let raw = peer.collect::<ImcRaw>("/lauv_1/imc/raw", qos::telemetry());
     let fix = peer.collect::<NavSatFix>("/lauv_1/fix", qos::telemetry());
     let odom = peer.collect::<Odometry>("/lauv_1/odom", qos::telemetry());
 
@@ -172,6 +176,32 @@ async fn telemetry_on_every_topic_equals_what_the_simulator_sent() {
         matched >= 15,
         "only {matched} EstimatedState matched a sent packet"
     );
+
+    // imc/raw: header fields and payload bytes of the very frames sent.
+    let mut raw_matched = 0;
+    for r in raw.all() {
+        let Some(pkt) = sent
+            .iter()
+            .find(|p| p.header.timestamp == r.timestamp && p.message.id() == r.mgid)
+        else {
+            continue;
+        };
+        let mut payload = Vec::new();
+        pkt.message.encode_payload(&mut payload).unwrap();
+        assert_eq!(r.payload, payload);
+        assert_eq!(
+            (r.src, r.src_ent, r.dst, r.dst_ent),
+            (
+                pkt.header.src,
+                pkt.header.src_ent,
+                pkt.header.dst,
+                pkt.header.dst_ent
+            )
+        );
+        assert_eq!(r.header.stamp, Time::from_secs_f64(pkt.header.timestamp));
+        raw_matched += 1;
+    }
+    assert!(raw_matched >= 15, "only {raw_matched} raw frames matched");
 
     let v = vs.wait_for("latched VehicleState", WAIT, |_| true).await;
     let sent_vs: Vec<_> = sent

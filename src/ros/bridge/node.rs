@@ -119,6 +119,8 @@ struct Shared {
 
 struct Inner {
     name: String,
+    /// rosout, so ROS tools see the bridge's warnings too.
+    logger: ros2_client::NodeLoggingHandle,
     settings: NodeSettings,
     link: LinkHandle,
     frames: FrameIds,
@@ -262,6 +264,7 @@ impl BridgeNode {
             .unwrap_or(Duration::from_secs(5));
         let inner = Arc::new(Inner {
             name: vname.clone(),
+            logger: node.logging_handle(),
             frames: FrameIds::for_vehicle(&vname),
             shared: Mutex::new(Shared {
                 odom_origin: settings.odom_origin,
@@ -412,6 +415,8 @@ async fn link_loop(inner: Arc<Inner>) {
                     publish_link(&inner, &now);
                     if last.connected != now.connected || last.up != now.up {
                         tracing::info!("{}: link connected={} up={}", inner.name, now.connected, now.up);
+                        let level = if now.up { ros2_client::ros2::LogLevel::Info } else { ros2_client::ros2::LogLevel::Warn };
+                        ros2_client::rosout!(inner.logger, level, "link to the vehicle: connected={} up={}", now.connected, now.up);
                     }
                 }
                 last = now;
@@ -487,6 +492,7 @@ fn park(inner: &Arc<Inner>, silent_for_s: f64) {
         w.status_topic
     );
     tracing::warn!("{}: {text}", inner.name);
+    ros2_client::rosout!(inner.logger, ros2_client::ros2::LogLevel::Warn, "{text}");
     inner.shared().facts.parked = Some(text.clone());
     publish(
         &inner.pubs.events,
@@ -550,7 +556,14 @@ fn bridge_failure(req: &msg::PlanControl, request_id: u16, info: String) -> msg:
 fn checked(inner: &Inner, pc: &msg::PlanControl) -> Result<imc::PlanControl, RequestError> {
     validate::check_plan_control(pc, &inner.settings.limits)
         .and_then(|()| imc::PlanControl::try_from(pc))
-        .inspect_err(|_| inner.shared().facts.rejected_requests += 1)
+        .inspect_err(|e| {
+            inner.shared().facts.rejected_requests += 1;
+            ros2_client::rosout!(
+                inner.logger,
+                ros2_client::ros2::LogLevel::Warn,
+                "request rejected: {e}"
+            );
+        })
 }
 
 async fn coordinator_request(inner: &Inner, pc: msg::PlanControl) {
