@@ -4,6 +4,8 @@
 //! available, passes tests/python/check_bag.py).
 #![allow(clippy::unwrap_used)]
 
+mod bag_common;
+
 use std::time::Duration;
 
 use imc_ros2::bag::record::{RecordOptions, record};
@@ -123,4 +125,15 @@ async fn records_a_live_topic_and_a_latched_one() {
         .unwrap();
     let yaml = serde_yaml::to_string(&path_meta.topic_metadata.offered_qos_profiles).unwrap();
     assert!(yaml.contains("transient_local"), "{yaml}");
+    if let Some(keep) = std::env::var_os("IMC_BAG_KEEP") {
+        let _ = std::process::Command::new("cp")
+            .arg("-r")
+            .arg(&out)
+            .arg(keep)
+            .status();
+    }
+    // Bytes exactly as RustDDS delivered them, read by independent decoders.
+    if let Some(stdout) = bag_common::python_check(&out) {
+        assert!(stdout.contains("ok: "), "{stdout}");
+    }
 }

@@ -3,6 +3,9 @@
 //! and with `BagReader` (decoded values), plus `metadata.yaml`.
 #![allow(clippy::unwrap_used)]
 
+mod bag_common;
+use bag_common as common;
+
 use imc_ros2::bag::cdr;
 use imc_ros2::bag::msgdef::parse_schema;
 use imc_ros2::bag::{
@@ -359,48 +362,10 @@ fn registry_knows_the_standard_types_and_refuses_unknown_ones() {
     assert!(r.register("a/Bad", "uint8\n").is_err());
 }
 
-/// A Python with `rosbags` and `mcap_ros2`: `$IMC_BAG_PYTHON`, else the
-/// repository's `.venv-bag/` or `.venv-ros/` if they have both packages.
-fn bag_python() -> Option<std::path::PathBuf> {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let candidates: Vec<std::path::PathBuf> = std::env::var_os("IMC_BAG_PYTHON")
-        .map(Into::into)
-        .into_iter()
-        .chain([
-            root.join(".venv-bag/bin/python"),
-            root.join(".venv-ros/bin/python"),
-        ])
-        .collect();
-    candidates.into_iter().find(|p| {
-        std::process::Command::new(p)
-            .args(["-c", "import rosbags, mcap_ros2"])
-            .output()
-            .is_ok_and(|o| o.status.success())
-    })
-}
-
 #[test]
 fn python_readers_decode_every_message() {
-    let Some(python) = bag_python() else {
-        println!(
-            "SKIPPED: no Python with rosbags and mcap-ros2-support \
-             (set IMC_BAG_PYTHON or create .venv-bag: python3 -m venv .venv-bag && \
-             .venv-bag/bin/pip install rosbags mcap-ros2-support)"
-        );
-        return;
-    };
     let (_tmp, dir) = write_sample_bag();
-    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/check_bag.py");
-    let out = std::process::Command::new(&python)
-        .arg(&script)
-        .arg(&dir)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        out.status.success(),
-        "check_bag.py failed:\n{stdout}\n{stderr}"
-    );
-    assert!(stdout.contains("ok: 10 messages on 6 topics"), "{stdout}");
+    if let Some(stdout) = common::python_check(&dir) {
+        assert!(stdout.contains("ok: 10 messages on 6 topics"), "{stdout}");
+    }
 }

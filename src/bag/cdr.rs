@@ -33,6 +33,31 @@ pub fn decode(schema: &MessageSchema, bytes: &[u8]) -> Result<Value, BagError> {
     reader.message(schema, &schema.root, 0)
 }
 
+/// The sample without the trailing padding some DDS implementations
+/// (RustDDS) add to round the payload to 4 bytes: the length a decoder
+/// consumes, if what follows is at most 3 zero bytes. A sample that does
+/// not decode is returned whole (it is recorded as it came).
+pub fn trim_padding<'a>(schema: &MessageSchema, bytes: &'a [u8]) -> &'a [u8] {
+    let Some(payload) = bytes.get(4..) else {
+        return bytes;
+    };
+    let little = matches!(bytes.get(..2), Some([0x00, 0x01]));
+    let mut reader = Reader {
+        data: payload,
+        pos: 0,
+        little,
+    };
+    if reader.message(schema, &schema.root, 0).is_err() {
+        return bytes;
+    }
+    let rest = payload.get(reader.pos..).unwrap_or_default();
+    if rest.len() < 4 && rest.iter().all(|b| *b == 0) {
+        bytes.get(..4 + reader.pos).unwrap_or(bytes)
+    } else {
+        bytes
+    }
+}
+
 /// Encodes `value` (a message of the schema's root type) as little-endian
 /// CDR with its encapsulation header.
 pub fn encode(schema: &MessageSchema, value: &Value) -> Result<Vec<u8>, BagError> {

@@ -22,6 +22,8 @@ use rustdds::{
 };
 use tokio::sync::mpsc;
 
+use super::cdr::trim_padding;
+use super::msgdef::parse_schema;
 use super::qos::{Durability, History, OfferedQos, Reliability};
 use super::topics::{
     Selection, dds_topic_from_ros, recording_qos, ros_topic_from_dds, ros_type_from_dds,
@@ -209,6 +211,7 @@ pub async fn record(
                         skipped.insert(ros_topic, format!("no schema for {ros_type}"));
                         continue;
                     };
+                    let schema = parse_schema(&ros_type, &schema_text)?;
                     let qos = offered_from(data.reliability, data.durability);
                     let id = writer.add_topic(TopicInfo {
                         name: ros_topic.clone(),
@@ -237,9 +240,13 @@ pub async fn record(
                         while let Some(sample) = stream.next().await {
                             // A sample that failed to arrive whole is dropped
                             // by DDS; nothing to record for it.
-                            if let Ok(change) = sample
-                                && tx.send((id, change.into_value().0, now_ns())).is_err()
-                            {
+                            let Ok(change) = sample else { continue };
+                            let t = now_ns();
+                            let raw = change.into_value().0;
+                            // Stored as rclpy would serialise it (no RustDDS
+                            // payload padding), so bags compare byte for byte.
+                            let trimmed = trim_padding(&schema, &raw).to_vec();
+                            if tx.send((id, trimmed, t)).is_err() {
                                 break;
                             }
                         }

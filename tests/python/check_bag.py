@@ -10,6 +10,11 @@ decode every message:
   the MCAP file only.
 
 Usage: check_bag.py BAG_DIR
+
+Set-up (what CI runs):
+  python3.11 -m venv .venv-bag && .venv-bag/bin/pip install rosbags mcap-ros2-support
+  IMC_BAG_PYTHON=.venv-bag/bin/python cargo test --test bag_roundtrip --test bag_record
+
 Exit status 0 when both readers decode every message and agree on the
 counts in metadata.yaml; 1 otherwise (the reason is printed).
 """
