@@ -26,6 +26,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/FormationEvent.msg"
   "srv/PlanControl.srv"
   "srv/LoadMission.srv"
+  "srv/TeamMember.srv"
   DEPENDENCIES std_msgs builtin_interfaces
 )
 

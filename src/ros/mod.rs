@@ -5,6 +5,7 @@
 //! Built on `ros2-client`/`rustdds`: no ROS installation is needed.
 
 pub mod cdr;
+pub mod coordinator;
 pub mod msg;
 pub mod participant;
 pub mod qos;

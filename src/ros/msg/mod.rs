@@ -15,6 +15,7 @@ pub use plan::{
 };
 pub use services::{
     LoadMissionRequest, LoadMissionResponse, PlanControlRequest, PlanControlResponse,
+    TeamMemberRequest, TeamMemberResponse,
 };
 pub use telemetry::{EstimatedState, ImcRaw, LinkState, PlanControlState, VehicleState};
 

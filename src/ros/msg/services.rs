@@ -71,3 +71,21 @@ pub struct LoadMissionResponse {
     pub errors: Vec<String>,
 }
 impl ros2_client::Message for LoadMissionResponse {}
+
+/// `imc_ros_msgs/srv/TeamMember` request (`/formation/detach`, `/formation/attach`).
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TeamMemberRequest {
+    /// ROS vehicle name of the member.
+    pub vehicle: String,
+}
+impl ros2_client::Message for TeamMemberRequest {}
+
+/// `imc_ros_msgs/srv/TeamMember` response.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TeamMemberResponse {
+    /// The change was made.
+    pub success: bool,
+    /// What was done, or why not.
+    pub message: String,
+}
+impl ros2_client::Message for TeamMemberResponse {}

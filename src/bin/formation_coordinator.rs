@@ -1,0 +1,166 @@
+//! `formation_coordinator`: the formation team in one ROS 2 node (namespace
+//! `/formation`), driven by services, or headless for experiments and CI.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context as _;
+use clap::Parser;
+use imc_ros2::ros::coordinator::{
+    AutostartOptions, Coordinator, CoordinatorOptions, CoreOptions, Outcome,
+};
+use imc_ros2::ros::participant::{DdsSettings, RosEnv, create_context};
+
+/// Runs the cooperative formation method over the team's `imc_bridge` nodes.
+///
+/// Topics: /formation/status (at the loop rate: the bridges' watchdog heartbeat),
+/// /formation/events, /formation/<vehicle>/path. Services: /formation/load_mission,
+/// prepare, start, abort, replan (std_srvs/Trigger), detach, attach.
+///
+/// Headless (--mission FILE --autostart): prepare once every member is heard
+/// from, start once the team is in formation, run to the end (or --time-limit),
+/// write --summary and exit 0 when the mission succeeded, 2 when it was
+/// aborted, 3 at the time limit, 4 when the team never got ready, 1 on errors.
+///
+/// Environment: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (or
+/// --localhost) keeps DDS on loopback, RUST_LOG (default info) filters the logs.
+#[derive(Debug, Parser)]
+#[command(name = "formation_coordinator", version, verbatim_doc_comment)]
+struct Args {
+    /// Mission file (YAML, see config/missions/example.yaml) to load at start-up.
+    #[arg(long, value_name = "FILE")]
+    mission: Option<PathBuf>,
+    /// Headless: prepare, start and run the --mission to its end, then exit.
+    #[arg(long, requires = "mission")]
+    autostart: bool,
+    /// Headless: stop (abort the team) this many seconds after the load.
+    #[arg(long, value_name = "S", requires = "autostart")]
+    time_limit: Option<f64>,
+    /// Headless: write the mission summary (JSON) here.
+    #[arg(long, value_name = "FILE", requires = "autostart")]
+    summary: Option<PathBuf>,
+    /// Headless: give up when the team is not heard from within this long, s.
+    #[arg(long, value_name = "S", default_value_t = 60.0)]
+    ready_timeout: f64,
+    /// Headless: give up when the team is not in formation this long after prepare, s.
+    #[arg(long, value_name = "S", default_value_t = 300.0)]
+    prepare_timeout: f64,
+    /// Control loop and status rate, Hz (the thesis ran 5).
+    #[arg(long, value_name = "HZ", default_value_t = 10.0)]
+    rate: f64,
+    /// A request not answered within this long is failed, s.
+    #[arg(long, value_name = "S", default_value_t = 30.0)]
+    reply_timeout: f64,
+    /// A member whose telemetry is older than this counts as link down, s.
+    #[arg(long, value_name = "S", default_value_t = 3.0)]
+    telemetry_timeout: f64,
+    /// ROS domain id (overrides ROS_DOMAIN_ID).
+    #[arg(long, value_name = "N")]
+    domain_id: Option<u16>,
+    /// Keep DDS on loopback (as ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).
+    #[arg(long)]
+    localhost: bool,
+}
+
+fn positive(name: &str, v: f64) -> anyhow::Result<f64> {
+    anyhow::ensure!(v.is_finite() && v > 0.0, "--{name} must be > 0, got {v}");
+    Ok(v)
+}
+
+async fn shutdown_signal() {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{SignalKind, signal};
+        match signal(SignalKind::terminate()) {
+            Ok(mut term) => {
+                tokio::select! {
+                    _ = tokio::signal::ctrl_c() => {}
+                    _ = term.recv() => {}
+                }
+            }
+            Err(_) => {
+                let _ = tokio::signal::ctrl_c().await;
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = tokio::signal::ctrl_c().await;
+    }
+}
+
+async fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let mission = match &args.mission {
+        Some(p) => Some(
+            std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read the mission file {}", p.display()))?,
+        ),
+        None => None,
+    };
+    let autostart = if args.autostart {
+        Some(AutostartOptions {
+            ready_timeout: positive("ready-timeout", args.ready_timeout)?,
+            prepare_timeout: positive("prepare-timeout", args.prepare_timeout)?,
+            time_limit: args
+                .time_limit
+                .map(|t| positive("time-limit", t))
+                .transpose()?,
+        })
+    } else {
+        None
+    };
+    let opts = CoordinatorOptions {
+        rate_hz: args.rate,
+        core: CoreOptions {
+            reply_timeout: positive("reply-timeout", args.reply_timeout)?,
+            telemetry_timeout: positive("telemetry-timeout", args.telemetry_timeout)?,
+            ..CoreOptions::default()
+        },
+        mission,
+        autostart,
+        ..CoordinatorOptions::default()
+    };
+    let settings = DdsSettings::resolve(&RosEnv::from_process(), args.domain_id, args.localhost)?;
+    let context = create_context(settings)?;
+    let node = Coordinator::new(&context, opts)?;
+    let result = node.run(shutdown_signal()).await;
+    if let (Some(path), Some(summary)) = (&args.summary, &result.summary) {
+        let json = serde_json::to_string_pretty(summary)?;
+        std::fs::write(path, json + "\n")
+            .with_context(|| format!("cannot write the summary {}", path.display()))?;
+        tracing::info!("summary written to {}", path.display());
+    }
+    Ok(match result.outcome {
+        None | Some(Outcome::Done) => ExitCode::SUCCESS,
+        Some(Outcome::Aborted) => ExitCode::from(2),
+        Some(Outcome::TimeLimit) => ExitCode::from(3),
+        Some(Outcome::NotReady) | Some(Outcome::Running) => ExitCode::from(4),
+    })
+}
+
+/// Default log filter: the mission log at info; the DDS stack's own chatter off.
+const DEFAULT_LOG: &str = "info,rustdds=off,ros2_client=error";
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(DEFAULT_LOG)),
+        )
+        .init();
+    let rt = match tokio::runtime::Runtime::new() {
+        Ok(rt) => rt,
+        Err(e) => {
+            eprintln!("formation_coordinator: cannot start the runtime: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    match rt.block_on(run(args)) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("formation_coordinator: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,33 @@
+//! The `formation_coordinator` node: the team in one ROS node, driven by
+//! services. It subscribes to every member's bridge topics, runs the formation
+//! controller ([`crate::formation::Controller`]) at a fixed rate, publishes its
+//! PlanControl requests back through the bridges (`/<vehicle>/imc/plan_control`,
+//! so every command is in every bag), follows each to its outcome on
+//! `/<vehicle>/imc/plan_control_reply`, and publishes status, events and paths.
+//!
+//! * [`core`]: the logic without IO (mission loading, actions, request follow-up,
+//!   link supervision, journal); time is an argument.
+//! * [`convert`]: domain types <-> ROS messages, and the operator's event texts.
+//! * [`journal`]: the headless summary (JSON).
+//! * [`autostart`]: the headless driver (prepare, start, end).
+//! * [`scenario`]: mission files with an optional `faults:` section.
+//! * [`node`]: the ROS node (DDS IO around the core).
+//!
+//! # Heartbeat
+//! `/formation/status` is published at the loop rate from the node's start, with
+//! or without a mission: it is the heartbeat the bridges' watchdog relies on. A
+//! bridge whose vehicle runs a coordinator plan parks it when the status stops
+//! for longer than its timeout.
+
+pub mod autostart;
+pub mod convert;
+pub mod core;
+pub mod journal;
+pub mod node;
+pub mod scenario;
+
+pub use self::core::{Core, CoreOptions};
+pub use autostart::{AutoAction, Autostart, AutostartOptions};
+pub use journal::{Outcome, Summary};
+pub use node::{Coordinator, CoordinatorError, CoordinatorOptions, RunResult};
+pub use scenario::{MissionFile, ScenarioFault, parse_mission_file};

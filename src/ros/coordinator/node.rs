@@ -1,0 +1,634 @@
+//! The `formation_coordinator` ROS node: the IO around [`Core`]. One tokio task
+//! per subscription and per service forwards into one loop that owns the core,
+//! the node and the publishers; the loop ticks at the loop rate (publishing
+//! `/formation/status`, the heartbeat the bridges' watchdog relies on).
+//!
+//! Topics and services (namespace `/formation`):
+//! * `status` (FormationStatus, Reliable/Volatile depth 10) at the loop rate,
+//!   also when idle; `events` (FormationEvent, Reliable/Volatile depth 50);
+//!   `<vehicle>/path` (nav_msgs/Path, latched) for each member;
+//! * `load_mission` (imc_ros_msgs/srv/LoadMission), `prepare`, `start`, `abort`,
+//!   `replan` (std_srvs/Trigger), `detach`, `attach` (imc_ros_msgs/srv/TeamMember).
+//!
+//! Per member it subscribes `/<vehicle>/imc/estimated_state` (best effort, so it
+//! matches any telemetry writer), `imc/vehicle_state`, `imc/plan_control_state`
+//! and `link` (latched), `imc/plan_control_reply` (Reliable depth 50), and
+//! publishes its requests on `/<vehicle>/imc/plan_control` (Reliable depth 50).
+
+use std::collections::HashMap;
+use std::future::Future;
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
+
+use futures::{StreamExt, pin_mut};
+use ros2_client::{
+    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, ServiceMapping,
+    ServiceTypeName,
+};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use tokio::sync::{mpsc, oneshot};
+use tracing::{info, warn};
+
+use crate::formation::controller::Phase;
+use crate::ros::RosType;
+use crate::ros::msg::{
+    EstimatedState, FormationEvent, FormationStatus, LinkState, LoadMissionRequest,
+    LoadMissionResponse, PlanControl, PlanControlState, TeamMemberRequest, TeamMemberResponse,
+    VehicleState,
+};
+use crate::ros::qos;
+use crate::ros::std_types::{Path, TriggerRequest, TriggerResponse};
+
+use super::autostart::{AutoAction, Autostart, AutostartOptions};
+use super::core::{Core, CoreOptions};
+use super::journal::{Outcome, Summary};
+
+/// Namespace of the node, its topics and services.
+pub const NAMESPACE: &str = "/formation";
+/// Node name.
+pub const NODE_NAME: &str = "formation_coordinator";
+
+/// Errors of the node.
+#[derive(Debug, thiserror::Error)]
+pub enum CoordinatorError {
+    /// A DDS entity could not be created.
+    #[error("cannot create {what}: {reason}")]
+    Create {
+        /// What.
+        what: String,
+        /// Why.
+        reason: String,
+    },
+    /// The start-up mission was rejected.
+    #[error("mission rejected:\n  {}", .0.join("\n  "))]
+    Mission(Vec<String>),
+    /// The loop rate is not in (0, 100] Hz.
+    #[error("loop rate must be in (0, 100] Hz, got {0}")]
+    Rate(f64),
+}
+
+fn create_err(what: impl Into<String>, e: impl std::fmt::Debug) -> CoordinatorError {
+    CoordinatorError::Create {
+        what: what.into(),
+        reason: format!("{e:?}"),
+    }
+}
+
+/// How the node runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoordinatorOptions {
+    /// Control loop (and status) rate, Hz (default 10; the thesis ran 5).
+    pub rate_hz: f64,
+    /// Request follow-up and link supervision timeouts.
+    pub core: CoreOptions,
+    /// A mission file's text to load at start-up.
+    pub mission: Option<String>,
+    /// Headless: prepare, start, run to the end, then return.
+    pub autostart: Option<AutostartOptions>,
+    /// After a headless run ends, keep publishing status this long so the last
+    /// requests (STOPs) and events reach their subscribers, s.
+    pub linger_s: f64,
+}
+
+impl Default for CoordinatorOptions {
+    fn default() -> Self {
+        CoordinatorOptions {
+            rate_hz: 10.0,
+            core: CoreOptions::default(),
+            mission: None,
+            autostart: None,
+            linger_s: 1.0,
+        }
+    }
+}
+
+/// Result of a run that ended (headless, or on shutdown).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunResult {
+    /// How the mission ended (`None` = no mission or not headless).
+    pub outcome: Option<Outcome>,
+    /// The mission summary (`None` = no mission was loaded).
+    pub summary: Option<Summary>,
+}
+
+enum Inbound {
+    Estimated(String, EstimatedState),
+    Vehicle(String, VehicleState),
+    PlanState(String, PlanControlState),
+    Reply(String, PlanControl),
+    Link(String, LinkState),
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Trigger {
+    Prepare,
+    Start,
+    Abort,
+    Replan,
+}
+
+enum Op {
+    Load(String, oneshot::Sender<LoadMissionResponse>),
+    Trigger(Trigger, oneshot::Sender<TriggerResponse>),
+    Member(bool, String, oneshot::Sender<TeamMemberResponse>),
+}
+
+struct MemberIo {
+    plan_control: Publisher<PlanControl>,
+    path: Publisher<Path>,
+}
+
+/// Wall clock, s since the Unix epoch (the controller's time base in the node).
+pub fn epoch_now() -> f64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64())
+}
+
+fn topic_name(namespace: &str, base: &str) -> Result<Name, CoordinatorError> {
+    Name::new(namespace, base).map_err(|e| create_err(format!("name {namespace}/{base}"), e))
+}
+
+fn publisher<M: Serialize + RosType>(
+    node: &mut Node,
+    namespace: &str,
+    base: &str,
+    qos: ros2_client::QosProfile,
+) -> Result<Publisher<M>, CoordinatorError> {
+    let name = topic_name(namespace, base)?;
+    let topic = node
+        .create_topic(&name, M::type_name(), &qos)
+        .map_err(|e| create_err(format!("topic {namespace}/{base}"), e))?;
+    node.create_publisher(&topic, Some(qos))
+        .map_err(|e| create_err(format!("publisher {namespace}/{base}"), e))
+}
+
+fn subscribe<M: DeserializeOwned + RosType + Send + Sync + 'static>(
+    node: &mut Node,
+    vehicle: &str,
+    base_ns: &str,
+    base: &str,
+    qos: ros2_client::QosProfile,
+    tx: mpsc::UnboundedSender<Inbound>,
+    wrap: fn(String, M) -> Inbound,
+) -> Result<(), CoordinatorError> {
+    let ns = if base_ns.is_empty() {
+        format!("/{vehicle}")
+    } else {
+        format!("/{vehicle}/{base_ns}")
+    };
+    let name = topic_name(&ns, base)?;
+    let topic = node
+        .create_topic(&name, M::type_name(), &qos)
+        .map_err(|e| create_err(format!("topic {ns}/{base}"), e))?;
+    let sub = node
+        .create_subscription::<M>(&topic, Some(qos))
+        .map_err(|e| create_err(format!("subscription {ns}/{base}"), e))?;
+    let vehicle = vehicle.to_owned();
+    let base = base.to_owned();
+    tokio::spawn(async move {
+        let stream = sub.async_stream();
+        pin_mut!(stream);
+        while let Some(r) = stream.next().await {
+            match r {
+                Ok((m, _info)) => {
+                    if tx.send(wrap(vehicle.clone(), m)).is_err() {
+                        return; // the node has stopped
+                    }
+                }
+                // A sample that does not decode is dropped; the stream goes on.
+                Err(e) => warn!("{vehicle}: bad sample on {base}: {e:?}"),
+            }
+        }
+    });
+    Ok(())
+}
+
+fn serve<Req, Resp, F>(
+    node: &mut Node,
+    name: &str,
+    type_name: ServiceTypeName,
+    ops: mpsc::UnboundedSender<Op>,
+    make: F,
+) -> Result<(), CoordinatorError>
+where
+    Req: ros2_client::Message + Clone + Send + Sync + 'static,
+    Resp: ros2_client::Message + Send + Sync + 'static,
+    F: Fn(Req, oneshot::Sender<Resp>) -> Op + Send + 'static,
+{
+    let server = node
+        .create_server::<Req, Resp>(
+            ServiceMapping::Enhanced,
+            &topic_name(NAMESPACE, name)?,
+            &type_name,
+            qos::service(),
+            qos::service(),
+        )
+        .map_err(|e| create_err(format!("service {NAMESPACE}/{name}"), e))?;
+    let name = name.to_owned();
+    tokio::spawn(async move {
+        loop {
+            let (id, req) = match server.async_receive_request().await {
+                Ok(x) => x,
+                Err(e) => {
+                    warn!("service {name}: bad request: {e:?}");
+                    continue;
+                }
+            };
+            let (tx, rx) = oneshot::channel();
+            if ops.send(make(req, tx)).is_err() {
+                return;
+            }
+            let Ok(resp) = rx.await else { return };
+            if let Err(e) = server.async_send_response(id, resp).await {
+                warn!("service {name}: cannot send the response: {e:?}");
+            }
+        }
+    });
+    Ok(())
+}
+
+/// The running node. Build with [`Coordinator::new`], drive with [`Coordinator::run`].
+pub struct Coordinator {
+    node: Node,
+    opts: CoordinatorOptions,
+    core: Core,
+    status: Publisher<FormationStatus>,
+    events: Publisher<FormationEvent>,
+    members: HashMap<String, MemberIo>,
+    inbound_tx: mpsc::UnboundedSender<Inbound>,
+    inbound: mpsc::UnboundedReceiver<Inbound>,
+    ops: mpsc::UnboundedReceiver<Op>,
+    auto: Option<Autostart>,
+}
+
+impl Coordinator {
+    /// Creates the node in `context` with its publishers and services, and loads
+    /// the start-up mission (a rejected one is an error). Must run inside a tokio
+    /// runtime (it spawns the spinner and the forwarding tasks).
+    pub fn new(context: &Context, opts: CoordinatorOptions) -> Result<Coordinator, CoordinatorError> {
+        if !(opts.rate_hz > 0.0 && opts.rate_hz <= 100.0) {
+            return Err(CoordinatorError::Rate(opts.rate_hz));
+        }
+        let node_name =
+            NodeName::new(NAMESPACE, NODE_NAME).map_err(|e| create_err("node name", e))?;
+        let mut node = context
+            .new_node(node_name, NodeOptions::new().enable_rosout(true))
+            .map_err(|e| create_err("node", e))?;
+        let spinner = node.spinner().map_err(|e| create_err("spinner", e))?;
+        tokio::spawn(spinner.spin());
+        let status = publisher(&mut node, NAMESPACE, "status", qos::telemetry())?;
+        let events = publisher(&mut node, NAMESPACE, "events", qos::commands())?;
+        let (ops_tx, ops) = mpsc::unbounded_channel();
+        let trigger = |t: Trigger| move |_: TriggerRequest, tx| Op::Trigger(t, tx);
+        let std_trigger = || ServiceTypeName::new("std_srvs", "Trigger");
+        serve(
+            &mut node,
+            "load_mission",
+            ServiceTypeName::new(crate::ros::msg::PACKAGE, "LoadMission"),
+            ops_tx.clone(),
+            |r: LoadMissionRequest, tx| Op::Load(r.mission_yaml, tx),
+        )?;
+        serve(&mut node, "prepare", std_trigger(), ops_tx.clone(), trigger(Trigger::Prepare))?;
+        serve(&mut node, "start", std_trigger(), ops_tx.clone(), trigger(Trigger::Start))?;
+        serve(&mut node, "abort", std_trigger(), ops_tx.clone(), trigger(Trigger::Abort))?;
+        serve(&mut node, "replan", std_trigger(), ops_tx.clone(), trigger(Trigger::Replan))?;
+        let member_type = || ServiceTypeName::new(crate::ros::msg::PACKAGE, "TeamMember");
+        serve(
+            &mut node,
+            "detach",
+            member_type(),
+            ops_tx.clone(),
+            |r: TeamMemberRequest, tx| Op::Member(false, r.vehicle, tx),
+        )?;
+        serve(
+            &mut node,
+            "attach",
+            member_type(),
+            ops_tx,
+            |r: TeamMemberRequest, tx| Op::Member(true, r.vehicle, tx),
+        )?;
+        let (inbound_tx, inbound) = mpsc::unbounded_channel();
+        let mut c = Coordinator {
+            node,
+            core: Core::new(opts.core),
+            opts,
+            status,
+            events,
+            members: HashMap::new(),
+            inbound_tx,
+            inbound,
+            ops,
+            auto: None,
+        };
+        if let Some(text) = c.opts.mission.clone() {
+            let now = epoch_now();
+            c.load(&text, now).map_err(CoordinatorError::Mission)?;
+            if let Some(a) = c.opts.autostart {
+                c.auto = Some(Autostart::new(a, now));
+            }
+        }
+        info!(
+            "{NODE_NAME} up: {NAMESPACE}/status at {} Hz (the bridges' watchdog heartbeat)",
+            c.opts.rate_hz
+        );
+        Ok(c)
+    }
+
+    fn load(&mut self, text: &str, now: f64) -> Result<String, Vec<String>> {
+        let r = self.core.load_mission(text, now);
+        match &r {
+            Ok(_) => {
+                if let Err(e) = self.ensure_members() {
+                    warn!("{e}");
+                }
+                for (v, p) in self.core.paths(now) {
+                    if let Some(io) = self.members.get(&v)
+                        && let Err(e) = io.path.publish(p)
+                    {
+                        warn!("{v}: cannot publish the path: {e:?}");
+                    }
+                }
+                if !self.core.faults().is_empty() {
+                    info!(
+                        "mission has {} scenario fault(s): applied only by a simulated team \
+                         harness (--simulate), never by the coordinator",
+                        self.core.faults().len()
+                    );
+                }
+            }
+            Err(errors) => {
+                for e in errors {
+                    warn!("load_mission rejected: {e}");
+                }
+            }
+        }
+        self.flush(now);
+        r
+    }
+
+    fn ensure_members(&mut self) -> Result<(), CoordinatorError> {
+        for v in self.core.vehicles() {
+            if self.members.contains_key(&v) {
+                continue;
+            }
+            let node = &mut self.node;
+            let tx = &self.inbound_tx;
+            subscribe::<EstimatedState>(
+                node,
+                &v,
+                "imc",
+                "estimated_state",
+                estimated_state_qos(),
+                tx.clone(),
+                Inbound::Estimated,
+            )?;
+            subscribe::<VehicleState>(
+                node,
+                &v,
+                "imc",
+                "vehicle_state",
+                qos::latched(),
+                tx.clone(),
+                Inbound::Vehicle,
+            )?;
+            subscribe::<PlanControlState>(
+                node,
+                &v,
+                "imc",
+                "plan_control_state",
+                qos::latched(),
+                tx.clone(),
+                Inbound::PlanState,
+            )?;
+            subscribe::<PlanControl>(
+                node,
+                &v,
+                "imc",
+                "plan_control_reply",
+                qos::commands(),
+                tx.clone(),
+                Inbound::Reply,
+            )?;
+            subscribe::<LinkState>(node, &v, "", "link", qos::latched(), tx.clone(), Inbound::Link)?;
+            let plan_control = publisher(node, &format!("/{v}/imc"), "plan_control", qos::commands())?;
+            let path = publisher(node, &format!("{NAMESPACE}/{v}"), "path", qos::latched())?;
+            self.members.insert(v, MemberIo { plan_control, path });
+        }
+        Ok(())
+    }
+
+    fn listening(node: &Node, vehicle: &str) -> bool {
+        node.subscription_count(&format!("/{vehicle}/imc/plan_control")) > 0
+    }
+
+    /// Publishes what the core produced: requests whose bridge listens, events,
+    /// and the operator log lines.
+    fn flush(&mut self, now: f64) {
+        let node = &self.node;
+        for r in self.core.poll_requests(now, |v| Self::listening(node, v)) {
+            info!(
+                "-> {}: request {} {} {}",
+                r.vehicle,
+                r.message.request_id,
+                match r.message.op {
+                    PlanControl::OP_START => "START",
+                    PlanControl::OP_STOP => "STOP",
+                    PlanControl::OP_LOAD => "LOAD",
+                    _ => "?",
+                },
+                if r.message.plan_id.is_empty() {
+                    String::new()
+                } else {
+                    format!("{:?} ({})", r.message.plan_id, r.message.info)
+                }
+            );
+            if let Some(io) = self.members.get(&r.vehicle)
+                && let Err(e) = io.plan_control.publish(r.message)
+            {
+                warn!("{}: cannot publish the request: {e:?}", r.vehicle);
+            }
+        }
+        for n in self.core.take_notes() {
+            if n.warn {
+                warn!("{}", n.text);
+            } else {
+                info!("{}", n.text);
+            }
+        }
+        for e in self.core.take_events() {
+            if let Err(err) = self.events.publish(e) {
+                warn!("cannot publish an event: {err:?}");
+            }
+        }
+    }
+
+    fn handle_inbound(&mut self, m: Inbound, now: f64) {
+        match m {
+            Inbound::Estimated(v, es) => self.core.on_estimated_state(&v, &es, now),
+            Inbound::Vehicle(v, vs) => self.core.on_vehicle_state(&v, &vs, now),
+            Inbound::PlanState(v, pcs) => self.core.on_plan_control_state(&v, &pcs, now),
+            Inbound::Reply(v, pc) => self.core.on_plan_control_reply(&v, &pc, now),
+            Inbound::Link(v, ls) => self.core.on_link_state(&v, &ls, now),
+        }
+    }
+
+    fn handle_op(&mut self, op: Op, now: f64) {
+        match op {
+            Op::Load(text, tx) => {
+                let resp = match self.load(&text, now) {
+                    Ok(_) => LoadMissionResponse {
+                        success: true,
+                        errors: Vec::new(),
+                    },
+                    Err(errors) => LoadMissionResponse {
+                        success: false,
+                        errors,
+                    },
+                };
+                let _ = tx.send(resp);
+            }
+            Op::Trigger(t, tx) => {
+                let r = self.trigger(t, now);
+                let _ = tx.send(trigger_response(r));
+            }
+            Op::Member(attach, vehicle, tx) => {
+                let r = if attach {
+                    self.core.attach(&vehicle, now)
+                } else {
+                    self.core.detach(&vehicle, now)
+                };
+                if let Err(e) = &r {
+                    warn!("{e}");
+                }
+                let (success, message) = match r {
+                    Ok(m) => (true, m),
+                    Err(m) => (false, m),
+                };
+                let _ = tx.send(TeamMemberResponse { success, message });
+            }
+        }
+        self.flush(now);
+    }
+
+    fn trigger(&mut self, t: Trigger, now: f64) -> Result<String, String> {
+        let r = match t {
+            Trigger::Prepare => self.core.prepare(now),
+            Trigger::Start => self.core.start(now),
+            Trigger::Abort => self.core.abort(now),
+            Trigger::Replan => self.core.replan(now),
+        };
+        if let Err(e) = &r {
+            warn!("{e}");
+        }
+        // START requests go out in this same call: concurrently to every member.
+        self.flush(now);
+        r
+    }
+
+    fn tick(&mut self, now: f64) -> Option<Outcome> {
+        let status = self.core.tick(now);
+        if let Err(e) = self.status.publish(status) {
+            warn!("cannot publish the status: {e:?}");
+        }
+        let mut finished = None;
+        if let Some(auto) = self.auto.as_mut()
+            && let Some(phase) = self.core.phase()
+        {
+            let node = &self.node;
+            let ready = self.core.team_ready(now, |v| Self::listening(node, v));
+            match auto.poll(now, phase, ready) {
+                AutoAction::Wait => {}
+                AutoAction::Prepare => {
+                    let _ = self.trigger(Trigger::Prepare, now);
+                }
+                AutoAction::Start => {
+                    let _ = self.trigger(Trigger::Start, now);
+                }
+                AutoAction::Finish { outcome, abort } => {
+                    if abort {
+                        let _ = self.trigger(Trigger::Abort, now);
+                    }
+                    info!("headless run over: {outcome:?}");
+                    finished = Some(outcome);
+                }
+            }
+        }
+        self.flush(now);
+        finished
+    }
+
+    /// Runs until `shutdown` resolves or, headless, until the mission ends.
+    pub async fn run(mut self, shutdown: impl Future<Output = ()>) -> RunResult {
+        let period = Duration::from_secs_f64(1.0 / self.opts.rate_hz);
+        let mut ticker = tokio::time::interval(period);
+        ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+        pin_mut!(shutdown);
+        let mut outcome = None;
+        loop {
+            tokio::select! {
+                _ = &mut shutdown => break,
+                Some(m) = self.inbound.recv() => {
+                    let now = epoch_now();
+                    self.handle_inbound(m, now);
+                    self.flush(now);
+                }
+                Some(op) = self.ops.recv() => self.handle_op(op, epoch_now()),
+                _ = ticker.tick() => {
+                    if let Some(o) = self.tick(epoch_now()) {
+                        outcome = Some(o);
+                        break;
+                    }
+                }
+            }
+        }
+        let now = epoch_now();
+        let summary_outcome = outcome.unwrap_or(match self.core.phase() {
+            Some(Phase::Done) => Outcome::Done,
+            Some(Phase::Aborted) => Outcome::Aborted,
+            _ => Outcome::Running,
+        });
+        let summary = self.core.summary(summary_outcome, now);
+        if outcome.is_some() && self.opts.linger_s > 0.0 {
+            // Keep answering and publishing briefly: the last STOPs and events
+            // must reach the bridges before the participant goes away.
+            let until = tokio::time::Instant::now() + Duration::from_secs_f64(self.opts.linger_s);
+            loop {
+                tokio::select! {
+                    _ = tokio::time::sleep_until(until) => break,
+                    Some(m) = self.inbound.recv() => {
+                        let now = epoch_now();
+                        self.handle_inbound(m, now);
+                        self.flush(now);
+                    }
+                    _ = ticker.tick() => { self.tick(epoch_now()); }
+                }
+            }
+        }
+        RunResult { outcome, summary }
+    }
+}
+
+fn trigger_response(r: Result<String, String>) -> TriggerResponse {
+    match r {
+        Ok(message) => TriggerResponse {
+            success: true,
+            message,
+        },
+        Err(message) => TriggerResponse {
+            success: false,
+            message,
+        },
+    }
+}
+
+/// Best effort, depth 10: matches any EstimatedState writer (reliable or not);
+/// a lost sample is replaced by the next one 50 ms later.
+fn estimated_state_qos() -> ros2_client::QosProfile {
+    qos::telemetry().reliability_best_effort()
+}
+
+/// The ROS type name of a message (for the docs of custom tools).
+pub fn type_name<M: RosType>() -> MessageTypeName {
+    M::type_name()
+}
