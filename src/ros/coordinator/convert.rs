@@ -5,19 +5,19 @@
 //! text), planned paths as `nav_msgs/Path`.
 
 use crate::formation::controller::{
-    AbortReason, Behaviour, Event, EventKind, Fault, Input, LastOutcome, OpMode, Phase,
-    PlanState, ReplyType, Status, Strategy,
+    AbortReason, Behaviour, Event, EventKind, Fault, Input, LastOutcome, OpMode, Phase, PlanState,
+    ReplyType, Status, Strategy,
 };
 use crate::formation::imc_plan::MANEUVER_IS_DONE;
 use crate::formation::mission::Role;
 use crate::formation::request::{Command, CommandKind, Maneuver, MemberId, PlanOp, PlanSpec};
 use crate::geo::{Wgs84, displacement};
+use crate::ros::msg::Maneuver as RosManeuver;
 use crate::ros::msg::{
     EstimatedState, FormationEvent, FormationMember, FormationStatus, Goto, PlanControl,
     PlanControlState, PlanManeuver, PlanSpecification, PlanTransition, StationKeeping,
     VehicleState,
 };
-use crate::ros::msg::Maneuver as RosManeuver;
 use crate::ros::std_types::{Header, Path, Point, Pose, PoseStamped, Quaternion, Time};
 
 /// Frame of the published paths: ENU metres with its origin at the master's first
@@ -220,11 +220,7 @@ pub fn phase_name(p: Phase) -> &'static str {
 }
 
 /// The status message: `None` controller = idle (no mission).
-pub fn status_message(
-    now: f64,
-    mission_id: &str,
-    status: Option<&Status>,
-) -> FormationStatus {
+pub fn status_message(now: f64, mission_id: &str, status: Option<&Status>) -> FormationStatus {
     let Some(s) = status else {
         return FormationStatus {
             header: header(now, ""),
@@ -256,9 +252,7 @@ pub fn status_message(
                 } else {
                     match m.behaviour {
                         Behaviour::PathFollowing => FormationMember::BEHAVIOUR_PATH_FOLLOWING,
-                        Behaviour::Waiting(_) => {
-                            FormationMember::BEHAVIOUR_FORMATION_PRESERVATION
-                        }
+                        Behaviour::Waiting(_) => FormationMember::BEHAVIOUR_FORMATION_PRESERVATION,
                         Behaviour::CollisionAvoidance { .. } => {
                             FormationMember::BEHAVIOUR_COLLISION_AVOIDANCE
                         }
@@ -352,10 +346,7 @@ pub fn event_name(k: &EventKind) -> &'static str {
 
 /// An event as `FormationEvent`: kind code, vehicles concerned and the text the
 /// operator reads in the mission log. `name` maps member ids to vehicle names.
-pub fn event_message<'a>(
-    e: &Event,
-    name: impl Fn(MemberId) -> &'a str,
-) -> FormationEvent {
+pub fn event_message<'a>(e: &Event, name: impl Fn(MemberId) -> &'a str) -> FormationEvent {
     let n = |id: MemberId| name(id).to_owned();
     let (kind, vehicles, text) = match e.kind {
         EventKind::Phase { from, to } => (
@@ -421,12 +412,18 @@ pub fn event_message<'a>(
         EventKind::MasterWaitTimeout { slave } => (
             FormationEvent::INFO,
             vec![n(slave)],
-            format!("master stops waiting for {} (maximum wait reached)", n(slave)),
+            format!(
+                "master stops waiting for {} (maximum wait reached)",
+                n(slave)
+            ),
         ),
         EventKind::Lagging { slave } => (
             FormationEvent::LAGGING,
             vec![n(slave)],
-            format!("{} is left behind: it no longer makes the master wait", n(slave)),
+            format!(
+                "{} is left behind: it no longer makes the master wait",
+                n(slave)
+            ),
         ),
         EventKind::Tc2Violated {
             holder,

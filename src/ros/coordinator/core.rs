@@ -426,7 +426,11 @@ impl Core {
                         pc.request_id,
                         convert::op_name(s.op),
                         convert::command_purpose(s.kind),
-                        if pc.info.is_empty() { "no reason given" } else { &pc.info }
+                        if pc.info.is_empty() {
+                            "no reason given"
+                        } else {
+                            &pc.info
+                        }
                     ),
                 });
             }
@@ -463,7 +467,11 @@ impl Core {
         }
         l.start_skew_done = true;
         let lo = l.start_acks.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = l.start_acks.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let hi = l
+            .start_acks
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
         if lo.is_finite() {
             let skew = hi - lo;
             l.journal.start_skew(skew);
@@ -575,7 +583,11 @@ impl Core {
             return convert::status_message(now, "", None);
         };
         l.journal.sample(l.controller.status(), now);
-        convert::status_message(now, &l.controller.mission().name, Some(l.controller.status()))
+        convert::status_message(
+            now,
+            &l.controller.mission().name,
+            Some(l.controller.status()),
+        )
     }
 
     fn fail(&mut self, member: MemberId, request_id: u16, why: String, now: f64) {

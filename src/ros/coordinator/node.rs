@@ -266,7 +266,10 @@ impl Coordinator {
     /// Creates the node in `context` with its publishers and services, and loads
     /// the start-up mission (a rejected one is an error). Must run inside a tokio
     /// runtime (it spawns the spinner and the forwarding tasks).
-    pub fn new(context: &Context, opts: CoordinatorOptions) -> Result<Coordinator, CoordinatorError> {
+    pub fn new(
+        context: &Context,
+        opts: CoordinatorOptions,
+    ) -> Result<Coordinator, CoordinatorError> {
         if !(opts.rate_hz > 0.0 && opts.rate_hz <= 100.0) {
             return Err(CoordinatorError::Rate(opts.rate_hz));
         }
@@ -289,10 +292,34 @@ impl Coordinator {
             ops_tx.clone(),
             |r: LoadMissionRequest, tx| Op::Load(r.mission_yaml, tx),
         )?;
-        serve(&mut node, "prepare", std_trigger(), ops_tx.clone(), trigger(Trigger::Prepare))?;
-        serve(&mut node, "start", std_trigger(), ops_tx.clone(), trigger(Trigger::Start))?;
-        serve(&mut node, "abort", std_trigger(), ops_tx.clone(), trigger(Trigger::Abort))?;
-        serve(&mut node, "replan", std_trigger(), ops_tx.clone(), trigger(Trigger::Replan))?;
+        serve(
+            &mut node,
+            "prepare",
+            std_trigger(),
+            ops_tx.clone(),
+            trigger(Trigger::Prepare),
+        )?;
+        serve(
+            &mut node,
+            "start",
+            std_trigger(),
+            ops_tx.clone(),
+            trigger(Trigger::Start),
+        )?;
+        serve(
+            &mut node,
+            "abort",
+            std_trigger(),
+            ops_tx.clone(),
+            trigger(Trigger::Abort),
+        )?;
+        serve(
+            &mut node,
+            "replan",
+            std_trigger(),
+            ops_tx.clone(),
+            trigger(Trigger::Replan),
+        )?;
         let member_type = || ServiceTypeName::new(crate::ros::msg::PACKAGE, "TeamMember");
         serve(
             &mut node,
@@ -410,8 +437,17 @@ impl Coordinator {
                 tx.clone(),
                 Inbound::Reply,
             )?;
-            subscribe::<LinkState>(node, &v, "", "link", qos::latched(), tx.clone(), Inbound::Link)?;
-            let plan_control = publisher(node, &format!("/{v}/imc"), "plan_control", qos::commands())?;
+            subscribe::<LinkState>(
+                node,
+                &v,
+                "",
+                "link",
+                qos::latched(),
+                tx.clone(),
+                Inbound::Link,
+            )?;
+            let plan_control =
+                publisher(node, &format!("/{v}/imc"), "plan_control", qos::commands())?;
             let path = publisher(node, &format!("{NAMESPACE}/{v}"), "path", qos::latched())?;
             self.members.insert(v, MemberIo { plan_control, path });
         }

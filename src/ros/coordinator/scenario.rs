@@ -45,7 +45,11 @@ pub fn parse_mission_file(text: &str) -> Result<MissionFile, Vec<String>> {
         serde_yaml::from_str(text).map_err(|e| vec![format!("mission file: {e}")])?;
     let mut map = match value {
         serde_yaml::Value::Mapping(m) => m,
-        _ => return Err(vec!["mission file: expected a mapping of mission keys".into()]),
+        _ => {
+            return Err(vec![
+                "mission file: expected a mapping of mission keys".into(),
+            ]);
+        }
     };
     let faults_value = map.remove("faults");
     let mission = if faults_value.is_none() {

@@ -1,0 +1,21 @@
+# Reference scenario "Slave catches up" (docs/formation-method.md), shortened:
+# two straight 35 m legs heading east, 10 m lead-in. Faults: see
+# slave_b_falls_behind.yaml. Expected: master stopped at 17 s, restarted at 45 s;
+# TC1 violated at ~25 s, CS3: the slave waits, resumes after the bound holds.
+name: slave_catches_up
+team:
+  - { name: lauv_1, role: master }
+  - { name: lauv_2, role: slave, east: -20.0, north: -20.0 }
+waypoints:
+  - { lat: 41.185, lon: -8.7062 }
+  - { lat: 41.185, lon: -8.70578176 }
+  - { lat: 41.185, lon: -8.70536352 }
+speed: 1.0
+depth: 0.0
+constraints:
+  epsilon: { percent: 15 }  # 4.24 m
+  d_min: 5.0
+method:
+  lead_in: 10.0
+faults:
+  - { at_s: 17.0, vehicle: lauv_1, fault: { kind: stop, duration_s: 28.0 } }

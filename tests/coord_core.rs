@@ -1,0 +1,236 @@
+//! The coordinator core without DDS: mission loading (every kind of invalid
+//! mission rejected with the right message, nothing sent), requests held until
+//! the bridge listens and failed when nobody answers, start skew from the START
+//! acknowledgements, status, paths and the summary.
+#![allow(clippy::unwrap_used)]
+
+use imc_ros2::formation::controller::Phase;
+use imc_ros2::ros::coordinator::{Core, CoreOptions, Outcome};
+use imc_ros2::ros::msg::{FormationStatus, PlanControl};
+
+fn text(rel: &str) -> String {
+    std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("config/missions")
+            .join(rel),
+    )
+    .unwrap()
+}
+
+fn base() -> String {
+    text("scenarios/master_falls_behind.yaml")
+}
+
+fn edit(from: &str, to: &str) -> String {
+    let b = base();
+    assert!(b.contains(from), "{from}");
+    b.replacen(from, to, 1)
+}
+
+const T0: f64 = 1_765_500_000.0;
+
+#[test]
+fn load_mission_rejects_each_kind_of_invalid_mission_and_sends_nothing() {
+    let cases: Vec<(String, &str)> = vec![
+        ("name: [unclosed".into(), "mission file"),
+        (
+            edit("speed: 1.0", "speed: 1.0\ncolour: red"),
+            "unknown field `colour`",
+        ),
+        (edit("role: slave", "role: master"), "team"),
+        (edit("speed: 1.0", "speed: 3.0"), "speed"),
+        (edit("depth: 0.0", "depth: -2.0"), "depth"),
+        (
+            edit(
+                "{ lat: 41.185, lon: -8.70578176 }",
+                "{ lat: 41.185, lon: -8.7062 }",
+            ),
+            "zero-length leg",
+        ),
+        (
+            edit(
+                "{ lat: 41.185, lon: -8.70578176 }",
+                "{ lat: 95.0, lon: -8.70578176 }",
+            ),
+            "waypoints[1]",
+        ),
+        (edit("d_min: 5.0", "d_min: 60.0"), "d_min"),
+        (
+            edit("epsilon: { percent: 15 }", "epsilon: { percent: -1 }"),
+            "epsilon",
+        ),
+        (edit("east: 50.0", "east: 0.0"), "offset"),
+        (edit("name: lauv_2", "name: lauv_1"), "more than once"),
+        (edit("name: lauv_2", "name: lauv__2"), "ROS namespace"),
+        (
+            edit("vehicle: lauv_1", "vehicle: lauv_9"),
+            "faults[0].vehicle",
+        ),
+        (edit("at_s: 2.0", "at_s: -1.0"), "faults[0].at_s"),
+        (edit("kind: stop", "kind: explode"), "faults"),
+    ];
+    for (yaml, expected) in &cases {
+        let mut core = Core::new(CoreOptions::default());
+        let errors = core.load_mission(yaml, T0).unwrap_err();
+        assert!(
+            errors.iter().any(|e| e.contains(expected)),
+            "expected {expected:?} in {errors:?}"
+        );
+        assert_eq!(core.phase(), None);
+        assert!(core.poll_requests(T0, |_| true).is_empty());
+        assert_eq!(core.tick(T0 + 0.1).phase, FormationStatus::PHASE_IDLE);
+    }
+    // A rejected load leaves the loaded mission as it was and sends nothing new.
+    let mut core = Core::new(CoreOptions::default());
+    core.load_mission(&base(), T0).unwrap();
+    assert_eq!(core.poll_requests(T0, |_| true).len(), 2);
+    let errors = core.load_mission(&cases[3].0, T0 + 1.0).unwrap_err();
+    assert!(!errors.is_empty());
+    assert_eq!(core.phase(), Some(Phase::Loaded));
+    assert_eq!(
+        core.controller().unwrap().mission().name,
+        "master_falls_behind"
+    );
+    assert!(core.poll_requests(T0 + 1.0, |_| true).is_empty());
+}
+
+#[test]
+fn several_problems_are_reported_together() {
+    let yaml = edit("vehicle: lauv_1", "vehicle: lauv_9").replace("at_s: 2.0", "at_s: -3.0");
+    let errors = Core::new(CoreOptions::default())
+        .load_mission(&yaml, T0)
+        .unwrap_err();
+    assert_eq!(errors.len(), 2, "{errors:?}");
+}
+
+fn reply(req: &PlanControl, t: u8) -> PlanControl {
+    PlanControl {
+        r#type: t,
+        op: req.op,
+        request_id: req.request_id,
+        plan_id: req.plan_id.clone(),
+        ..Default::default()
+    }
+}
+
+#[test]
+fn requests_wait_for_the_bridge_and_fail_when_nobody_answers() {
+    let opts = CoreOptions {
+        bridge_timeout: 5.0,
+        reply_timeout: 8.0,
+        telemetry_timeout: 3.0,
+    };
+    let mut core = Core::new(opts);
+    core.load_mission(&base(), T0).unwrap();
+    // lauv_2's bridge is not listening: only lauv_1's LOAD goes out.
+    let out = core.poll_requests(T0, |v| v == "lauv_1");
+    assert_eq!(out.len(), 1);
+    assert_eq!(out[0].vehicle, "lauv_1");
+    assert_eq!(out[0].message.op, PlanControl::OP_LOAD);
+    assert_eq!(out[0].message.r#type, PlanControl::TYPE_REQUEST);
+    let spec = &out[0].message.plan_specification[0];
+    assert_eq!(spec.plan_id, "master_falls_behind_lauv_1");
+    assert_eq!(spec.maneuvers.len(), 3);
+    assert_eq!(spec.transitions.len(), 2);
+    // lauv_2's LOAD is held, then failed after the bridge timeout.
+    core.tick(T0 + 4.0);
+    assert!(core.poll_requests(T0 + 4.0, |v| v == "lauv_1").is_empty());
+    core.tick(T0 + 6.0);
+    assert!(core.poll_requests(T0 + 6.0, |_| true).is_empty());
+    // lauv_1's LOAD was never answered: failed after the reply timeout.
+    core.tick(T0 + 9.0);
+    let s = core.summary(Outcome::Running, T0 + 9.0).unwrap();
+    assert_eq!(s.requests.sent, 1);
+    assert_eq!(s.requests.failed, 2);
+    assert_eq!(
+        s.events
+            .iter()
+            .filter(|e| e.kind == "command_failed")
+            .count(),
+        2
+    );
+}
+
+#[test]
+fn start_skew_is_the_spread_of_the_start_acknowledgements() {
+    let mut core = Core::new(CoreOptions::default());
+    core.load_mission(&base(), T0).unwrap();
+    for r in core.poll_requests(T0, |_| true) {
+        let v = r.vehicle.clone();
+        core.on_plan_control_reply(&v, &reply(&r.message, PlanControl::TYPE_SUCCESS), T0 + 0.1);
+    }
+    core.start(T0 + 1.0).unwrap();
+    let starts = core.poll_requests(T0 + 1.0, |_| true);
+    assert_eq!(starts.len(), 2);
+    assert!(starts.iter().all(|r| r.message.op == PlanControl::OP_START));
+    // A reply to somebody else's request (unknown id) changes nothing.
+    let mut other = reply(&starts[0].message, PlanControl::TYPE_FAILURE);
+    other.request_id = 999;
+    core.on_plan_control_reply("lauv_1", &other, T0 + 1.05);
+    core.on_plan_control_reply(
+        "lauv_1",
+        &reply(&starts[0].message, PlanControl::TYPE_IN_PROGRESS),
+        T0 + 1.1,
+    );
+    core.on_plan_control_reply(
+        "lauv_1",
+        &reply(&starts[0].message, PlanControl::TYPE_SUCCESS),
+        T0 + 1.2,
+    );
+    core.on_plan_control_reply(
+        "lauv_2",
+        &reply(&starts[1].message, PlanControl::TYPE_SUCCESS),
+        T0 + 1.45,
+    );
+    let s = core.summary(Outcome::Running, T0 + 2.0).unwrap();
+    assert!(
+        (s.start_skew_s.unwrap() - 0.25).abs() < 1e-6,
+        "{:?}",
+        s.start_skew_s
+    );
+    assert_eq!(s.requests.failed, 0);
+    assert_eq!(core.phase(), Some(Phase::Running));
+    assert!(s.events.iter().any(|e| e.kind == "start_ack_skew"));
+    let json = serde_json::to_value(&s).unwrap();
+    for k in [
+        "outcome",
+        "phase_times",
+        "start_skew_s",
+        "vehicles",
+        "events",
+        "requests",
+    ] {
+        assert!(json.get(k).is_some(), "{k}");
+    }
+    assert_eq!(json["outcome"], "running");
+}
+
+#[test]
+fn status_and_paths_of_a_loaded_mission() {
+    let mut core = Core::new(CoreOptions::default());
+    assert_eq!(core.tick(T0).phase, FormationStatus::PHASE_IDLE);
+    core.load_mission(&base(), T0).unwrap();
+    let st = core.tick(T0 + 0.1);
+    assert_eq!(st.phase, FormationStatus::PHASE_LOADED);
+    assert_eq!(st.mission_id, "master_falls_behind");
+    assert_eq!(st.members.len(), 2);
+    assert_eq!(st.members[1].name, "lauv_2");
+    assert!((st.members[1].desired_distance - 50.0).abs() < 1e-9);
+    assert!((st.members[1].epsilon - 7.5).abs() < 1e-9);
+    let paths = core.paths(T0);
+    assert_eq!(paths.len(), 2);
+    let (name, p) = &paths[1];
+    assert_eq!(name, "lauv_2");
+    assert_eq!(p.header.frame_id, "formation");
+    assert_eq!(p.poses.len(), 4); // X, then three waypoints
+    let a = p.poses[1].pose.position;
+    let x = p.poses[0].pose.position;
+    // lauv_2 is 50 m east of the master's A (the frame's origin); X is 10 m before A.
+    // (spherical path model vs the WGS-84 ENU frame: a few decimetres at 50 m)
+    assert!((a.x - 50.0).abs() < 0.5 && a.y.abs() < 0.1, "{a:?}");
+    assert!(((a.x - x.x).hypot(a.y - x.y) - 10.0).abs() < 0.1);
+    // Operator actions in the wrong phase are refused with a reason.
+    assert!(core.abort(T0).is_ok());
+    let e = core.start(T0 + 1.0).unwrap_err();
+    assert!(e.contains("start"), "{e}");
+}
