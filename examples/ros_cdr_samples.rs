@@ -343,6 +343,19 @@ fn samples() -> anyhow::Result<Vec<String>> {
             },
         )?,
         line(
+            "imc_ros_msgs/srv/TeamMember_Request",
+            &TeamMemberRequest {
+                vehicle: "lauv_3".into(),
+            },
+        )?,
+        line(
+            "imc_ros_msgs/srv/TeamMember_Response",
+            &TeamMemberResponse {
+                success: false,
+                message: "detach: the master cannot be detached".into(),
+            },
+        )?,
+        line(
             "sensor_msgs/msg/NavSatFix",
             &NavSatFix {
                 header: header(1_765_500_008, "lauv_1/base_link"),
@@ -478,6 +491,8 @@ fn decode_any(ros_type: &str, bytes: &[u8]) -> anyhow::Result<String> {
         "imc_ros_msgs/srv/PlanControl_Response" => decode::<PlanControlResponse>(bytes),
         "imc_ros_msgs/srv/LoadMission_Request" => decode::<LoadMissionRequest>(bytes),
         "imc_ros_msgs/srv/LoadMission_Response" => decode::<LoadMissionResponse>(bytes),
+        "imc_ros_msgs/srv/TeamMember_Request" => decode::<TeamMemberRequest>(bytes),
+        "imc_ros_msgs/srv/TeamMember_Response" => decode::<TeamMemberResponse>(bytes),
         "sensor_msgs/msg/NavSatFix" => decode::<NavSatFix>(bytes),
         "nav_msgs/msg/Odometry" => decode::<Odometry>(bytes),
         "nav_msgs/msg/Path" => decode::<Path>(bytes),

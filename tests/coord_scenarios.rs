@@ -44,8 +44,13 @@ async fn slave_b_falls_behind_master_and_a_wait_then_b_is_left_behind() {
     );
     assert!(first(&s, "lagging", Some("lauv_3")).is_some());
     assert!(first(&s, "resumed", Some("lauv_1")).unwrap() >= timeout);
-    // Only one master wait for B (once per slave).
-    assert_eq!(s.events.iter().filter(|e| e.kind == "cs1").count(), 1);
+    // The master waits for B only once (once per slave).
+    let waits_for_b = s
+        .events
+        .iter()
+        .filter(|e| e.kind == "cs1" && e.vehicles.get(1).map(String::as_str) == Some("lauv_3"))
+        .count();
+    assert_eq!(waits_for_b, 1);
     assert!(s.vehicles.iter().all(|v| v.finished));
     assert!(s.start_skew_s.unwrap() < 1.0);
     let b = s.vehicles.iter().find(|v| v.name == "lauv_3").unwrap();
@@ -106,5 +111,6 @@ async fn master_catches_up_formation_holds() {
     let a = s.vehicles.iter().find(|v| v.name == "lauv_2").unwrap();
     assert!(a.error.samples > 100);
     assert!(a.error.mean_m < a.epsilon_m, "{:?}", a.error);
-    assert!(s.mission_time_s.unwrap() > 80.0);
+    // 70 m at 1 m/s.
+    assert!(s.mission_time_s.unwrap() > 60.0);
 }
