@@ -25,9 +25,11 @@ pub mod core;
 pub mod journal;
 pub mod node;
 pub mod scenario;
+pub mod simulate;
 
 pub use self::core::{Core, CoreOptions};
 pub use autostart::{AutoAction, Autostart, AutostartOptions};
 pub use journal::{Outcome, Summary};
 pub use node::{Coordinator, CoordinatorError, CoordinatorOptions, RunResult};
 pub use scenario::{MissionFile, ScenarioFault, parse_mission_file};
+pub use simulate::{SimulateError, SimulatedTeam};
