@@ -7,6 +7,7 @@
 pub mod bridge;
 pub mod cdr;
 pub mod convert;
+pub mod coordinator;
 pub mod msg;
 pub mod participant;
 pub mod qos;
