@@ -112,6 +112,16 @@ fn free_port() -> u16 {
         .port()
 }
 
+/// An ESTABLISHED TCP connection to 127.0.0.1:`port` exists (Linux /proc/net/tcp).
+fn established_to(port: u16) -> bool {
+    let table = std::fs::read_to_string("/proc/net/tcp").unwrap();
+    let remote = format!("0100007F:{port:04X}");
+    table.lines().skip(1).any(|l| {
+        let cols: Vec<&str> = l.split_whitespace().collect();
+        cols.get(2) == Some(&remote.as_str()) && cols.get(3) == Some(&"01")
+    })
+}
+
 fn alive(pid: &str) -> bool {
     Command::new("kill")
         .args(["-0", pid])
@@ -161,22 +171,21 @@ fn sim_team_sh_starts_a_team_and_stops_it_on_ctrl_c() {
         .spawn()
         .unwrap();
 
-    // Both bridges connect to their simulated vehicle.
+    // Both bridges connect to their simulated vehicle (a TCP connection to
+    // each sim port is established).
     let deadline = Instant::now() + Duration::from_secs(30);
-    let connected = loop {
-        let log = std::fs::read_to_string(logs.join("imc_bridge.log")).unwrap_or_default();
-        let n = log.matches("connected=true").count();
-        if n >= 2 || Instant::now() > deadline {
-            break n;
+    loop {
+        if ports.iter().all(|p| established_to(*p)) {
+            break;
         }
+        let log = std::fs::read_to_string(logs.join("imc_bridge.log")).unwrap_or_default();
+        assert!(Instant::now() < deadline, "bridges did not connect:\n{log}");
         assert!(
             child.try_wait().unwrap().is_none(),
             "sim_team.sh ended early: {log}"
         );
         std::thread::sleep(Duration::from_millis(200));
-    };
-    let bridge_log = std::fs::read_to_string(logs.join("imc_bridge.log")).unwrap_or_default();
-    assert_eq!(connected, 2, "bridge log:\n{bridge_log}");
+    }
     let sim_log = std::fs::read_to_string(logs.join("lauv_sim.log")).unwrap();
     assert!(
         sim_log.contains(&format!("tcp://127.0.0.1:{}", ports[1])),

@@ -14,8 +14,8 @@ use anyhow::{Context as _, bail};
 use clap::Args;
 use imc_ros2::bag::{Rosbag2Writer, SchemaRegistry};
 use imc_ros2::imc::{self, lsf::LsfError, lsf::LsfReader};
+use imc_ros2::ros::bridge::Translator;
 use imc_ros2::ros::bridge::config::check_vehicle_name;
-use imc_ros2::ros::bridge::{Output, Translator};
 
 /// `lsf2bag` options.
 #[derive(Debug, Args)]
