@@ -332,7 +332,7 @@ fn on_packet(inner: &Inner, pkt: &imc::Packet) {
         match o {
             Output::EstimatedState(m) => publish(&p.estimated_state, "estimated_state", m),
             Output::Fix(m) => publish(&p.fix, "fix", m),
-            Output::Odom(m) => publish(&p.odom, "odom", m),
+            Output::Odom(m) => publish(&p.odom, "odom", *m),
             Output::VehicleState(m) => publish(&p.vehicle_state, "vehicle_state", m),
             Output::PlanControlState(m) => publish(&p.plan_control_state, "plan_control_state", m),
             Output::PlanControlReply(m) => publish(&p.plan_control_reply, "plan_control_reply", m),

@@ -23,7 +23,7 @@ pub enum Output {
     /// `fix`.
     Fix(NavSatFix),
     /// `odom`.
-    Odom(Odometry),
+    Odom(Box<Odometry>),
     /// `imc/vehicle_state`.
     VehicleState(msg::VehicleState),
     /// `imc/plan_control_state`.
@@ -58,7 +58,7 @@ impl Output {
         match self {
             Output::EstimatedState(m) => cdr_of(m),
             Output::Fix(m) => cdr_of(m),
-            Output::Odom(m) => cdr_of(m),
+            Output::Odom(m) => cdr_of(m.as_ref()),
             Output::VehicleState(m) => cdr_of(m),
             Output::PlanControlState(m) => cdr_of(m),
             Output::PlanControlReply(m) => cdr_of(m),
@@ -141,12 +141,12 @@ impl Translator {
                     es,
                     imc_header(ts, &self.frames.base_link),
                 )));
-                out.push(Output::Odom(convert::odometry(
+                out.push(Output::Odom(Box::new(convert::odometry(
                     es,
                     origin,
                     &self.frames,
                     imc_header(ts, ""),
-                )));
+                ))));
             }
             imc::Message::VehicleState(vs) => {
                 let mut m = msg::VehicleState::from(vs);
