@@ -11,7 +11,7 @@ use imc_ros2::ros::coordinator::Outcome;
 
 async fn run(name: &str, domain: u16, limit: f64) -> imc_ros2::ros::coordinator::Summary {
     let (text, file) = scenario(name);
-    let rig = start_team(&file, domain).await;
+    let rig = start_team(&file, domain, 5.0).await;
     let faults = rig.apply_faults(file.faults.clone());
     let (h, _stop) = spawn_coordinator(domain, headless(&text, limit));
     let r = h.await.unwrap();

@@ -7,7 +7,8 @@ use std::process::ExitCode;
 use anyhow::Context as _;
 use clap::Parser;
 use imc_ros2::ros::coordinator::{
-    AutostartOptions, Coordinator, CoordinatorOptions, CoreOptions, Outcome,
+    AutostartOptions, Coordinator, CoordinatorOptions, CoreOptions, Outcome, SimulatedTeam,
+    parse_mission_file,
 };
 use imc_ros2::ros::participant::{DdsSettings, RosEnv, create_context};
 
@@ -21,6 +22,10 @@ use imc_ros2::ros::participant::{DdsSettings, RosEnv, create_context};
 /// from, start once the team is in formation, run to the end (or --time-limit),
 /// write --summary and exit 0 when the mission succeeded, 2 when it was
 /// aborted, 3 at the time limit, 4 when the team never got ready, 1 on errors.
+///
+/// Simulated team (--simulate): the whole team in this process, e.g.
+///   formation_coordinator --simulate --localhost --autostart --summary s.json \
+///     --mission config/missions/scenarios/slave_b_falls_behind.yaml
 ///
 /// Environment: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (or
 /// --localhost) keeps DDS on loopback, RUST_LOG (default info) filters the logs.
@@ -60,6 +65,15 @@ struct Args {
     /// Keep DDS on loopback (as ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).
     #[arg(long)]
     localhost: bool,
+    /// Also run the team in this process: one lauv_sim and one imc_bridge per
+    /// member of --mission, each vehicle starting at its lead-in point; the
+    /// mission file's `faults:` are applied to the sims after START.
+    #[arg(long, requires = "mission")]
+    simulate: bool,
+    /// --simulate: the bridges park their vehicle after this long without
+    /// /formation/status during a mission, s.
+    #[arg(long, value_name = "S", default_value_t = 5.0)]
+    watchdog_timeout: f64,
 }
 
 fn positive(name: &str, v: f64) -> anyhow::Result<f64> {
@@ -121,9 +135,29 @@ async fn run(args: Args) -> anyhow::Result<ExitCode> {
         ..CoordinatorOptions::default()
     };
     let settings = DdsSettings::resolve(&RosEnv::from_process(), args.domain_id, args.localhost)?;
+    // The simulated team gets its own participant (as separate processes would).
+    let team = match (&opts.mission, args.simulate) {
+        (Some(text), true) => {
+            let file = parse_mission_file(text)
+                .map_err(|e| anyhow::anyhow!("mission rejected:\n  {}", e.join("\n  ")))?;
+            let team = SimulatedTeam::start(
+                create_context(settings)?,
+                &file.mission,
+                positive("watchdog-timeout", args.watchdog_timeout)?,
+            )
+            .await?;
+            let faults = team.apply_faults(file.faults)?;
+            Some((team, faults))
+        }
+        _ => None,
+    };
     let context = create_context(settings)?;
     let node = Coordinator::new(&context, opts)?;
     let result = node.run(shutdown_signal()).await;
+    if let Some((team, faults)) = team {
+        faults.abort();
+        drop(team);
+    }
     if let (Some(path), Some(summary)) = (&args.summary, &result.summary) {
         let json = serde_json::to_string_pretty(summary)?;
         std::fs::write(path, json + "\n")

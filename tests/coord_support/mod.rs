@@ -1,30 +1,22 @@
-//! End-to-end rig: a lauv_sim team, one bridge per vehicle and the coordinator,
-//! all in this process over real DDS restricted to loopback (each on its own
-//! participant), plus the scenario's timed faults applied through the sims'
-//! `SimHandle` at mission-relative times.
+//! End-to-end rig: a lauv_sim team with one real `imc_bridge` node per vehicle
+//! (`SimulatedTeam`, as `formation_coordinator --simulate` runs it) and the
+//! coordinator, all in this process over real DDS restricted to loopback (team
+//! and coordinator on separate participants), plus the scenario's timed faults
+//! applied through the sims' `SimHandle` at mission-relative times.
 #![allow(dead_code, clippy::unwrap_used)]
 
-pub mod fake_bridge;
-
-use std::sync::Arc;
-use std::time::Duration;
+use std::sync::{Arc, Mutex};
 
 use futures::{StreamExt, pin_mut};
-use imc_ros2::formation::plan::plan_team;
-use imc_ros2::geo::bearing;
 use imc_ros2::ros::RosType;
 use imc_ros2::ros::coordinator::{
     AutostartOptions, Coordinator, CoordinatorOptions, MissionFile, RunResult, ScenarioFault,
-    Summary, parse_mission_file,
+    SimulatedTeam, Summary, parse_mission_file,
 };
-use imc_ros2::ros::msg::FormationStatus;
+use imc_ros2::ros::msg::FormationEvent;
 use imc_ros2::ros::participant::{DdsSettings, create_context};
 use imc_ros2::ros::qos;
-use imc_ros2::sim::config::VehicleConfig;
-use imc_ros2::sim::team::SimHandle;
 use ros2_client::{Context, Name, NodeName, NodeOptions};
-
-use fake_bridge::FakeBridge;
 
 /// Text of a file under config/missions/.
 pub fn mission_text(rel: &str) -> String {
@@ -41,108 +33,66 @@ pub fn scenario(name: &str) -> (String, MissionFile) {
     (text, file)
 }
 
-/// The simulated team and its bridges.
+/// The simulated team (real `imc_bridge` nodes) and a listener context.
 pub struct Rig {
-    pub sims: Arc<Vec<SimHandle>>,
-    pub names: Vec<String>,
-    pub bridges: Vec<Option<FakeBridge>>,
+    pub team: SimulatedTeam,
     pub ctx: Context,
     pub domain: u16,
 }
 
-/// One sim per member, placed at its lead-in point X heading for A (so
-/// prepare is short), on ephemeral loopback ports; one bridge each.
-pub async fn start_team(file: &MissionFile, domain: u16) -> Rig {
-    let team = plan_team(&file.mission).unwrap();
-    let mut sims = Vec::new();
-    let mut names = Vec::new();
-    for (i, m) in team.members.iter().enumerate() {
-        let a = m.path.waypoints()[0];
-        let mut c = VehicleConfig::new(
-            &format!("lauv-sim-{}", m.name),
-            0x00D1 + i as u16,
-            m.lead_in.lat_deg(),
-            m.lead_in.lon_deg(),
-        );
-        c.heading_deg = bearing(m.lead_in, a).to_degrees();
-        c.tcp_port = 0;
-        c.udp_port = None;
-        c.announce_ports = vec![];
-        c.boot_time_s = 0.2;
-        sims.push(SimHandle::spawn(&c, None).await.unwrap());
-        names.push(m.name.clone());
-    }
-    let ctx = create_context(DdsSettings::localhost(domain)).unwrap();
-    let bridges = names
-        .iter()
-        .zip(&sims)
-        .enumerate()
-        .map(|(i, (n, s))| Some(FakeBridge::spawn(&ctx, n, s, 0x4101 + i as u16)))
-        .collect();
+/// One sim + bridge per member (watchdog `watchdog_s`), on loopback DDS `domain`.
+pub async fn start_team(file: &MissionFile, domain: u16, watchdog_s: f64) -> Rig {
+    let team = SimulatedTeam::start(
+        create_context(DdsSettings::localhost(domain)).unwrap(),
+        &file.mission,
+        watchdog_s,
+    )
+    .await
+    .unwrap();
     Rig {
-        sims: Arc::new(sims),
-        names,
-        bridges,
-        ctx,
+        team,
+        ctx: create_context(DdsSettings::localhost(domain)).unwrap(),
         domain,
     }
 }
 
 impl Rig {
-    /// Restart the bridge of member `i` (drop it, wait, start a new one).
-    pub async fn restart_bridge(&mut self, i: usize, down: Duration) {
-        self.bridges[i] = None;
-        tokio::time::sleep(down).await;
-        self.bridges[i] = Some(FakeBridge::spawn(
-            &self.ctx,
-            &self.names[i],
-            &self.sims[i],
-            0x4101 + i as u16,
-        ));
+    /// Applies `faults` after the coordinator reports RUNNING.
+    pub fn apply_faults(&self, faults: Vec<ScenarioFault>) -> tokio::task::JoinHandle<()> {
+        self.team.apply_faults(faults).unwrap()
     }
 
-    /// Applies `faults` at their times after the coordinator's status first
-    /// shows the mission RUNNING.
-    pub fn apply_faults(&self, faults: Vec<ScenarioFault>) -> tokio::task::JoinHandle<()> {
-        let sims = self.sims.clone();
-        let names = self.names.clone();
+    /// Collects every `/formation/events` message (bridges' included) with its
+    /// arrival time.
+    pub fn events(&self) -> Arc<Mutex<Vec<(tokio::time::Instant, FormationEvent)>>> {
+        let out = Arc::new(Mutex::new(Vec::new()));
         let mut node = self
             .ctx
             .new_node(
-                NodeName::new("/test", "fault_injector").unwrap(),
+                NodeName::new("/test", "event_listener").unwrap(),
                 NodeOptions::new().enable_rosout(false),
             )
             .unwrap();
         let topic = node
             .create_topic(
-                &Name::new("/formation", "status").unwrap(),
-                FormationStatus::type_name(),
-                &qos::telemetry(),
+                &Name::new("/formation", "events").unwrap(),
+                FormationEvent::type_name(),
+                &qos::commands(),
             )
             .unwrap();
         let sub = node
-            .create_subscription::<FormationStatus>(&topic, Some(qos::telemetry()))
+            .create_subscription::<FormationEvent>(&topic, Some(qos::commands()))
             .unwrap();
+        let o = out.clone();
         tokio::spawn(async move {
             let _node = node;
-            {
-                let stream = sub.async_stream();
-                pin_mut!(stream);
-                while let Some(Ok((s, _))) = stream.next().await {
-                    if s.phase == FormationStatus::PHASE_RUNNING {
-                        break;
-                    }
-                }
+            let stream = sub.async_stream();
+            pin_mut!(stream);
+            while let Some(Ok((e, _))) = stream.next().await {
+                o.lock().unwrap().push((tokio::time::Instant::now(), e));
             }
-            let t0 = tokio::time::Instant::now();
-            let mut faults = faults;
-            faults.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
-            for f in faults {
-                tokio::time::sleep_until(t0 + Duration::from_secs_f64(f.at_s)).await;
-                let i = names.iter().position(|n| *n == f.vehicle).unwrap();
-                sims[i].inject(f.fault.clone()).await.unwrap();
-            }
-        })
+        });
+        out
     }
 }
 
