@@ -260,7 +260,12 @@ pub struct Coordinator {
     inbound: mpsc::UnboundedReceiver<Inbound>,
     ops: mpsc::UnboundedReceiver<Op>,
     auto: Option<Autostart>,
+    seen: std::cell::RefCell<HashMap<String, tokio::time::Instant>>,
 }
+
+/// How long a bridge's request reader must have been discovered before the
+/// first request is published to it.
+pub const LISTEN_SETTLE: Duration = Duration::from_millis(1000);
 
 impl Coordinator {
     /// Creates the node in `context` with its publishers and services, and loads
@@ -347,6 +352,7 @@ impl Coordinator {
             inbound,
             ops,
             auto: None,
+            seen: std::cell::RefCell::new(HashMap::new()),
         };
         if let Some(text) = c.opts.mission.clone() {
             let now = epoch_now();
@@ -454,15 +460,34 @@ impl Coordinator {
         Ok(())
     }
 
-    fn listening(node: &Node, vehicle: &str) -> bool {
-        node.subscription_count(&format!("/{vehicle}/imc/plan_control")) > 0
+    /// The bridge of `vehicle` listens: its `imc/plan_control` reader has been
+    /// discovered for at least [`LISTEN_SETTLE`] (a reader is announced before
+    /// the reliable match completes; a request published in between is lost).
+    fn listening(
+        node: &Node,
+        seen: &std::cell::RefCell<HashMap<String, tokio::time::Instant>>,
+        vehicle: &str,
+    ) -> bool {
+        let present = node.subscription_count(&format!("/{vehicle}/imc/plan_control")) > 0;
+        let mut seen = seen.borrow_mut();
+        if !present {
+            seen.remove(vehicle);
+            return false;
+        }
+        let now = tokio::time::Instant::now();
+        let first = *seen.entry(vehicle.to_owned()).or_insert(now);
+        now.duration_since(first) >= LISTEN_SETTLE
     }
 
     /// Publishes what the core produced: requests whose bridge listens, events,
     /// and the operator log lines.
     fn flush(&mut self, now: f64) {
         let node = &self.node;
-        for r in self.core.poll_requests(now, |v| Self::listening(node, v)) {
+        let seen = &self.seen;
+        for r in self
+            .core
+            .poll_requests(now, |v| Self::listening(node, seen, v))
+        {
             info!(
                 "-> {}: request {} {} {}",
                 r.vehicle,
@@ -572,7 +597,10 @@ impl Coordinator {
             && let Some(phase) = self.core.phase()
         {
             let node = &self.node;
-            let ready = self.core.team_ready(now, |v| Self::listening(node, v));
+            let seen = &self.seen;
+            let ready = self
+                .core
+                .team_ready(now, |v| Self::listening(node, seen, v));
             match auto.poll(now, phase, ready) {
                 AutoAction::Wait => {}
                 AutoAction::Prepare => {
