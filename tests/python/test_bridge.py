@@ -140,7 +140,9 @@ def test_graph_lists_the_bridge_with_the_right_types():
         services = dict(node.get_service_names_and_types())
         ok_t = all(want in topics.get(t, []) for t, want in want_topics.items())
         ok_s = all(want in services.get(s, []) for s, want in want_services.items())
-        return ok_t and ok_s
+        # Node names travel separately (ros_discovery_info) and may come later.
+        ok_n = ("imc_bridge", ns) in node.get_node_names_and_namespaces()
+        return ok_t and ok_s and ok_n
 
     wait_until(complete, 30.0, spin=_spin)
     topics = dict(node.get_topic_names_and_types())
@@ -149,7 +151,8 @@ def test_graph_lists_the_bridge_with_the_right_types():
         assert want in topics.get(t, []), f"{t}: {topics.get(t)} (want {want})"
     for s, want in want_services.items():
         assert want in services.get(s, []), f"{s}: {services.get(s)} (want {want})"
-    assert ("imc_bridge", ns) in node.get_node_names_and_namespaces()
+    names = node.get_node_names_and_namespaces()
+    assert ("imc_bridge", ns) in names, names
     pubs = node.get_publishers_info_by_topic(f"{ns}/imc/vehicle_state")
     assert pubs, "no publisher info for vehicle_state"
     from rclpy.qos import DurabilityPolicy
