@@ -333,13 +333,29 @@ macro_rules! imc_message {
             fn read_payload<O: $crate::imc::wire::Order>(
                 r: &mut $crate::imc::wire::Reader<'_, O>,
             ) -> Result<Self, $crate::imc::DecodeError> {
-                Ok($name {
-                    $(
-                        $field: <$ty as $crate::imc::wire::Field>::read(r).map_err(|e| {
-                            e.in_field(concat!(stringify!($name), ".", stringify!($field)))
-                        })?,
-                    )*
-                })
+                #[inline(always)]
+                fn fields<O: $crate::imc::wire::Order>(
+                    r: &mut $crate::imc::wire::Reader<'_, O>,
+                ) -> Result<$name, $crate::imc::DecodeError> {
+                    Ok($name {
+                        $(
+                            $field: <$ty as $crate::imc::wire::Field>::read(r).map_err(|e| {
+                                e.in_field(concat!(stringify!($name), ".", stringify!($field)))
+                            })?,
+                        )*
+                    })
+                }
+                const FIXED: bool = $crate::imc::registry::all_fixed(&[
+                    $( <$ty as $crate::imc::wire::Field>::IMC_TYPE, )*
+                ]);
+                if FIXED {
+                    // One length check for the whole block; the per-field checks on a
+                    // slice of known constant length then fold away.
+                    let block = r.bytes(<Self as $crate::imc::wire::TypedMessage>::MIN_SIZE)?;
+                    fields(&mut $crate::imc::wire::Reader::<O>::new(block))
+                } else {
+                    fields(r)
+                }
             }
 
             #[inline]

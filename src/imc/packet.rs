@@ -235,9 +235,9 @@ pub fn decode_packet(buf: &[u8]) -> Result<(Packet, usize), DecodeError> {
 
 /// Decodes a UDP datagram: exactly one packet, nothing after it.
 pub fn decode_datagram(buf: &[u8]) -> Result<Packet, DecodeError> {
-    let (packet, used) = decode_packet(buf)?;
-    match buf.len().saturating_sub(used) {
-        0 => Ok(packet),
+    let frame = Frame::parse(buf)?;
+    match buf.len().saturating_sub(frame.len()) {
+        0 => frame.decode(),
         extra => Err(DecodeError::TrailingDatagramBytes { extra }),
     }
 }

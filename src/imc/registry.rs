@@ -81,13 +81,7 @@ impl ImcType {
 
     /// Encoded size of a fixed-size type; `None` for variable-length types.
     pub fn fixed_size(self) -> Option<usize> {
-        match self {
-            ImcType::UInt8 | ImcType::Int8 => Some(1),
-            ImcType::UInt16 | ImcType::Int16 => Some(2),
-            ImcType::UInt32 | ImcType::Int32 | ImcType::Fp32 => Some(4),
-            ImcType::Int64 | ImcType::Fp64 => Some(8),
-            _ => None,
-        }
+        self.fixed_size_const()
     }
 
     /// Smallest encoded size (the length/count/id prefix for variable-length types).
@@ -182,6 +176,18 @@ pub(crate) const fn imc_name(s: &'static str) -> &'static str {
         },
         _ => s,
     }
+}
+
+/// Whether every type is fixed-size (the message has a constant payload size).
+pub(crate) const fn all_fixed(types: &[ImcType]) -> bool {
+    let mut rest = types;
+    while let [first, tail @ ..] = rest {
+        if first.fixed_size_const().is_none() {
+            return false;
+        }
+        rest = tail;
+    }
+    true
 }
 
 /// Sum of minimum field sizes, usable in constants.
