@@ -113,6 +113,7 @@ fn plan_control_state(
     if !completed || !m.active {
         return;
     }
+    m.plan_done = true;
     match (phase, kind) {
         (Phase::Preparing, CommandKind::Prepare) if !m.arrived => {
             m.arrived = true;
@@ -221,6 +222,7 @@ pub(super) fn fault(c: &mut Controller, id: MemberId, fault: Fault, now: Time) {
     c.members[id].fault = Some(fault);
     c.deactivate(id, now);
     c.send(id, PlanOp::Stop, None, CommandKind::SafeStop);
+    c.refresh_status(now);
 }
 
 /// Per-tick supervision before the constraint checks.

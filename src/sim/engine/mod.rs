@@ -28,8 +28,9 @@
 //!
 //! # Invariants
 //! * The plan engine state (PlanControlState.state) is derived from the supervisor's
-//!   op mode and the execution: BOOT/ERROR → BLOCKED, an execution that calibrates →
-//!   INITIALIZING, one with a running maneuver → EXECUTING, otherwise READY.
+//!   op mode and the execution: BOOT/ERROR → BLOCKED, an execution without a running
+//!   maneuver yet (parsed, calibrating) → INITIALIZING, one with a running maneuver →
+//!   EXECUTING, otherwise READY.
 //! * There is a running maneuver (op mode MANEUVER) if and only if an execution
 //!   exists and is not calibrating.
 //! * Every request that passes the address check gets at least one reply.
@@ -310,7 +311,8 @@ impl SimVehicle {
             Message::PlanControl(pc) if to_me => self.handle_plan_control(pc, &pkt.header, now),
             Message::PlanDB(req) => {
                 let src = self.requester(&pkt.header);
-                if let Some(reply) = self.db.handle(req, src, now) {
+                let sname = self.systems.get(&src).cloned().unwrap_or_default();
+                if let Some(reply) = self.db.handle(req, src, &sname, now) {
                     let h = self.reply_header(&pkt.header, entity::PLAN_DB, now);
                     self.push(h, Message::PlanDB(reply));
                 }
@@ -383,8 +385,8 @@ impl SimVehicle {
         }
         match &self.exec {
             Some(e) if e.calibrating_until.is_some() => VehicleStateOpMode::CALIBRATION,
-            Some(_) => VehicleStateOpMode::MANEUVER,
-            None => VehicleStateOpMode::SERVICE,
+            Some(e) if e.maneuver.is_some() => VehicleStateOpMode::MANEUVER,
+            _ => VehicleStateOpMode::SERVICE,
         }
     }
 
