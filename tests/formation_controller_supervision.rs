@@ -527,3 +527,62 @@ fn bad_observations_change_nothing() {
     after.time = before.time;
     assert_eq!(before, after);
 }
+
+#[test]
+fn operator_abort_and_replan_stop_every_member() {
+    for replan in [false, true] {
+        let mut r = Rig::started(load("slave_b_falls_behind.yaml"));
+        r.step_along(0.2, &[10.0, 10.0, 10.0]);
+        if replan {
+            r.c.replan(r.t).unwrap();
+        } else {
+            r.c.abort(r.t).unwrap();
+        }
+        r.drain();
+        let stops: Vec<_> = r
+            .commands
+            .iter()
+            .filter(|c| c.op == PlanOp::Stop)
+            .map(|c| c.member)
+            .collect();
+        assert_eq!(stops, vec![0, 1, 2]);
+        let reason = if replan {
+            AbortReason::Replan
+        } else {
+            AbortReason::Operator
+        };
+        assert_eq!(r.count(|k| *k == EventKind::Aborted { reason }), 1);
+        assert_eq!(r.c.phase(), Phase::Aborted);
+        assert!(matches!(
+            r.c.abort(r.t),
+            Err(FormationError::WrongPhase { .. })
+        ));
+    }
+}
+
+#[test]
+fn a_lagging_slave_counts_for_infeasibility() {
+    let mut m = load("slave_b_falls_behind.yaml");
+    m.constraints.infeasible_violations = 1;
+    m.constraints.master_wait_max = 2.0;
+    let mut r = Rig::started(m);
+    for _ in 0..5 {
+        r.step_along(0.2, &[50.0, 50.0, 40.0]); // one violation, master waits
+    }
+    assert_eq!(r.count(|k| matches!(k, EventKind::Infeasible { .. })), 0);
+    for _ in 0..20 {
+        r.step_along(0.2, &[50.0, 50.0, 40.0]); // timeout: lagging = second count
+    }
+    assert_eq!(r.count(|k| *k == EventKind::Lagging { slave: 2 }), 1);
+    assert_eq!(
+        r.count(|k| matches!(
+            k,
+            EventKind::Infeasible {
+                slave: 2,
+                violations: 2,
+                ..
+            }
+        )),
+        1
+    );
+}

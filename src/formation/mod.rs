@@ -10,6 +10,9 @@
 //! * [`imc_plan`]: those requests as IMC messages, IMC observations as inputs.
 //! * [`controller`]: the state machine (phases, behaviours, TC1/TC2, CS1-CS5,
 //!   faults, link loss, team changes, infeasibility, speed synchronisation).
+//! * [`harness`]: scenarios on the simulator's sans-IO vehicles and a virtual
+//!   clock, the comparison report and synthetic teams for benchmarks (the only
+//!   part that uses `sim`).
 
 pub mod controller;
 mod error;

@@ -12,6 +12,7 @@ mod bridge;
 mod metrics;
 pub mod report;
 pub mod scenarios;
+pub mod team;
 
 use rand::SeedableRng;
 use rand::rngs::SmallRng;
