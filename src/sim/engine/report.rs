@@ -2,29 +2,42 @@
 //! Heartbeat, Announce, PlanDB BOOT, EntityList replies.
 
 use crate::imc::{
-    Announce, CLoopsMask, EntityList, EntityListOp, EstimatedState, Header, Heartbeat, Message,
-    Plaintext, PlanControlState, PlanDB, PlanDBOp, PlanDBType, SystemType, VehicleState,
-    VehicleStateFlags, VehicleStateOpMode, addr,
+    Announce, CLoopsMask, EntityList, EntityListOp, EntityState, EntityStateState, EstimatedState,
+    Header, Heartbeat, Message, Plaintext, PlanControlState, PlanDB, PlanDBOp, PlanDBType,
+    SystemType, VehicleState, VehicleStateFlags, VehicleStateOpMode, addr,
 };
 
 use super::super::engine::OutputRates;
 use super::SimVehicle;
 
-/// Entity ids of the simulated vehicle (stable; listed by EntityList REPORT).
+/// Entity ids of the simulated vehicle: those of DUNE's lauv-simulator-1 (as its
+/// EntityList REPORT gives them), so logs and filters look the same.
 pub mod entity {
-    /// The system itself (Heartbeat, Announce).
+    /// The system itself.
     pub const DAEMON: u8 = 0;
     /// Navigation (EstimatedState).
-    pub const NAVIGATION: u8 = 3;
-    /// Vehicle supervisor (VehicleState).
-    pub const VEHICLE_SUPERVISOR: u8 = 4;
-    /// Plan engine (PlanControl, PlanControlState).
-    pub const PLAN_ENGINE: u8 = 5;
+    pub const NAVIGATION: u8 = 49;
     /// Plan database (PlanDB).
-    pub const PLAN_DB: u8 = 6;
+    pub const PLAN_DB: u8 = 50;
+    /// Plan engine (PlanControl, PlanControlState).
+    pub const PLAN_ENGINE: u8 = 51;
+    /// Vehicle supervisor (VehicleState).
+    pub const VEHICLE_SUPERVISOR: u8 = 71;
+    /// Service announcer (Announce).
+    pub const SERVICE_ANNOUNCER: u8 = 72;
+    /// DUNE sends Heartbeat with the "any" entity.
+    pub const HEARTBEAT: u8 = 0xFF;
     /// `Label=id;...` as in an EntityList REPORT.
-    pub const LIST: &str =
-        "Daemon=0;Navigation=3;Vehicle Supervisor=4;Plan Engine=5;Plan Database=6";
+    pub const LIST: &str = "Daemon=0;Navigation=49;Plan Database=50;Plan Engine=51;Vehicle Supervisor=71;Service Announcer=72";
+    /// Every entity id, for the periodic EntityState.
+    pub const ALL: [u8; 6] = [
+        DAEMON,
+        NAVIGATION,
+        PLAN_DB,
+        PLAN_ENGINE,
+        VEHICLE_SUPERVISOR,
+        SERVICE_ANNOUNCER,
+    ];
 }
 
 /// Answer to an EntityList QUERY.
@@ -72,6 +85,7 @@ pub(super) struct Reporter {
     vstate: Ticker,
     pcs: Ticker,
     heartbeat: Ticker,
+    entity_state: Ticker,
     announce: Ticker,
     last_vstate: Option<VehicleState>,
     last_pcs: Option<PlanControlState>,
@@ -90,6 +104,8 @@ impl Reporter {
             vstate: Ticker::new(rates.vehicle_state_hz),
             pcs: Ticker::new(rates.plan_control_state_hz),
             heartbeat: Ticker::new(rates.heartbeat_hz),
+            // DUNE's daemon reports every entity once a second.
+            entity_state: Ticker::new(1.0),
             announce: Ticker::new(announce_hz),
             last_vstate: None,
             last_pcs: None,
@@ -103,6 +119,7 @@ impl Reporter {
             &mut self.vstate,
             &mut self.pcs,
             &mut self.heartbeat,
+            &mut self.entity_state,
             &mut self.announce,
         ] {
             if t.period.is_finite() {
@@ -192,8 +209,13 @@ impl SimVehicle {
             } else {
                 u16::MAX
             },
+            // What DUNE's LAUV reports while a Goto runs (1225).
             control_loops: if maneuvering {
-                CLoopsMask::PATH | CLoopsMask::SPEED | CLoopsMask::YAW
+                CLoopsMask::PATH
+                    | CLoopsMask::DEPTH
+                    | CLoopsMask::YAW
+                    | CLoopsMask::SPEED
+                    | CLoopsMask::TORQUE
             } else {
                 CLoopsMask::NONE
             },
@@ -219,10 +241,11 @@ impl SimVehicle {
             ),
             None => (Plaintext::new(), 0xFFFF),
         };
+        // DUNE copies VehicleState.maneuver_eta: 65535 when unknown or idle.
         let man_eta = if run.is_some() {
             i32::from(self.maneuver_eta(now))
         } else {
-            -1
+            i32::from(u16::MAX)
         };
         PlanControlState {
             state: self.plan_state_at(now),
@@ -289,13 +312,30 @@ impl SimVehicle {
             self.send_plan_control_state(now);
         }
         if self.report.heartbeat.due(now) {
-            let h = self.header(entity::DAEMON, now);
+            let h = self.header(entity::HEARTBEAT, now);
             self.push(h, Message::Heartbeat(Heartbeat {}));
+        }
+        if self.report.entity_state.due(now) {
+            let booting = self.op_mode_at(now) == VehicleStateOpMode::BOOT;
+            let (state, description) = if booting {
+                (EntityStateState::BOOT, "booting")
+            } else {
+                (EntityStateState::NORMAL, "active")
+            };
+            for ent in entity::ALL {
+                let h = self.header(ent, now);
+                let m = EntityState {
+                    state,
+                    description: description.into(),
+                    ..Default::default()
+                };
+                self.push(h, Message::EntityState(m));
+            }
         }
         if self.report.announce.due(now) {
             let h = Header {
                 dst: addr::ANNOUNCE,
-                ..self.header(entity::DAEMON, now)
+                ..self.header(entity::SERVICE_ANNOUNCER, now)
             };
             let a = self.announce();
             self.push(h, Message::Announce(a));
