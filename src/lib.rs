@@ -10,12 +10,16 @@
 //! * [`ros`]: ROS 2 message structs, QoS, participant setup and the nodes.
 //! * [`bag`]: rosbag2 (MCAP) bags: writer, reader, schemas, CDR codec.
 //! * [`plot`]: figures of a run (SVG/PNG) from a bag or a summary.
+//! * [`relay`]: a seeded link-impairment relay (delay, loss, cuts, ...) for rehearsing bad links.
+//! * [`fuzzing`]: fuzz entry points (arbitrary bytes into each input-facing function).
 
 pub mod bag;
 pub mod formation;
+pub mod fuzzing;
 pub mod geo;
 pub mod imc;
 pub mod link;
 pub mod plot;
+pub mod relay;
 pub mod ros;
 pub mod sim;

@@ -61,6 +61,15 @@ pub enum Command {
     Dump(DumpArgs),
     /// Per-message statistics of a log: count, time span, rate and bytes.
     Stats(StatsArgs),
+    /// A link-impairment relay (delay, jitter, loss, duplication, reordering,
+    /// corruption, stalls, scheduled cuts; seeded) between a vehicle and a client.
+    ///
+    /// TCP: each client gets its own connection to --to; byte order is kept.
+    /// UDP: one socket; datagrams from --to go to the last client seen. DUNE sends to
+    /// the port in the client's Announce, not through the relay: such a client must
+    /// announce the relay's address. Counters on standard error every --stats-every
+    /// seconds and a summary at exit.
+    Relay(crate::relay::RelayArgs),
 }
 
 /// Where definitions for messages without a compiled definition come from.

@@ -7,6 +7,7 @@ mod encode;
 mod frames;
 mod input;
 mod output;
+mod relay;
 mod stats;
 
 use std::process::ExitCode;
@@ -22,6 +23,7 @@ fn main() -> ExitCode {
         Command::Encode(args) => encode::run(args),
         Command::Dump(args) => dump::run(args),
         Command::Stats(args) => stats::run(args),
+        Command::Relay(args) => relay::run(args),
     };
     match result {
         Ok(code) => code,
