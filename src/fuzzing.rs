@@ -1,26 +1,53 @@
 //! Fuzz entry points: each takes arbitrary bytes and runs one input-facing library
 //! function on them. Used by the cargo-fuzz targets in `fuzz/`, by the in-tree random-input
 //! driver (`examples/fuzz_driver.rs`, for machines without cargo-fuzz) and by regression
-//! tests. None of them may panic, whatever the bytes.
+//! tests. None of them may panic, whatever the bytes, except where an oracle (a property
+//! that must hold) is checked, as documented on the function.
 
 use crate::formation::Mission;
-use crate::imc::StreamDecoder;
 use crate::imc::json::Catalogue;
+use crate::imc::{StreamDecoder, decode_datagram};
 use crate::ros::bridge::config::Limits;
 use crate::ros::cdr::from_cdr_bytes;
 use crate::ros::msg::PlanControl;
 
-/// Bytes into [`StreamDecoder`] in two chunks, drained after each and after `finish`.
+/// The first byte picks a chunk size (1-32); the rest goes into [`StreamDecoder`] whole
+/// and in chunks. Oracle (the only panics here, on purpose): both runs give the same
+/// frames, and every frame that decodes re-encodes to exactly its own bytes. The
+/// `fuzz/` target `stream_decoder` checks the same.
 pub fn stream_decoder(data: &[u8]) {
+    let Some((&first, rest)) = data.split_first() else {
+        return;
+    };
+    let _ = decode_datagram(rest);
+    let whole = decode_chunked(rest, rest.len());
+    let chunked = decode_chunked(rest, usize::from(first % 32) + 1);
+    assert_eq!(whole, chunked, "one-shot and chunked decoding must agree");
+}
+
+fn decode_chunked(data: &[u8], chunk: usize) -> Vec<Vec<u8>> {
     let mut decoder = StreamDecoder::new();
-    let (a, b) = data.split_at(data.len() / 2);
-    for chunk in [a, b] {
-        decoder.push(chunk);
-        while decoder.next_packet().is_some() {}
+    let mut frames = Vec::new();
+    let mut take = |decoder: &mut StreamDecoder| {
+        while let Some(frame) = decoder.next_frame() {
+            let bytes = frame.bytes.to_vec();
+            if let Ok(packet) = frame.decode() {
+                let mut out = Vec::new();
+                if packet.encode_in(frame.order, &mut out).is_err() {
+                    panic!("a decoded packet must re-encode");
+                }
+                assert_eq!(out, bytes, "decode -> encode must be byte-identical");
+            }
+            frames.push(bytes);
+        }
+    };
+    for c in data.chunks(chunk.max(1)) {
+        decoder.push(c);
+        take(&mut decoder);
     }
     decoder.finish();
-    while decoder.next_packet().is_some() {}
-    let _ = decoder.stats();
+    take(&mut decoder);
+    frames
 }
 
 /// Bytes (as UTF-8, lossily) as one JSON line of `imc_tool encode`.

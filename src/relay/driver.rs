@@ -109,7 +109,8 @@ impl Relay {
     }
 
     async fn serve_tcp(self, client: TcpStream, target: SocketAddr) {
-        let Ok(Ok(vehicle)) = tokio::time::timeout(CONNECT_TIMEOUT, TcpStream::connect(target)).await
+        let Ok(Ok(vehicle)) =
+            tokio::time::timeout(CONNECT_TIMEOUT, TcpStream::connect(target)).await
         else {
             return;
         };

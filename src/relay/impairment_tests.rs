@@ -185,7 +185,10 @@ fn reset_stream_forgets_the_old_stream_order() {
     c.stall = 1.0;
     c.stall_for = Duration::from_secs(2);
     let mut m = Impairment::new(c, 4).unwrap();
-    assert_eq!(m.schedule(Duration::ZERO, b"a")[0].0, Duration::from_secs(2));
+    assert_eq!(
+        m.schedule(Duration::ZERO, b"a")[0].0,
+        Duration::from_secs(2)
+    );
     let mut c = m.config().clone();
     c.stall = 0.0;
     let mut m2 = Impairment::new(c, 4).unwrap();

@@ -7,8 +7,8 @@ use std::time::Duration;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use imc_ros2::relay::{
-    Cut, Impairment, ImpairmentConfig, ImpairmentCounters, Relay, RelayStats, Transport,
-    parse_cut, parse_duration,
+    Cut, Impairment, ImpairmentConfig, ImpairmentCounters, Relay, RelayStats, Transport, parse_cut,
+    parse_duration,
 };
 
 /// `relay` options.
