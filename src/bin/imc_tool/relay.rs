@@ -128,9 +128,10 @@ pub fn run(args: &RelayArgs) -> Result<ExitCode> {
         Some(s) => Some(Duration::try_from_secs_f64(s).context("--duration: seconds >= 0")?),
         None => None,
     };
-    let stats_every = match args.stats_every {
-        s if s == 0.0 => None,
-        s => Some(Duration::try_from_secs_f64(s).context("--stats-every: seconds >= 0")?),
+    let stats_every = if args.stats_every == 0.0 {
+        None
+    } else {
+        Some(Duration::try_from_secs_f64(args.stats_every).context("--stats-every: seconds >= 0")?)
     };
     let runtime = tokio::runtime::Runtime::new()?;
     runtime.block_on(async move {
