@@ -8,6 +8,7 @@ mod frames;
 mod input;
 mod lsf2bag;
 mod output;
+mod relay;
 mod stats;
 
 use std::process::ExitCode;
@@ -24,6 +25,7 @@ fn main() -> ExitCode {
         Command::Dump(args) => dump::run(args),
         Command::Stats(args) => stats::run(args),
         Command::Lsf2bag(args) => lsf2bag::run(args),
+        Command::Relay(args) => relay::run(args),
     };
     match result {
         Ok(code) => code,

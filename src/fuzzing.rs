@@ -1,0 +1,73 @@
+//! Fuzz entry points: each takes arbitrary bytes and runs one input-facing library
+//! function on them. Used by the cargo-fuzz targets in `fuzz/`, by the in-tree random-input
+//! driver (`examples/fuzz_driver.rs`, for machines without cargo-fuzz) and by regression
+//! tests. None of them may panic, whatever the bytes, except where an oracle (a property
+//! that must hold) is checked, as documented on the function.
+
+use crate::formation::Mission;
+use crate::imc::json::Catalogue;
+use crate::imc::{StreamDecoder, decode_datagram};
+use crate::ros::bridge::config::Limits;
+use crate::ros::cdr::from_cdr_bytes;
+use crate::ros::msg::PlanControl;
+
+/// The first byte picks a chunk size (1-32); the rest goes into [`StreamDecoder`] whole
+/// and in chunks. Oracle (the only panics here, on purpose): both runs give the same
+/// frames, and every frame that decodes re-encodes to exactly its own bytes. The
+/// `fuzz/` target `stream_decoder` checks the same.
+pub fn stream_decoder(data: &[u8]) {
+    let Some((&first, rest)) = data.split_first() else {
+        return;
+    };
+    let _ = decode_datagram(rest);
+    let whole = decode_chunked(rest, rest.len());
+    let chunked = decode_chunked(rest, usize::from(first % 32) + 1);
+    assert_eq!(whole, chunked, "one-shot and chunked decoding must agree");
+}
+
+fn decode_chunked(data: &[u8], chunk: usize) -> Vec<Vec<u8>> {
+    let mut decoder = StreamDecoder::new();
+    let mut frames = Vec::new();
+    let mut take = |decoder: &mut StreamDecoder| {
+        while let Some(frame) = decoder.next_frame() {
+            let bytes = frame.bytes.to_vec();
+            if let Ok(packet) = frame.decode() {
+                let mut out = Vec::new();
+                if packet.encode_in(frame.order, &mut out).is_err() {
+                    panic!("a decoded packet must re-encode");
+                }
+                assert_eq!(out, bytes, "decode -> encode must be byte-identical");
+            }
+            frames.push(bytes);
+        }
+    };
+    for c in data.chunks(chunk.max(1)) {
+        decoder.push(c);
+        take(&mut decoder);
+    }
+    decoder.finish();
+    take(&mut decoder);
+    frames
+}
+
+/// Bytes (as UTF-8, lossily) as one JSON line of `imc_tool encode`.
+pub fn json_line(data: &[u8]) {
+    let line = String::from_utf8_lossy(data);
+    let mut out = Vec::new();
+    let _ = Catalogue::new(None).encode_line(&line, &mut out);
+}
+
+/// Bytes (as UTF-8, lossily) as a formation mission file: parse, then validate.
+pub fn mission_yaml(data: &[u8]) {
+    let text = String::from_utf8_lossy(data);
+    if let Ok(mission) = Mission::from_yaml(&text) {
+        let _ = mission.validate();
+    }
+}
+
+/// Bytes as the CDR of a ROS `PlanControl` request, then the bridge's validation.
+pub fn ros_request(data: &[u8]) {
+    if let Ok(request) = from_cdr_bytes::<PlanControl>(data) {
+        let _ = crate::ros::bridge::validate::check_plan_control(&request, &Limits::default());
+    }
+}
