@@ -11,6 +11,7 @@ pub mod msg;
 pub mod participant;
 pub mod qos;
 pub mod std_types;
+pub mod view;
 
 /// A ROS message type: its package and name, e.g. `imc_ros_msgs` /
 /// `EstimatedState` (DDS type `imc_ros_msgs::msg::dds_::EstimatedState_`).

@@ -1,0 +1,30 @@
+# imc_bridge team file of the demo (launch_scripts/demo.sh): one bridge node per
+# simulated vehicle of config/demo/team.yaml, all in one process, DDS on loopback.
+# Every option is documented in config/vehicles.yaml.
+dds:
+  domain_id: null        # $ROS_DOMAIN_ID (demo.sh picks a random one unless set)
+  localhost_only: true
+
+bridge:
+  system_name: imc-bridge
+  request_timeout_s: 15.0
+  publish_raw: false
+  # One shared odom origin so the whole team is in one frame.
+  odom_origin:
+    lat_deg: 41.185
+    lon_deg: -8.7062
+    height_m: 0.0
+
+vehicles:
+  - name: lauv_1
+    link: tcp://127.0.0.1:16006
+    bridge_imc_id: 0x4001
+    vehicle_imc_id: 0x00D1
+  - name: lauv_2
+    link: tcp://127.0.0.1:16007
+    bridge_imc_id: 0x4002
+    vehicle_imc_id: 0x00D2
+  - name: lauv_3
+    link: tcp://127.0.0.1:16008
+    bridge_imc_id: 0x4003
+    vehicle_imc_id: 0x00D3

@@ -1,0 +1,135 @@
+//! `team_view`: live terminal view of the formation coordinator.
+
+use std::io::Write as _;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use clap::Parser;
+use imc_ros2::ros::participant::{DdsSettings, RosEnv, create_context};
+use imc_ros2::ros::view::{ViewNode, render};
+
+/// Shows /formation/status and /formation/events in the terminal: phase, one
+/// row per member (role, behaviour, progress, distance to master, desired
+/// distance, TC1 error in units of epsilon, link), team progress and ETA, and
+/// the last 8 events. Redrawn in place (ANSI) unless --plain or --once.
+///
+/// Environment: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (or
+/// --localhost) keeps DDS on loopback.
+#[derive(Debug, Parser)]
+#[command(name = "team_view", version, verbatim_doc_comment)]
+struct Args {
+    /// Print frames as plain lines (no cursor movement), for logs and CI.
+    #[arg(long)]
+    plain: bool,
+    /// Print one plain frame once a status arrived (or --timeout passed), then exit
+    /// (status 0 when a status arrived, 1 otherwise).
+    #[arg(long)]
+    once: bool,
+    /// --once: how long to wait for a status, s.
+    #[arg(long, value_name = "S", default_value_t = 15.0)]
+    timeout: f64,
+    /// Redraw period, s (plain mode: one frame per period).
+    #[arg(long, value_name = "S", default_value_t = 0.5)]
+    interval: f64,
+    /// Exit after this many seconds.
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
+    /// Line width (default: $COLUMNS, else 100).
+    #[arg(long, value_name = "N")]
+    width: Option<usize>,
+    /// ROS domain id (overrides ROS_DOMAIN_ID).
+    #[arg(long, value_name = "N")]
+    domain_id: Option<u16>,
+    /// Keep DDS on loopback (as ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).
+    #[arg(long)]
+    localhost: bool,
+}
+
+fn seconds(name: &str, v: f64) -> anyhow::Result<Duration> {
+    anyhow::ensure!(
+        v.is_finite() && v > 0.0 && v < 1e7,
+        "--{name} must be > 0 s, got {v}"
+    );
+    Ok(Duration::from_secs_f64(v))
+}
+
+async fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let interval = seconds("interval", args.interval)?;
+    let timeout = seconds("timeout", args.timeout)?;
+    let duration = args.duration.map(|d| seconds("duration", d)).transpose()?;
+    let width = args
+        .width
+        .or_else(|| std::env::var("COLUMNS").ok()?.trim().parse().ok())
+        .unwrap_or(100)
+        .clamp(20, 1000);
+    let settings = DdsSettings::resolve(&RosEnv::from_process(), args.domain_id, args.localhost)?;
+    let context = create_context(settings)?;
+    let view = ViewNode::start(&context)?;
+    let started = Instant::now();
+    let live = !(args.plain || args.once);
+    let mut ticker = tokio::time::interval(interval);
+    let mut stdout = std::io::stdout();
+    loop {
+        tokio::select! {
+            _ = ticker.tick() => {}
+            _ = tokio::signal::ctrl_c() => break,
+        }
+        let now = Instant::now();
+        let (snap, events, received) = {
+            let st = view.state();
+            let (snap, events) = st.snapshot(now);
+            (snap, events, st.statuses_received())
+        };
+        let elapsed = now.saturating_duration_since(started);
+        if args.once {
+            if received > 0 || elapsed >= timeout {
+                print!("{}", render(&snap, &events, width));
+                return Ok(if received > 0 {
+                    ExitCode::SUCCESS
+                } else {
+                    ExitCode::FAILURE
+                });
+            }
+            continue;
+        }
+        let frame = render(&snap, &events, width);
+        if live {
+            // Cursor home, draw, clear whatever the previous frame left below.
+            let _ = write!(stdout, "\x1b[H\x1b[2J{frame}");
+        } else {
+            let _ = writeln!(stdout, "--- team_view +{:.1} s", elapsed.as_secs_f64());
+            let _ = write!(stdout, "{frame}");
+        }
+        let _ = stdout.flush();
+        if duration.is_some_and(|d| elapsed >= d) {
+            break;
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
+                tracing_subscriber::EnvFilter::new("warn,rustdds=off,ros2_client=off")
+            }),
+        )
+        .init();
+    let rt = match tokio::runtime::Runtime::new() {
+        Ok(rt) => rt,
+        Err(e) => {
+            eprintln!("team_view: cannot start the runtime: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    match rt.block_on(run(args)) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("team_view: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
