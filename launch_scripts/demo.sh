@@ -19,7 +19,8 @@
 # Exit status: 0 when the mission succeeded and every output exists, 1 otherwise.
 #
 # Environment: ROS_DOMAIN_ID (default: a random domain, so parallel runs do not
-# meet), DEMO_TIME_LIMIT (coordinator time limit, s, default 150).
+# meet), DEMO_TIME_LIMIT (coordinator time limit, s, default 150),
+# DEMO_PROFILE=debug (build and run the debug binaries: quicker to build).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -48,14 +49,20 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-$(( (RANDOM % 200) + 20 ))}
 export RUST_LOG=${RUST_LOG:-info,rustdds=off,ros2_client=error}
 TIME_LIMIT=${DEMO_TIME_LIMIT:-150}
-BIN=${CARGO_TARGET_DIR:-$ROOT/target}/release
+PROFILE=${DEMO_PROFILE:-release}
+case "$PROFILE" in
+  release) BUILD_CMD=(cargo build --release --bins) ;;
+  debug) BUILD_CMD=(cargo build --bins) ;;
+  *) echo "demo.sh: DEMO_PROFILE must be release or debug" >&2; exit 1 ;;
+esac
+BIN=${CARGO_TARGET_DIR:-$ROOT/target}/$PROFILE
 
 log() { echo "[demo $(date -u +%H:%M:%S)] $*"; }
 
 if [ "$BUILD" = 1 ]; then
-  log "building the release binaries (cargo build --release; the first time this takes several minutes on 2 cores)"
+  log "building the $PROFILE binaries (${BUILD_CMD[*]}; the first time this takes several minutes on 2 cores)"
   t0=$(date +%s)
-  if ! cargo build --release --bins >"$OUT/logs/build.log" 2>&1; then
+  if ! "${BUILD_CMD[@]}" >"$OUT/logs/build.log" 2>&1; then
     tail -30 "$OUT/logs/build.log"
     log "VERDICT: FAIL (build failed, see $OUT/logs/build.log)"
     exit 1

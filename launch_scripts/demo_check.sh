@@ -50,7 +50,7 @@ DEMO_RC=$?
 t1=$(date +%s)
 echo "== demo took $((t1 - t0)) s; checking $OUT"
 
-BIN=${CARGO_TARGET_DIR:-$ROOT/target}/release
+BIN=${CARGO_TARGET_DIR:-$ROOT/target}/${DEMO_PROFILE:-release}
 check "demo.sh exit status 0" test "$DEMO_RC" = 0
 check "bag folder has metadata.yaml and an .mcap file" \
   bash -c 'test -s "$1/bag/metadata.yaml" && ls "$1"/bag/*.mcap >/dev/null' _ "$OUT"
