@@ -484,18 +484,24 @@ async fn link_loss_and_recovery_appear_on_link_and_diagnostics() {
     diag.wait_for("diagnostics OK", WAIT, ok).await;
     link.wait_for("link up", WAIT, |l| l.up).await;
     let before = link.all().len();
+    let diag_before = diag.all().len();
 
     sim.inject(Fault::LinkDrop { duration_s: 6.0 })
         .await
         .unwrap();
-    let down = link.wait_for("link down", WAIT, |l| !l.up).await;
+    // Only samples after the link was seen up count: the latched state from
+    // before the first packet also says "down".
+    let down = link
+        .wait_for_after(before, "link down", WAIT, |l| !l.up)
+        .await;
     assert!(down.last_rx_age >= 2.5, "{down:?}");
     let warn = |a: &DiagnosticArray| {
         a.status
             .iter()
             .any(|s| s.name.contains("lauv_4") && s.level != DiagnosticStatus::OK)
     };
-    diag.wait_for("diagnostics not OK", WAIT, warn).await;
+    diag.wait_for_after(diag_before, "diagnostics not OK", WAIT, warn)
+        .await;
     // Recovery.
     let n = link.all().len();
     link.wait_for("link up again", WAIT, |l| l.up && link.len() > n)

@@ -186,11 +186,23 @@ impl<T: Clone> Collected<T> {
 
     /// Waits until a received message satisfies `pred`; returns it.
     pub async fn wait_for(&self, what: &str, timeout: Duration, pred: impl Fn(&T) -> bool) -> T {
+        self.wait_for_after(0, what, timeout, pred).await
+    }
+
+    /// Like [`Collected::wait_for`], but only looks at messages received after the
+    /// first `skip` ones (so an old sample cannot satisfy a wait for a new state).
+    pub async fn wait_for_after(
+        &self,
+        skip: usize,
+        what: &str,
+        timeout: Duration,
+        pred: impl Fn(&T) -> bool,
+    ) -> T {
         let deadline = tokio::time::Instant::now() + timeout;
         loop {
             // Snapshot first: `pred` may look at the collection itself.
             let now = self.all();
-            if let Some(m) = now.iter().find(|m| pred(m)) {
+            if let Some(m) = now.iter().skip(skip).find(|m| pred(m)) {
                 return m.clone();
             }
             if tokio::time::Instant::now() > deadline {
