@@ -8,8 +8,12 @@
 //! 2. the latest `/formation/status` says `PHASE_RUNNING` and lists this vehicle
 //!    among its members.
 //!
-//! A status with another phase, or without this vehicle, disarms it (the mission
-//! ended or does not concern us). While armed, if no status arrives for longer
+//! A status that says the mission is over (idle, loaded, done, aborted) or that
+//! does not list this vehicle disarms it and forgets the request. A preparing or
+//! prepared status only pauses it: the coordinator sends its START requests while
+//! the last prepared status may still be in flight (status and requests travel on
+//! different topics, unordered), so forgetting the request there would leave a
+//! running mission unguarded. While armed, if no status arrives for longer
 //! than `timeout`, [`Watchdog::poll`] returns [`Trip`] once and the watchdog
 //! disarms: the bridge parks the vehicle and says so. Only a new coordinator
 //! request (after which a running status arrives again) re-arms it, so a
@@ -61,9 +65,15 @@ impl Watchdog {
     /// A `/formation/status` arrived.
     pub fn on_status(&mut self, status: &FormationStatus, now: Instant) {
         self.last_status = Some(now);
-        self.running = status.phase == FormationStatus::PHASE_RUNNING
-            && status.members.iter().any(|m| m.name == self.vehicle);
-        if !self.running {
+        let member = status.members.iter().any(|m| m.name == self.vehicle);
+        let in_mission = matches!(
+            status.phase,
+            FormationStatus::PHASE_PREPARING
+                | FormationStatus::PHASE_PREPARED
+                | FormationStatus::PHASE_RUNNING
+        );
+        self.running = member && status.phase == FormationStatus::PHASE_RUNNING;
+        if !(member && in_mission) {
             self.request_seen = false;
         }
     }
@@ -148,6 +158,20 @@ mod tests {
     }
 
     #[test]
+    fn a_start_request_overtaking_the_last_prepared_status_still_arms() {
+        // START request arrives, then a stale PREPARED status, then RUNNING.
+        let t0 = Instant::now();
+        let mut w = Watchdog::new("lauv_2", T);
+        w.on_status(&status(FormationStatus::PHASE_PREPARING, &["lauv_2"]), t0);
+        w.on_coordinator_request(t0);
+        w.on_status(&status(FormationStatus::PHASE_PREPARED, &["lauv_2"]), t0);
+        assert!(!w.armed(), "not armed before running");
+        w.on_status(&status(FormationStatus::PHASE_RUNNING, &["lauv_2"]), t0);
+        assert!(w.armed());
+        assert!(w.poll(t0 + Duration::from_secs(6)).is_some());
+    }
+
+    #[test]
     fn statuses_keep_it_quiet() {
         let t0 = Instant::now();
         let mut w = Watchdog::new("lauv_1", T);
@@ -182,6 +206,15 @@ mod tests {
         w.on_coordinator_request(t0);
         assert_eq!(w.poll(far), None);
         // Running, then DONE: disarmed.
+        let mut w = Watchdog::new("lauv_1", T);
+        w.on_coordinator_request(t0);
+        w.on_status(&status(FormationStatus::PHASE_RUNNING, &["lauv_1"]), t0);
+        w.on_status(&status(FormationStatus::PHASE_DONE, &["lauv_1"]), t0);
+        assert_eq!(w.poll(far), None);
+        // Done forgets the request: a later running status alone does not arm it.
+        w.on_status(&status(FormationStatus::PHASE_RUNNING, &["lauv_1"]), t0);
+        assert!(!w.armed());
+        // Running, then DONE: disarmed (fresh).
         let mut w = Watchdog::new("lauv_1", T);
         w.on_coordinator_request(t0);
         w.on_status(&status(FormationStatus::PHASE_RUNNING, &["lauv_1"]), t0);
