@@ -131,6 +131,7 @@ fn write_run(dir: &Path) -> std::path::PathBuf {
         (26.0, FormationEvent::STRATEGY_CS1, vec!["lauv_1", "lauv_3"]),
         (26.0, FormationEvent::STRATEGY_CS5, vec!["lauv_2"]),
         (56.0, FormationEvent::RESUME, vec!["lauv_1", "lauv_2"]),
+        (57.0, FormationEvent::INFO, vec!["lauv_2"]),
     ] {
         bag.put(
             "/formation/events",
@@ -170,7 +171,8 @@ fn bag_fills_the_run_data() {
             "CONSTRAINT_VIOLATION",
             "STRATEGY_CS1",
             "STRATEGY_CS5",
-            "RESUME"
+            "RESUME",
+            "INFO"
         ]
     );
     assert!((data.events[2].t - 26.0).abs() < 1e-9);
@@ -230,6 +232,11 @@ fn figures_are_written_as_svg_and_png() {
         "one panel per slave"
     );
     assert!(!dist.contains(">lauv_1<"), "no panel for the master");
+    assert!(
+        dist.contains("CS5") && dist.contains("RESUME"),
+        "the slaves' events are marked"
+    );
+    assert!(!dist.contains("INFO"), "INFO events are not marked");
     // Two slave panels make the figure taller than one would.
     let (_, h) = png_size(&std::fs::read(out.join("distance_to_master.png")).unwrap());
     assert_eq!(h, 60 + 2 * 280);

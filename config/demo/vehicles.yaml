@@ -9,9 +9,12 @@ bridge:
   system_name: imc-bridge
   request_timeout_s: 15.0
   publish_raw: false
-  # One shared odom origin so the whole team is in one frame.
+  # One shared odom origin so the whole team is in one frame: the demo
+  # mission's first waypoint A (config/missions/demo.yaml), which is also the
+  # origin of the coordinator's planned paths (frame `formation`), so `imc_bag
+  # plot` draws the tracks over the planned paths without an offset.
   odom_origin:
-    lat_deg: 41.185
+    lat_deg: 41.18518
     lon_deg: -8.7062
     height_m: 0.0
 

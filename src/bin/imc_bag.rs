@@ -5,6 +5,7 @@
 //! * `imc_bag record -o OUT (--topic T ... | --all) [--duration S]`: record a
 //!   live ROS 2 graph.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
@@ -179,18 +180,24 @@ fn main() -> anyhow::Result<()> {
             for m in reader.raw_messages()? {
                 *counts.entry((m.topic, m.type_name)).or_default() += 1;
             }
+            let mut text = String::new();
             if let Some(meta) = &reader.metadata {
                 let info = &meta.rosbag2_bagfile_information;
-                println!(
-                    "version {}, storage {}, {} messages, {:.3} s",
+                text.push_str(&format!(
+                    "version {}, storage {}, {} messages, {:.3} s\n",
                     info.version,
                     info.storage_identifier,
                     info.message_count,
                     info.duration.nanoseconds as f64 / 1e9
-                );
+                ));
             }
             for ((topic, ty), n) in counts {
-                println!("{topic}  {ty}  {n}");
+                text.push_str(&format!("{topic}  {ty}  {n}\n"));
+            }
+            // `imc_bag info BAG | head` closes the pipe early: that is not an error.
+            match std::io::stdout().lock().write_all(text.as_bytes()) {
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
+                other => other.context("writing to standard output")?,
             }
         }
     }

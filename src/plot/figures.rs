@@ -403,7 +403,7 @@ fn distance<DB: DrawingBackend>(
         for (row, event) in data
             .events
             .iter()
-            .filter(|e| e.vehicles.contains(&member.vehicle))
+            .filter(|e| e.vehicles.contains(&member.vehicle) && !UNMARKED.contains(&e.kind.as_str()))
             .enumerate()
         {
             chart
@@ -461,13 +461,22 @@ fn time_series<DB: DrawingBackend>(
         .label_style((FONT, 14))
         .draw()
         .map_err(draw_error)?;
-    for (vehicle, points) in series {
+    // Vehicles often fly the same curve (speed, progress): each line is drawn
+    // narrower than the one before, so the earlier ones stay visible as edges.
+    let count = series.len();
+    for (index, (vehicle, points)) in series.into_iter().enumerate() {
         let c = colour(data, &vehicle);
+        let width = u32::try_from(count.saturating_sub(index))
+            .unwrap_or(1)
+            .saturating_mul(2)
+            .clamp(2, 8);
         chart
-            .draw_series(LineSeries::new(points, c.stroke_width(2)))
+            .draw_series(LineSeries::new(points, c.stroke_width(width)))
             .map_err(draw_error)?
             .label(vehicle)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(width))
+            });
     }
     chart
         .configure_series_labels()
