@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Runs the rclpy test suite (tests/python/) against the Rust code: CDR byte
-# equality for every message, and a live imc_bridge + lauv_sim seen from rclpy.
+# equality for every message, a live imc_bridge + lauv_sim seen from rclpy, and a
+# formation team driven through the coordinator's services (test_coordinator).
 #
 #   launch_scripts/test_rclpy.sh            # all modules
-#   launch_scripts/test_rclpy.sh test_cdr   # one module
+#   launch_scripts/test_rclpy.sh test_cdr   # one module (test_cdr, test_bridge, test_coordinator)
 #
 # Installs/refreshes the venv (launch_scripts/setup_rclpy.sh) when needed, builds
 # the Rust binaries, keeps DDS on loopback on a random domain. Exits non-zero on
@@ -23,7 +24,7 @@ fi
 
 echo "== building the Rust side"
 BINS=(--example ros_cdr_samples)
-for b in imc_bridge lauv_sim; do
+for b in imc_bridge lauv_sim formation_coordinator; do
   if [ -f "src/bin/$b.rs" ]; then BINS+=(--bin "$b"); fi
 done
 cargo build -q "${BINS[@]}"

@@ -1,0 +1,307 @@
+"""The operator's view of formation_coordinator from a real rclpy, using only
+ROS services and topics: a simulated three-vehicle team (lauv_sim --team,
+imc_bridge --vehicles, formation_coordinator without --autostart, all separate
+processes on loopback) is loaded, prepared, started, watched and aborted; an
+invalid mission is rejected with its errors listed and sends nothing; and the
+README's example script (examples/rclpy/run_team.py) drives the same team.
+
+Every wait is for a condition, with generous timeouts (a loaded 2-core machine
+runs this next to cargo builds)."""
+
+import math
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+
+from harness import ROOT, cargo_bin, wait_until
+
+MISSION = os.path.join(ROOT, "config", "missions", "demo.yaml")
+SCRIPT = os.path.join(ROOT, "examples", "rclpy", "run_team.py")
+VEHICLES = ["lauv_1", "lauv_2", "lauv_3"]
+# demo.yaml: the master's lead-in point X is (41.1850, -8.7062), the slaves sit
+# 30 m east and west of it; each sim starts there, heading north (for A).
+X = (41.1850, -8.7062)
+OFFSETS_EAST = [0.0, 30.0, -30.0]
+PROCS = []
+CTX = {}
+LOGS = {}
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _east(lat, lon, metres):
+    return lat, lon + math.degrees(metres / (6371000.0 * math.cos(math.radians(lat))))
+
+
+def _team_files(folder):
+    ports = [_free_port() for _ in VEHICLES]
+    sims = ["vehicles:"]
+    bridges = [
+        "bridge:",
+        "  watchdog:",
+        "    timeout_s: 5.0",
+        "vehicles:",
+    ]
+    for i, (name, east, port) in enumerate(zip(VEHICLES, OFFSETS_EAST, ports)):
+        lat, lon = _east(X[0], X[1], east)
+        sims += [
+            f"  - name: lauv-py-{i + 1}",
+            f"    imc_id: {0xD1 + i}",
+            f"    lat_deg: {lat:.7f}",
+            f"    lon_deg: {lon:.7f}",
+            "    heading_deg: 0.0",
+            f"    tcp_port: {port}",
+            "    udp_port: null",
+            "    announce_ports: []",
+            "    boot_time_s: 0.5",
+        ]
+        bridges += [
+            f"  - name: {name}",
+            f"    link: tcp://127.0.0.1:{port}",
+            f"    bridge_imc_id: {0x4001 + i}",
+            f"    vehicle_imc_id: {0xD1 + i}",
+        ]
+    team = os.path.join(folder, "team.yaml")
+    vehicles = os.path.join(folder, "vehicles.yaml")
+    with open(team, "w", encoding="utf-8") as f:
+        f.write("\n".join(sims) + "\n")
+    with open(vehicles, "w", encoding="utf-8") as f:
+        f.write("\n".join(bridges) + "\n")
+    return team, vehicles
+
+
+def _start(name, args):
+    log = open(os.path.join(CTX["dir"], f"{name}.log"), "w", encoding="utf-8")
+    LOGS[name] = log.name
+    env = dict(os.environ, RUST_LOG="info,rustdds=error,ros2_client=error")
+    PROCS.append(subprocess.Popen([cargo_bin(name)] + args, env=env, stdout=log,
+                                  stderr=subprocess.STDOUT))
+
+
+def _log_tail(name="formation_coordinator", lines=30):
+    try:
+        with open(LOGS[name], encoding="utf-8", errors="replace") as f:
+            return f"\n--- last lines of {name}.log ---\n" + "".join(f.readlines()[-lines:])
+    except (KeyError, OSError):
+        return ""
+
+
+def setup_module():
+    import rclpy
+    from imc_ros_msgs.msg import FormationEvent, FormationStatus, PlanControl, PlanControlState
+    CTX["tmp"] = tempfile.TemporaryDirectory(prefix="test_coordinator_")
+    CTX["dir"] = CTX["tmp"].name
+    team, vehicles = _team_files(CTX["dir"])
+    _start("lauv_sim", ["--team", team])
+    _start("imc_bridge", ["--vehicles", vehicles, "--localhost-only"])
+    _start("formation_coordinator", ["--localhost"])
+    rclpy.init()
+    node = rclpy.create_node("rclpy_operator_test")
+    CTX["node"] = node
+    CTX["status"] = []
+    CTX["events"] = []
+    CTX["requests"] = {v: [] for v in VEHICLES}
+    CTX["replies"] = {v: [] for v in VEHICLES}
+    CTX["pcs"] = {v: [] for v in VEHICLES}
+    node.create_subscription(FormationStatus, "/formation/status", CTX["status"].append, 10)
+    node.create_subscription(FormationEvent, "/formation/events", CTX["events"].append, 50)
+    for v in VEHICLES:
+        # The coordinator's requests to the bridge, and the replies: both topics are
+        # in every bag, and an operator can watch them like this.
+        node.create_subscription(PlanControl, f"/{v}/imc/plan_control", CTX["requests"][v].append, 50)
+        node.create_subscription(PlanControl, f"/{v}/imc/plan_control_reply", CTX["replies"][v].append, 50)
+        node.create_subscription(PlanControlState, f"/{v}/imc/plan_control_state", CTX["pcs"][v].append,
+                                 _latched())
+    # Everything discovered: the coordinator's status, and every bridge's request
+    # reader (our own plan_control subscriptions do not count: those are readers too).
+    ok = wait_until(lambda: CTX["status"] and all(
+        node.count_publishers(f"/{v}/imc/plan_control_state") > 0 for v in VEHICLES), 60.0, spin=_spin)
+    assert ok, "the coordinator's status or a bridge was never discovered" + _log_tail()
+
+
+def teardown_module():
+    import rclpy
+    node = CTX.get("node")
+    if node is not None:
+        node.destroy_node()
+    if rclpy.ok():
+        rclpy.shutdown()
+    # The coordinator first (so no bridge parks for lack of it), the sims last.
+    for p in reversed(PROCS):
+        p.terminate()
+        try:
+            p.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+    tmp = CTX.get("tmp")
+    if tmp is not None:
+        tmp.cleanup()
+
+
+def _spin(t):
+    import rclpy
+    rclpy.spin_once(CTX["node"], timeout_sec=t)
+
+
+def _latched():
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    return QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def _call(srv_type, name, request, timeout=60.0):
+    import rclpy
+    client = CTX["node"].create_client(srv_type, name)
+    assert client.wait_for_service(timeout_sec=30.0), f"service {name} not available" + _log_tail()
+    future = client.call_async(request)
+    rclpy.spin_until_future_complete(CTX["node"], future, timeout_sec=timeout)
+    assert future.done(), f"{name} did not answer within {timeout} s" + _log_tail()
+    return future.result()
+
+
+def _trigger(name):
+    from std_srvs.srv import Trigger
+    return _call(Trigger, f"/formation/{name}", Trigger.Request())
+
+
+def _status():
+    return CTX["status"][-1] if CTX["status"] else None
+
+
+def _wait_status(what, pred, timeout):
+    """Waits for a status satisfying pred; returns it (fails with the last one)."""
+    n0 = len(CTX["status"])
+
+    def fresh():
+        s = CTX["status"][n0:]
+        return s[-1] if s and pred(s[-1]) else None
+
+    got = wait_until(fresh, timeout, spin=_spin)
+    assert got is not None, f"no status with {what} within {timeout} s; last: {_status()}" + _log_tail()
+    return got
+
+
+def _mission_text():
+    with open(MISSION, encoding="utf-8") as f:
+        return f.read()
+
+
+def _requests_sent():
+    return sum(len(r) for r in CTX["requests"].values())
+
+
+def test_an_invalid_mission_is_rejected_with_its_errors_and_sends_nothing():
+    from imc_ros_msgs.msg import FormationStatus
+    from imc_ros_msgs.srv import LoadMission
+    # Two independent mistakes: a speed above the limits, a d_min above the offsets.
+    text = (_mission_text()
+            .replace("speed: 1.5", "speed: 9.0")
+            .replace("d_min: 5.0", "d_min: 45.0"))
+    assert text.count("9.0") and text.count("45.0")
+    _wait_status("the idle coordinator", lambda s: s.phase == FormationStatus.PHASE_IDLE, 30.0)
+    before = _requests_sent()
+    resp = _call(LoadMission, "/formation/load_mission", LoadMission.Request(mission_yaml=text))
+    assert not resp.success, resp
+    assert resp.errors and all(e.strip() for e in resp.errors), resp.errors
+    joined = "\n".join(resp.errors)
+    assert "`speed`" in joined and "9" in joined, resp.errors
+    # Garbage is rejected as well, with the parser's message.
+    resp = _call(LoadMission, "/formation/load_mission", LoadMission.Request(mission_yaml="team: [1, 2"))
+    assert not resp.success and resp.errors and "mission file" in resp.errors[0], resp.errors
+    # Nothing changed: still idle, and no request went to any vehicle.
+    s = _wait_status("a status after the rejections", lambda s: True, 10.0)
+    assert s.phase == FormationStatus.PHASE_IDLE and s.mission_id == "" and not s.members, s
+    wait_until(lambda: False, 1.0, spin=_spin)
+    assert _requests_sent() == before, CTX["requests"]
+
+
+def test_an_operator_loads_prepares_starts_watches_and_aborts():
+    from imc_ros_msgs.msg import FormationEvent, FormationStatus, PlanControl, PlanControlState
+    from imc_ros_msgs.srv import LoadMission
+    resp = _call(LoadMission, "/formation/load_mission", LoadMission.Request(mission_yaml=_mission_text()))
+    assert resp.success and not resp.errors, resp.errors
+    s = _wait_status("the demo mission loaded and every link up",
+                     lambda s: s.phase == FormationStatus.PHASE_LOADED and s.mission_id == "demo"
+                     and [m.name for m in s.members] == VEHICLES and all(m.link_ok for m in s.members),
+                     90.0)
+    roles = [m.role for m in s.members]
+    assert roles == [0, 1, 1], roles  # ROLE_MASTER, then the slaves
+
+    r = _trigger("prepare")
+    assert r.success, r.message
+    _wait_status("the team in formation (prepared)", lambda s: s.phase == FormationStatus.PHASE_PREPARED,
+                 240.0)
+
+    n_requests = {v: len(CTX["requests"][v]) for v in VEHICLES}
+    r = _trigger("start")
+    assert r.success, r.message
+    running = _wait_status("the mission running with a known progress",
+                           lambda s: s.phase == FormationStatus.PHASE_RUNNING and s.team_progress >= 0.0,
+                           60.0)
+    # Every member got its START (the coordinator's channel through the bridge).
+    for v in VEHICLES:
+        assert wait_until(lambda v=v: any(q.op == PlanControl.OP_START and q.type == PlanControl.TYPE_REQUEST
+                                          for q in CTX["requests"][v][n_requests[v]:]), 30.0, spin=_spin), \
+            f"{v}: no START request seen"
+    # Progress moves (the team advances along the track).
+    p0 = running.team_progress
+    moving = _wait_status("the team progress moving",
+                          lambda s: s.phase == FormationStatus.PHASE_RUNNING and s.team_progress >= p0 + 3.0,
+                          120.0)
+    assert all(m.progress >= 0.0 for m in moving.members), moving.members
+
+    n_requests = {v: len(CTX["requests"][v]) for v in VEHICLES}
+    n_events = len(CTX["events"])
+    r = _trigger("abort")
+    assert r.success, r.message
+    _wait_status("the mission aborted", lambda s: s.phase == FormationStatus.PHASE_ABORTED, 30.0)
+    # Every vehicle got a STOP request, and its vehicle acknowledged it.
+    for v in VEHICLES:
+        def stops(v=v):
+            return [q for q in CTX["requests"][v][n_requests[v]:]
+                    if q.op == PlanControl.OP_STOP and q.type == PlanControl.TYPE_REQUEST]
+        assert wait_until(stops, 30.0, spin=_spin), f"{v}: no STOP request after abort" + _log_tail()
+        ids = {q.request_id for q in stops()}
+        assert wait_until(lambda v=v, ids=ids: any(
+            r.request_id in ids and r.type == PlanControl.TYPE_SUCCESS for r in CTX["replies"][v]),
+            30.0, spin=_spin), f"{v}: STOP {ids} not acknowledged: {CTX['replies'][v][-3:]}"
+        assert wait_until(lambda v=v: CTX["pcs"][v] and CTX["pcs"][v][-1].state != PlanControlState.STATE_EXECUTING,
+                          30.0, spin=_spin), f"{v}: still executing"
+    # The events say so.
+    assert wait_until(lambda: any(e.kind == FormationEvent.PHASE_CHANGE and "-> aborted" in e.text
+                                  for e in CTX["events"][n_events:]), 20.0, spin=_spin), \
+        [e.text for e in CTX["events"][n_events:]]
+
+
+def test_the_readme_example_script_drives_the_team():
+    from imc_ros_msgs.msg import FormationStatus
+    n_status = len(CTX["status"])
+    # The script is its own ROS node (process): it needs only the environment.
+    out_path = os.path.join(CTX["dir"], "run_team.out")
+    with open(out_path, "w", encoding="utf-8") as out_file:
+        proc = subprocess.Popen(
+            [sys.executable, SCRIPT, "--mission", MISSION, "--run-for", "8", "--timeout", "240"],
+            stdout=out_file, stderr=subprocess.STDOUT, cwd=ROOT)
+        deadline = time.monotonic() + 600.0
+        while proc.poll() is None and time.monotonic() < deadline:
+            _spin(0.2)  # keep our subscriptions drained meanwhile
+        if proc.poll() is None:
+            proc.kill()
+        proc.wait()
+    with open(out_path, encoding="utf-8", errors="replace") as f:
+        out = f.read()
+    assert proc.returncode == 0, f"run_team.py exited {proc.returncode}:\n{out}" + _log_tail()
+    for line in ("loaded", "prepare: ", "start: ", "[running]", "abort: ", "mission over: [aborted]"):
+        assert line in out, f"{line!r} not in the output:\n{out}"
+    # The team really went through it: we saw the phases on the status topic.
+    phases = [s.phase for s in CTX["status"][n_status:]]
+    for p in (FormationStatus.PHASE_PREPARED, FormationStatus.PHASE_RUNNING, FormationStatus.PHASE_ABORTED):
+        assert p in phases, phases[-20:]
