@@ -103,6 +103,54 @@ fn several_problems_are_reported_together() {
     assert_eq!(errors.len(), 2, "{errors:?}");
 }
 
+#[test]
+fn every_validation_error_of_a_mission_comes_back_at_once() {
+    // Eight independent mistakes, in different sections of the file.
+    let mistakes = [
+        ("name: lauv_2", "name: lauv__2", "`team[1].name`"),
+        (
+            "{ lat: 41.185, lon: -8.70578176 }",
+            "{ lat: 95.0, lon: -8.70578176 }",
+            "`waypoints[1].lat`",
+        ),
+        ("speed: 1.0", "speed: 3.0", "`speed`"),
+        ("depth: 0.0", "depth: -2.0", "`depth`"),
+        (
+            "epsilon: { percent: 15 }",
+            "epsilon: { percent: -1 }",
+            "`constraints.epsilon.percent`",
+        ),
+        ("d_min: 5.0", "d_min: 60.0", "`constraints.d_min`"),
+        ("lead_in: 10.0", "lead_in: -5.0", "`method.lead_in`"),
+        ("vehicle: lauv_1", "vehicle: lauv_9", "faults[0].vehicle"),
+    ];
+    let mut yaml = base();
+    for (from, to, _) in &mistakes {
+        assert!(yaml.contains(from), "{from}");
+        yaml = yaml.replacen(from, to, 1);
+    }
+    let mut core = Core::new(CoreOptions::default());
+    let errors = core.load_mission(&yaml, T0).unwrap_err();
+    for (_, _, field) in &mistakes {
+        assert_eq!(
+            errors.iter().filter(|e| e.contains(field)).count(),
+            1,
+            "{field} once in {errors:#?}"
+        );
+    }
+    assert_eq!(errors.len(), mistakes.len(), "{errors:#?}");
+    assert_eq!(core.phase(), None);
+    assert!(core.poll_requests(T0, |_| true).is_empty());
+    // Each mistake alone is the only error.
+    for (from, to, field) in &mistakes {
+        let errors = Core::new(CoreOptions::default())
+            .load_mission(&edit(from, to), T0)
+            .unwrap_err();
+        assert_eq!(errors.len(), 1, "{field}: {errors:#?}");
+        assert!(errors[0].contains(field), "{field}: {errors:#?}");
+    }
+}
+
 fn reply(req: &PlanControl, t: u8) -> PlanControl {
     PlanControl {
         r#type: t,

@@ -12,38 +12,31 @@ pub const MAX_MEMBERS: usize = 200;
 /// Deepest plan depth, m (DUNE's Absolute Maximum Depth on the LAUV simulator).
 pub const MAX_DEPTH: f64 = 100.0;
 
-fn finite(field: &str, v: f64) -> Result<f64, FormationError> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(FormationError::field(
-            field,
-            Invalid::NotFinite { value: v },
-        ))
-    }
+/// Collects every failure: a check that fails records its error and the
+/// validation goes on, so the operator sees all the problems of a mission at once.
+#[derive(Debug, Default)]
+struct Checks {
+    errors: Vec<FormationError>,
 }
 
-fn positive(field: &str, v: f64) -> Result<f64, FormationError> {
-    finite(field, v)?;
-    if v > 0.0 {
-        Ok(v)
-    } else {
-        Err(FormationError::field(
-            field,
-            Invalid::NotPositive { value: v },
-        ))
+impl Checks {
+    fn fail(&mut self, field: impl Into<String>, reason: Invalid) -> bool {
+        self.errors.push(FormationError::field(field, reason));
+        false
     }
-}
 
-fn in_range(field: &str, v: f64, min: f64, max: f64) -> Result<f64, FormationError> {
-    finite(field, v)?;
-    if (min..=max).contains(&v) {
-        Ok(v)
-    } else {
-        Err(FormationError::field(
-            field,
-            Invalid::OutOfRange { value: v, min, max },
-        ))
+    fn finite(&mut self, field: &str, v: f64) -> bool {
+        v.is_finite() || self.fail(field, Invalid::NotFinite { value: v })
+    }
+
+    fn positive(&mut self, field: &str, v: f64) -> bool {
+        self.finite(field, v) && (v > 0.0 || self.fail(field, Invalid::NotPositive { value: v }))
+    }
+
+    fn in_range(&mut self, field: &str, v: f64, min: f64, max: f64) -> bool {
+        self.finite(field, v)
+            && ((min..=max).contains(&v)
+                || self.fail(field, Invalid::OutOfRange { value: v, min, max }))
     }
 }
 
@@ -57,199 +50,216 @@ pub fn is_valid_name(name: &str) -> bool {
 
 impl Mission {
     /// Check every field (method section 7 plus the option ranges). The first
-    /// failure is returned; nothing is changed.
+    /// failure is returned (in the order of [`Mission::validate_all`]); nothing
+    /// is changed.
     pub fn validate(&self) -> Result<(), FormationError> {
+        match self.validate_all().into_iter().next() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    /// Every failure of every check, in field order (empty = valid). A check
+    /// that depends on another field (the speed within the limits, `d_min`
+    /// against the offsets, a leg's length) runs only when that field is valid,
+    /// so one mistake is reported once. Per-entry checks are skipped when a
+    /// list holds more entries than allowed (its count is the error).
+    pub fn validate_all(&self) -> Vec<FormationError> {
+        let mut c = Checks::default();
         if !is_valid_name(&self.name) {
-            return Err(FormationError::field(
+            c.fail(
                 "name",
                 Invalid::BadName {
                     name: self.name.clone(),
                 },
-            ));
+            );
         }
-        self.validate_team()?;
-        self.validate_waypoints()?;
+        self.validate_team(&mut c);
+        self.validate_waypoints(&mut c);
         let lim = self.speed_limits;
-        positive("speed_limits.min", lim.min)?;
-        in_range("speed_limits.max", lim.max, lim.min, f64::MAX)?;
-        finite("speed", self.speed)?;
-        if !(lim.min..=lim.max).contains(&self.speed) {
-            return Err(FormationError::field(
+        let min_ok = c.positive("speed_limits.min", lim.min);
+        let limits_ok = if min_ok {
+            c.in_range("speed_limits.max", lim.max, lim.min, f64::MAX)
+        } else {
+            c.positive("speed_limits.max", lim.max);
+            false
+        };
+        if c.finite("speed", self.speed) && limits_ok && !(lim.min..=lim.max).contains(&self.speed)
+        {
+            c.fail(
                 "speed",
                 Invalid::SpeedOutsideLimits {
                     speed: self.speed,
                     min: lim.min,
                     max: lim.max,
                 },
-            ));
+            );
         }
-        in_range("depth", self.depth, 0.0, MAX_DEPTH)?;
-        self.validate_constraints()?;
-        self.validate_method()
+        c.in_range("depth", self.depth, 0.0, MAX_DEPTH);
+        self.validate_constraints(&mut c);
+        self.validate_method(&mut c);
+        c.errors
     }
 
-    fn validate_team(&self) -> Result<(), FormationError> {
+    fn validate_team(&self, c: &mut Checks) {
         let n = self.team.len();
         if !(2..=MAX_MEMBERS).contains(&n) {
-            return Err(FormationError::field(
+            c.fail(
                 "team",
                 Invalid::Count {
                     count: n,
                     min: 2,
                     max: MAX_MEMBERS,
                 },
-            ));
+            );
+            if n > MAX_MEMBERS {
+                return;
+            }
         }
         let masters = self.team.iter().filter(|m| m.role == Role::Master).count();
-        if masters != 1 {
-            return Err(FormationError::field(
-                "team",
-                Invalid::MasterCount { count: masters },
-            ));
+        if masters != 1 && n > 0 {
+            c.fail("team", Invalid::MasterCount { count: masters });
         }
         for (i, m) in self.team.iter().enumerate() {
             if !is_valid_name(&m.name) {
-                return Err(FormationError::field(
+                c.fail(
                     format!("team[{i}].name"),
                     Invalid::BadName {
                         name: m.name.clone(),
                     },
-                ));
-            }
-            if self.team[..i].iter().any(|o| o.name == m.name) {
-                return Err(FormationError::field(
+                );
+            } else if self.team[..i].iter().any(|o| o.name == m.name) {
+                c.fail(
                     format!("team[{i}].name"),
                     Invalid::Duplicate {
                         name: m.name.clone(),
                     },
-                ));
+                );
             }
-            finite(&format!("team[{i}].east"), m.east)?;
-            finite(&format!("team[{i}].north"), m.north)?;
+            let east = c.finite(&format!("team[{i}].east"), m.east);
+            let north = c.finite(&format!("team[{i}].north"), m.north);
+            if !(east && north) {
+                continue;
+            }
             match m.role {
                 Role::Master if m.east != 0.0 || m.north != 0.0 => {
-                    return Err(FormationError::field(
-                        format!("team[{i}]"),
-                        Invalid::MasterOffset,
-                    ));
+                    c.fail(format!("team[{i}]"), Invalid::MasterOffset);
                 }
                 Role::Slave if m.east == 0.0 && m.north == 0.0 => {
-                    return Err(FormationError::field(
-                        format!("team[{i}]"),
-                        Invalid::ZeroOffset,
-                    ));
+                    c.fail(format!("team[{i}]"), Invalid::ZeroOffset);
                 }
                 _ => {}
             }
         }
-        Ok(())
     }
 
-    fn validate_waypoints(&self) -> Result<(), FormationError> {
+    fn validate_waypoints(&self, c: &mut Checks) {
         let n = self.waypoints.len();
         if !(2..=MAX_WAYPOINTS).contains(&n) {
-            return Err(FormationError::field(
+            c.fail(
                 "waypoints",
                 Invalid::Count {
                     count: n,
                     min: 2,
                     max: MAX_WAYPOINTS,
                 },
-            ));
+            );
+            if n > MAX_WAYPOINTS {
+                return;
+            }
         }
         let mut prev: Option<Wgs84> = None;
         for (i, w) in self.waypoints.iter().enumerate() {
-            in_range(&format!("waypoints[{i}].lat"), w.lat, -90.0, 90.0)?;
-            in_range(&format!("waypoints[{i}].lon"), w.lon, -180.0, 180.0)?;
+            let lat = c.in_range(&format!("waypoints[{i}].lat"), w.lat, -90.0, 90.0);
+            let lon = c.in_range(&format!("waypoints[{i}].lon"), w.lon, -180.0, 180.0);
+            if !(lat && lon) {
+                prev = None;
+                continue;
+            }
             let p = Wgs84::from_degrees(w.lat, w.lon, 0.0);
-            if let Some(q) = prev {
-                // Below a centimetre a leg has no direction for the lead-in or guidance.
-                if haversine_distance(p, q) < 0.01 {
-                    return Err(FormationError::field(
-                        format!("waypoints[{i}]"),
-                        Invalid::ZeroLengthLeg,
-                    ));
-                }
+            // Below a centimetre a leg has no direction for the lead-in or guidance.
+            if let Some(q) = prev
+                && haversine_distance(p, q) < 0.01
+            {
+                c.fail(format!("waypoints[{i}]"), Invalid::ZeroLengthLeg);
             }
             prev = Some(p);
         }
-        Ok(())
     }
 
-    fn validate_constraints(&self) -> Result<(), FormationError> {
-        let c = &self.constraints;
-        match c.epsilon {
+    fn validate_constraints(&self, c: &mut Checks) {
+        let k = &self.constraints;
+        match k.epsilon {
             Epsilon::Percent(l) => {
-                positive("constraints.epsilon.percent", l)?;
-                in_range("constraints.epsilon.percent", l, 0.0, 100.0)?;
-            }
-            Epsilon::Metres(m) => {
-                positive("constraints.epsilon.metres", m)?;
-            }
-        }
-        in_range("constraints.d_min", c.d_min, 0.0, f64::MAX)?;
-        // d_min must be below every desired pairwise distance (master-slave and
-        // slave-slave, from the offsets).
-        for (i, a) in self.team.iter().enumerate() {
-            for b in self.team.iter().skip(i + 1) {
-                let distance = (a.east - b.east).hypot(a.north - b.north);
-                if c.d_min >= distance {
-                    return Err(FormationError::field(
-                        "constraints.d_min",
-                        Invalid::DminTooLarge {
-                            d_min: c.d_min,
-                            distance,
-                            a: a.name.clone(),
-                            b: b.name.clone(),
-                        },
-                    ));
+                if c.positive("constraints.epsilon.percent", l) {
+                    c.in_range("constraints.epsilon.percent", l, 0.0, 100.0);
                 }
             }
+            Epsilon::Metres(m) => {
+                c.positive("constraints.epsilon.metres", m);
+            }
         }
-        positive("constraints.master_wait_max", c.master_wait_max)?;
-        positive("constraints.resume_fraction", c.resume_fraction)?;
-        in_range("constraints.resume_fraction", c.resume_fraction, 0.0, 1.0)?;
-        positive("constraints.infeasible_duration", c.infeasible_duration)?;
-        positive("constraints.link_timeout", c.link_timeout)?;
-        Ok(())
+        // d_min must be below every desired pairwise distance (master-slave and
+        // slave-slave, from the offsets); the first pair it is not below is named.
+        if c.in_range("constraints.d_min", k.d_min, 0.0, f64::MAX) && self.team.len() <= MAX_MEMBERS
+        {
+            let too_close = self.team.iter().enumerate().find_map(|(i, a)| {
+                self.team.iter().skip(i + 1).find_map(|b| {
+                    let distance = (a.east - b.east).hypot(a.north - b.north);
+                    (k.d_min >= distance).then(|| Invalid::DminTooLarge {
+                        d_min: k.d_min,
+                        distance,
+                        a: a.name.clone(),
+                        b: b.name.clone(),
+                    })
+                })
+            });
+            if let Some(reason) = too_close {
+                c.fail("constraints.d_min", reason);
+            }
+        }
+        c.positive("constraints.master_wait_max", k.master_wait_max);
+        if c.positive("constraints.resume_fraction", k.resume_fraction) {
+            c.in_range("constraints.resume_fraction", k.resume_fraction, 0.0, 1.0);
+        }
+        c.positive("constraints.infeasible_duration", k.infeasible_duration);
+        c.positive("constraints.link_timeout", k.link_timeout);
     }
 
-    fn validate_method(&self) -> Result<(), FormationError> {
+    fn validate_method(&self, c: &mut Checks) {
         let m = &self.method;
-        in_range(
+        c.in_range(
             "method.prediction_horizon",
             m.prediction_horizon,
             0.0,
             600.0,
-        )?;
-        finite("method.retreat_factor", m.retreat_factor)?;
-        if m.retreat_factor <= 1.0 {
-            return Err(FormationError::field(
+        );
+        if c.finite("method.retreat_factor", m.retreat_factor) && m.retreat_factor <= 1.0 {
+            c.fail(
                 "method.retreat_factor",
                 Invalid::OutOfRange {
                     value: m.retreat_factor,
                     min: 1.0,
                     max: f64::MAX,
                 },
-            ));
+            );
         }
-        in_range("method.lead_in", m.lead_in, 0.0, 10_000.0)?;
-        positive("method.station_keeping_radius", m.station_keeping_radius)?;
-        in_range("method.goto_tolerance", m.goto_tolerance, 0.0, 1000.0)?;
+        c.in_range("method.lead_in", m.lead_in, 0.0, 10_000.0);
+        c.positive("method.station_keeping_radius", m.station_keeping_radius);
+        c.in_range("method.goto_tolerance", m.goto_tolerance, 0.0, 1000.0);
         let s = &m.speed_sync;
-        in_range("method.speed_sync.gain", s.gain, 0.0, 1000.0)?;
-        in_range(
+        c.in_range("method.speed_sync.gain", s.gain, 0.0, 1000.0);
+        c.in_range(
             "method.speed_sync.speed_threshold",
             s.speed_threshold,
             0.0,
             10.0,
-        )?;
-        in_range(
+        );
+        c.in_range(
             "method.speed_sync.min_interval",
             s.min_interval,
             0.0,
             3600.0,
-        )?;
-        Ok(())
+        );
     }
 }

@@ -211,8 +211,10 @@ def test_an_invalid_mission_is_rejected_with_its_errors_and_sends_nothing():
     resp = _call(LoadMission, "/formation/load_mission", LoadMission.Request(mission_yaml=text))
     assert not resp.success, resp
     assert resp.errors and all(e.strip() for e in resp.errors), resp.errors
-    joined = "\n".join(resp.errors)
-    assert "`speed`" in joined and "9" in joined, resp.errors
+    # Both come back, each once (not only the first the validation finds).
+    assert len(resp.errors) == 2, resp.errors
+    assert any("`speed`" in e and "9" in e for e in resp.errors), resp.errors
+    assert any("`constraints.d_min`" in e and "45" in e for e in resp.errors), resp.errors
     # Garbage is rejected as well, with the parser's message.
     resp = _call(LoadMission, "/formation/load_mission", LoadMission.Request(mission_yaml="team: [1, 2"))
     assert not resp.success and resp.errors and "mission file" in resp.errors[0], resp.errors

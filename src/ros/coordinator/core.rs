@@ -27,7 +27,7 @@ use crate::ros::std_types::Path;
 
 use super::convert;
 use super::journal::{Journal, Outcome, Summary};
-use super::scenario::{ScenarioFault, check_ros_names, parse_mission_file};
+use super::scenario::{ScenarioFault, check_mission_file, parse_mission_syntax};
 
 /// Timeouts of the request follow-up and link supervision, s.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -147,18 +147,15 @@ impl Core {
                 convert::phase_name(l.controller.phase())
             )]);
         }
-        let file = parse_mission_file(yaml)?;
-        let mut errors = check_ros_names(&file.mission);
-        let controller = match Controller::new(file.mission.clone(), now) {
-            Ok(c) => Some(c),
-            Err(e) => {
-                errors.insert(0, e.to_string());
-                None
-            }
-        };
-        let Some(controller) = controller.filter(|_| errors.is_empty()) else {
+        let file = parse_mission_syntax(yaml)?;
+        // Every problem at once (the operator fixes them in one go), then the
+        // controller's own build (the path collision check) when all passed.
+        let errors = check_mission_file(&file);
+        if !errors.is_empty() {
             return Err(errors);
-        };
+        }
+        let controller =
+            Controller::new(file.mission.clone(), now).map_err(|e| vec![e.to_string()])?;
         Ok(self.install(controller, file.mission, file.faults, now))
     }
 

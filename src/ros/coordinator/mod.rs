@@ -31,5 +31,7 @@ pub use self::core::{Core, CoreOptions};
 pub use autostart::{AutoAction, Autostart, AutostartOptions};
 pub use journal::{Outcome, Summary};
 pub use node::{Coordinator, CoordinatorError, CoordinatorOptions, RunResult};
-pub use scenario::{MissionFile, ScenarioFault, parse_mission_file};
+pub use scenario::{
+    MissionFile, ScenarioFault, check_mission_file, parse_mission_file, parse_mission_syntax,
+};
 pub use simulate::{SimulateError, SimulatedTeam};

@@ -11,6 +11,7 @@
 use serde::Deserialize;
 
 use crate::formation::Mission;
+use crate::formation::validate::is_valid_name;
 use crate::sim::faults::Fault;
 
 /// One timed fault of a scenario.
@@ -39,8 +40,37 @@ pub const MAX_FAULTS: usize = 100;
 
 /// Parses a mission file: the mission keys plus an optional `faults:` list.
 /// Unknown keys are errors; fault entries are checked (time, vehicle, numbers).
-/// Every problem found is returned, one line each.
+/// Every problem found is returned, one line each. The mission itself is not
+/// validated here (see [`check_mission_file`]).
 pub fn parse_mission_file(text: &str) -> Result<MissionFile, Vec<String>> {
+    let file = parse_mission_syntax(text)?;
+    let errors = check_faults(&file.mission, &file.faults);
+    if errors.is_empty() {
+        Ok(file)
+    } else {
+        Err(errors)
+    }
+}
+
+/// Every problem of a parsed mission file, one line each (empty = valid): the
+/// mission's own checks (method section 7, all of them, not just the first),
+/// the ROS names of the vehicles and the `faults:` entries. The path collision
+/// check needs a valid mission and runs when the controller is built.
+pub fn check_mission_file(file: &MissionFile) -> Vec<String> {
+    let mut errors: Vec<String> = file
+        .mission
+        .validate_all()
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    errors.extend(check_ros_names(&file.mission));
+    errors.extend(check_faults(&file.mission, &file.faults));
+    errors
+}
+
+/// The syntax of a mission file only (YAML, mission schema, fault schema):
+/// nothing is checked beyond what the parser needs.
+pub fn parse_mission_syntax(text: &str) -> Result<MissionFile, Vec<String>> {
     let value: serde_yaml::Value =
         serde_yaml::from_str(text).map_err(|e| vec![format!("mission file: {e}")])?;
     let mut map = match value {
@@ -76,12 +106,7 @@ pub fn parse_mission_file(text: &str) -> Result<MissionFile, Vec<String>> {
             return Err(errors);
         }
     };
-    let errors = check_faults(&mission, &faults);
-    if errors.is_empty() {
-        Ok(MissionFile { mission, faults })
-    } else {
-        Err(errors)
-    }
+    Ok(MissionFile { mission, faults })
 }
 
 fn check_faults(mission: &Mission, faults: &[ScenarioFault]) -> Vec<String> {
@@ -112,12 +137,16 @@ fn check_faults(mission: &Mission, faults: &[ScenarioFault]) -> Vec<String> {
 
 /// ROS-name check of the vehicle names (beyond the core's rule: ROS also
 /// forbids `__`, and the name becomes the namespace of the member's topics).
+/// A name the core's rule already rejects is not reported again.
 pub fn check_ros_names(mission: &Mission) -> Vec<String> {
     mission
         .team
         .iter()
         .enumerate()
-        .filter(|(_, m)| ros2_client::Name::new(&format!("/{}", m.name), "path").is_err())
+        .filter(|(_, m)| {
+            is_valid_name(&m.name)
+                && ros2_client::Name::new(&format!("/{}", m.name), "path").is_err()
+        })
         .map(|(i, m)| {
             format!(
                 "mission field `team[{i}].name`: {:?} is not usable as a ROS namespace",
