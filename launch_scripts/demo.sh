@@ -22,7 +22,7 @@
 # meet), DEMO_TIME_LIMIT (coordinator time limit, s, default 150),
 # DEMO_PROFILE=debug (build and run the debug binaries: quicker to build).
 set -uo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/.." || exit 1
 ROOT=$(pwd)
 
 HEADLESS=0
@@ -91,6 +91,7 @@ cleanup() {
   done
   [ "$HEADLESS" = 0 ] && printf '\033[?25h'
 }
+# shellcheck disable=SC2317  # called by the trap
 on_signal() {
   echo
   log "interrupted: stopping every process"
@@ -102,14 +103,28 @@ on_signal() {
 trap cleanup EXIT
 trap on_signal INT TERM
 
+# A second demo (or any lauv_sim) on the demo's ports would make the bridges talk
+# to the other run's vehicles: refuse to start instead.
+while read -r port; do
+  if (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null; then
+    log "VERDICT: FAIL (TCP port $port of config/demo/team.yaml is in use: is another demo or lauv_sim running?)"
+    exit 1
+  fi
+done < <(grep -Eo 'tcp_port: *[0-9]+' config/demo/team.yaml | grep -Eo '[0-9]+')
+
 start_t=$(date +%s)
 log "ROS_DOMAIN_ID=$ROS_DOMAIN_ID, DDS on loopback; outputs in $OUT"
 
 "$BIN/imc_bag" record --all --localhost -o "$OUT/bag" >"$OUT/logs/imc_bag_record.log" 2>&1 &
 REC_PID=$!; PIDS+=("$REC_PID")
 "$BIN/lauv_sim" --team config/demo/team.yaml --log "$OUT/lsf" >"$OUT/logs/lauv_sim.log" 2>&1 &
-PIDS+=($!)
+SIM_PID=$!; PIDS+=("$SIM_PID")
 sleep 1
+if ! kill -0 "$SIM_PID" 2>/dev/null; then
+  grep -m1 -i 'error' "$OUT/logs/lauv_sim.log"
+  log "VERDICT: FAIL (lauv_sim stopped at start, see $OUT/logs/lauv_sim.log)"
+  exit 1
+fi
 "$BIN/imc_bridge" --vehicles config/demo/vehicles.yaml >"$OUT/logs/imc_bridge.log" 2>&1 &
 PIDS+=($!)
 sleep 1
@@ -148,8 +163,8 @@ INFO_RC=$?
 "$BIN/imc_bag" plot "$OUT/bag" -o "$OUT/figures" >"$OUT/logs/imc_bag_plot.log" 2>&1
 PLOT_RC=$?
 
-svgs=$(ls "$OUT"/figures/*.svg 2>/dev/null | wc -l)
-pngs=$(ls "$OUT"/figures/*.png 2>/dev/null | wc -l)
+svgs=$(find "$OUT/figures" -maxdepth 1 -name '*.svg' 2>/dev/null | wc -l)
+pngs=$(find "$OUT/figures" -maxdepth 1 -name '*.png' 2>/dev/null | wc -l)
 msgs=$(grep -Eo '[0-9]+ messages' "$OUT/bag_info.txt" 2>/dev/null | head -1)
 success=$(python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(str(d.get("success") is True).lower())' "$OUT/summary.json" 2>/dev/null || echo missing)
 # What the coordinator did about the fault: event kinds other than phase changes.

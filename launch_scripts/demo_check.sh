@@ -12,8 +12,9 @@
 # DEMO_CHECK_VENV=1 .venv-bag is created from PyPI when missing); the figures
 # (PNG signature, SVG parses as XML); the summary JSON (success, the induced
 # fault seen); the logs.
+# shellcheck disable=SC2016  # the bash -c scripts expand their own arguments
 set -uo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/.." || exit 1
 ROOT=$(pwd)
 
 DEMO_ARGS=(--headless)
@@ -21,7 +22,7 @@ OUT=""
 for arg in "$@"; do
   case "$arg" in
     --no-build) DEMO_ARGS+=(--no-build) ;;
-    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "demo_check.sh: unknown option $arg" >&2; exit 1 ;;
     *) OUT=$arg ;;
   esac

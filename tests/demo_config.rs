@@ -41,4 +41,9 @@ fn demo_team_bridges_and_mission_agree() {
         .map(|v| v.name.as_str())
         .collect();
     assert_eq!(faulty, ["lauv-2"], "the demo induces one slave fault");
+    // The figures draw odometry over the planned paths, whose frame starts at the
+    // mission's first waypoint: the bridges' odom frame must start there too.
+    let origin = bridges.bridge.odom_origin.as_ref().unwrap();
+    let a = &mission.waypoints[0];
+    assert_eq!((origin.lat_deg, origin.lon_deg), (a.lat, a.lon));
 }

@@ -403,7 +403,9 @@ fn distance<DB: DrawingBackend>(
         for (row, event) in data
             .events
             .iter()
-            .filter(|e| e.vehicles.contains(&member.vehicle) && !UNMARKED.contains(&e.kind.as_str()))
+            .filter(|e| {
+                e.vehicles.contains(&member.vehicle) && !UNMARKED.contains(&e.kind.as_str())
+            })
             .enumerate()
         {
             chart

@@ -8,12 +8,10 @@
 //! * [`watchdog`]: the coordinator watchdog state machine.
 //! * [`status`]: LinkState / diagnostics messages from the link state.
 //! * [`translate`]: pure IMC packet -> published messages (also used offline).
-//! * [`replay`]: drops DDS samples delivered a second time.
 //! * [`node`]: the async node (publishers, services, loops).
 
 pub mod config;
 pub mod node;
-pub mod replay;
 pub mod status;
 pub mod translate;
 pub mod validate;

@@ -472,20 +472,9 @@ async fn coordinator_loop(
     inner: Arc<Inner>,
     requests: ros2_client::Subscription<msg::PlanControl>,
 ) {
-    let mut replays = super::replay::ReplayFilter::default();
     loop {
         match requests.async_take().await {
-            Ok((pc, info)) => {
-                if !replays.is_new(info.publisher_gid(), info.sequence_number()) {
-                    tracing::warn!(
-                        "{}: imc/plan_control request {} delivered again by DDS (sample {} of its \
-                         publisher): ignored",
-                        inner.name,
-                        pc.request_id,
-                        info.sequence_number()
-                    );
-                    continue;
-                }
+            Ok((pc, _)) => {
                 let inner = inner.clone();
                 tokio::spawn(async move { coordinator_request(&inner, pc).await });
             }
