@@ -28,6 +28,8 @@ pub enum UrlPart {
     LocalPort,
     /// The `discovery=` parameter.
     Discovery,
+    /// The `announce=` parameter.
+    Announce,
 }
 
 impl fmt::Display for UrlPart {
@@ -39,6 +41,7 @@ impl fmt::Display for UrlPart {
             UrlPart::Query => "query",
             UrlPart::LocalPort => "local_port",
             UrlPart::Discovery => "discovery",
+            UrlPart::Announce => "announce",
         })
     }
 }

@@ -128,7 +128,11 @@ impl Session {
                 };
                 Ok((session, udp_port))
             }
-            LinkUrl::Udp { discovery, .. } => {
+            LinkUrl::Udp {
+                discovery,
+                announce,
+                ..
+            } => {
                 let ip = local_ip_towards(peer).await;
                 let socket = UdpSocket::bind((ip, udp_port))
                     .await
@@ -146,7 +150,10 @@ impl Session {
                     socket,
                     peer,
                     discovery,
-                    services: services_uri(ip, port),
+                    services: match announce {
+                        Some(a) => services_uri(IpAddr::V4(*a.ip()), a.port()),
+                        None => services_uri(ip, port),
+                    },
                     buf: vec![0; RX_BUF],
                 };
                 Ok((session, port))

@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! tcp://HOST:PORT
-//! udp://HOST:PORT[?local_port=N][&discovery=PORT|FIRST-LAST|none]
+//! udp://HOST:PORT[?local_port=N][&discovery=PORT|FIRST-LAST|none][&announce=IPV4:PORT]
 //! ```
 //!
 //! * `HOST` is an IPv4 address, a host name, or an IPv6 address in brackets (`[::1]`).
@@ -18,12 +18,18 @@
 //!   * `discovery=...`: where our Announce goes on the vehicle host: one port, an inclusive
 //!     range `FIRST-LAST` (at most 16 ports), or `none` to send no Announce. Default:
 //!     DUNE's discovery ports `30100-30104`.
+//!   * `announce=IPV4:PORT`: the address our Announce tells the vehicle to send to
+//!     (`imc+udp://IPV4:PORT/`) instead of our own socket's. For a UDP relay
+//!     (`imc_tool relay`) between us and DUNE: DUNE sends to the announced address, so
+//!     announcing the relay's socket makes the vehicle's datagrams go through the relay.
+//!     DUNE also only accepts datagrams from the announced IP, which the relay's are.
 //!
 //! Example: `udp://127.0.0.1:6002?local_port=6001&discovery=30100-30104`.
 //!
 //! Parse errors are [`LinkError::InvalidUrl`] naming the [`UrlPart`] that is wrong.
 
 use std::fmt;
+use std::net::SocketAddrV4;
 use std::str::FromStr;
 
 use crate::link::error::{LinkError, UrlPart};
@@ -91,6 +97,8 @@ pub enum LinkUrl {
         local_port: Option<u16>,
         /// Discovery ports on the vehicle host our Announce goes to (`None`: no Announce).
         discovery: Option<PortRange>,
+        /// Address announced instead of our socket's (a relay's), if configured.
+        announce: Option<SocketAddrV4>,
     },
 }
 
@@ -137,6 +145,7 @@ impl fmt::Display for LinkUrl {
         if let LinkUrl::Udp {
             local_port,
             discovery,
+            announce,
             ..
         } = self
         {
@@ -148,8 +157,17 @@ impl fmt::Display for LinkUrl {
             }
             match discovery {
                 Some(range) if *range == DUNE_DISCOVERY_PORTS => {}
-                Some(range) => write!(f, "{sep}discovery={range}")?,
-                None => write!(f, "{sep}discovery=none")?,
+                Some(range) => {
+                    write!(f, "{sep}discovery={range}")?;
+                    sep = '&';
+                }
+                None => {
+                    write!(f, "{sep}discovery=none")?;
+                    sep = '&';
+                }
+            }
+            if let Some(a) = announce {
+                write!(f, "{sep}announce={a}")?;
             }
         }
         Ok(())
@@ -189,13 +207,17 @@ impl FromStr for LinkUrl {
                 Ok(LinkUrl::Tcp { host, port })
             }
             "udp" => {
-                let (local_port, discovery) =
-                    parse_udp_query(query).map_err(|(part, reason)| err(part, reason))?;
+                let UdpQuery {
+                    local_port,
+                    discovery,
+                    announce,
+                } = parse_udp_query(query).map_err(|(part, reason)| err(part, reason))?;
                 Ok(LinkUrl::Udp {
                     host,
                     port,
                     local_port,
                     discovery,
+                    announce,
                 })
             }
             other => Err(err(
@@ -257,9 +279,16 @@ fn parse_port(text: &str) -> Result<u16, String> {
     }
 }
 
-fn parse_udp_query(query: Option<&str>) -> Result<(Option<u16>, Option<PortRange>), PartError> {
+struct UdpQuery {
+    local_port: Option<u16>,
+    discovery: Option<PortRange>,
+    announce: Option<SocketAddrV4>,
+}
+
+fn parse_udp_query(query: Option<&str>) -> Result<UdpQuery, PartError> {
     let mut local_port = None;
     let mut discovery = None;
+    let mut announce = None;
     for pair in query.unwrap_or("").split('&').filter(|p| !p.is_empty()) {
         let (key, value) = pair
             .split_once('=')
@@ -278,15 +307,33 @@ fn parse_udp_query(query: Option<&str>) -> Result<(Option<u16>, Option<PortRange
                 }
                 discovery = Some(parse_discovery(value).map_err(|r| (UrlPart::Discovery, r))?);
             }
+            "announce" => {
+                if announce.is_some() {
+                    return Err((UrlPart::Announce, "given twice".to_owned()));
+                }
+                let a = value
+                    .parse::<SocketAddrV4>()
+                    .ok()
+                    .filter(|a| a.port() != 0 && !a.ip().is_unspecified())
+                    .ok_or((
+                        UrlPart::Announce,
+                        format!("`{value}` is not IPV4:PORT (e.g. 127.0.0.1:7002)"),
+                    ))?;
+                announce = Some(a);
+            }
             other => {
                 return Err((
                     UrlPart::Query,
-                    format!("unknown parameter `{other}` (known: local_port, discovery)"),
+                    format!("unknown parameter `{other}` (known: local_port, discovery, announce)"),
                 ));
             }
         }
     }
-    Ok((local_port, discovery.unwrap_or(Some(DUNE_DISCOVERY_PORTS))))
+    Ok(UdpQuery {
+        local_port,
+        discovery: discovery.unwrap_or(Some(DUNE_DISCOVERY_PORTS)),
+        announce,
+    })
 }
 
 fn parse_discovery(value: &str) -> Result<Option<PortRange>, String> {
@@ -360,6 +407,7 @@ mod tests {
                 port: 6002,
                 local_port: None,
                 discovery: Some(DUNE_DISCOVERY_PORTS),
+                announce: None,
             }
         );
         assert_eq!(url.to_string(), "udp://localhost:6002");
@@ -381,6 +429,7 @@ mod tests {
                 port: 6002,
                 local_port: Some(6001),
                 discovery: Some(PortRange::single(30100)),
+                announce: None,
             }
         );
         let none: LinkUrl = "udp://127.0.0.1:6002?discovery=none".parse().unwrap();
@@ -402,6 +451,10 @@ mod tests {
             "udp://127.0.0.1:6002?local_port=6001",
             "udp://127.0.0.1:6002?local_port=6001&discovery=40000-40003",
             "udp://127.0.0.1:6002?discovery=none",
+            "udp://127.0.0.1:7002?discovery=30100&announce=127.0.0.1:7002",
+            "udp://127.0.0.1:7002?local_port=6001&announce=10.77.1.1:7004",
+            "udp://127.0.0.1:7002?discovery=none&announce=127.0.0.1:7002",
+            "udp://127.0.0.1:7002?announce=127.0.0.1:7002",
         ] {
             let url: LinkUrl = s.parse().unwrap();
             assert_eq!(url.to_string(), s);
@@ -451,6 +504,23 @@ mod tests {
         assert_eq!(
             part_of("udp://127.0.0.1:6002?discovery=abc"),
             UrlPart::Discovery
+        );
+        for bad in [
+            "x",
+            "127.0.0.1",
+            "127.0.0.1:0",
+            "0.0.0.0:7002",
+            "[::1]:7002",
+        ] {
+            assert_eq!(
+                part_of(&format!("udp://127.0.0.1:6002?announce={bad}")),
+                UrlPart::Announce,
+                "{bad}"
+            );
+        }
+        assert_eq!(
+            part_of("udp://127.0.0.1:6002?announce=127.0.0.1:1&announce=127.0.0.1:2"),
+            UrlPart::Announce
         );
     }
 
