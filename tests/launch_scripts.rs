@@ -53,10 +53,16 @@ fn team_and_vehicles_files_describe_the_same_vehicles() {
 }
 
 fn scripts() -> Vec<PathBuf> {
-    ["sim_team.sh", "real_team.sh", "hosts.sh", "demo.sh", "demo_check.sh"]
-        .iter()
-        .map(|s| root().join("launch_scripts").join(s))
-        .collect()
+    [
+        "sim_team.sh",
+        "real_team.sh",
+        "hosts.sh",
+        "demo.sh",
+        "demo_check.sh",
+    ]
+    .iter()
+    .map(|s| root().join("launch_scripts").join(s))
+    .collect()
 }
 
 #[test]
