@@ -276,8 +276,15 @@ fn run_team(rt: &tokio::runtime::Runtime, n: usize, domain: u16, window: Duratio
     let pairs = std::mem::take(&mut *latencies.lock().unwrap());
     // BRIDGE_BENCH_DUMP=DIR: every (stamp, latency) pair, for looking at the tail.
     if let Ok(dir) = std::env::var("BRIDGE_BENCH_DUMP") {
-        let text: String = pairs.iter().map(|(s, l)| format!("{s:.6} {l:.6}\n")).collect();
-        std::fs::write(std::path::Path::new(&dir).join(format!("latency-{n}.txt")), text).unwrap();
+        let text: String = pairs
+            .iter()
+            .map(|(s, l)| format!("{s:.6} {l:.6}\n"))
+            .collect();
+        std::fs::write(
+            std::path::Path::new(&dir).join(format!("latency-{n}.txt")),
+            text,
+        )
+        .unwrap();
     }
     let mut all: Vec<f64> = pairs.iter().map(|p| p.1).collect();
     all.sort_by(f64::total_cmp);
