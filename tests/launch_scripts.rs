@@ -1,7 +1,8 @@
 //! launch_scripts/: the sim and bridge team files describe the same vehicles,
 //! the scripts pass bash -n (and shellcheck when installed), the ROS 2 launch
-//! file compiles, and sim_team.sh starts a team (on free loopback ports) whose
-//! bridges connect, then stops it cleanly on Ctrl-C (SIGINT).
+//! file compiles, soak.sh explains itself and refuses bad arguments, and
+//! sim_team.sh starts a team (on free loopback ports) whose bridges connect,
+//! then stops it cleanly on Ctrl-C (SIGINT).
 #![allow(clippy::unwrap_used)]
 
 use std::path::{Path, PathBuf};
@@ -59,6 +60,7 @@ fn scripts() -> Vec<PathBuf> {
         "hosts.sh",
         "demo.sh",
         "demo_check.sh",
+        "soak.sh",
     ]
     .iter()
     .map(|s| root().join("launch_scripts").join(s))
@@ -99,6 +101,32 @@ fn the_ros2_launch_file_is_valid_python() {
         }
     };
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn soak_sh_explains_its_usage_and_refuses_bad_arguments() {
+    let script = root().join("launch_scripts/soak.sh");
+    let o = Command::new(&script).arg("--help").output().unwrap();
+    assert!(o.status.success(), "{o:?}");
+    let help = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        help.contains("--vehicles") && help.contains("--duration"),
+        "{help}"
+    );
+    // Refused before anything is built or started.
+    for bad in [
+        &["--vehicles", "1"][..],
+        &["--vehicles", "3 x"],
+        &["--duration", "soon"],
+        &["--bogus"],
+    ] {
+        let o = Command::new(&script).args(bad).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {o:?}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("soak.sh:"),
+            "{bad:?}"
+        );
+    }
 }
 
 #[test]

@@ -124,6 +124,9 @@ pub struct Summary {
     pub requests: RequestStats,
     /// Every event, in order.
     pub events: Vec<EventRecord>,
+    /// Control-loop tick durations (set by the node; absent when not measured).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub loop_timing: Option<super::timing::LoopTimingSummary>,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -305,6 +308,7 @@ impl Journal {
             vehicles,
             requests: self.requests,
             events: self.events.clone(),
+            loop_timing: None,
         }
     }
 }

@@ -11,6 +11,7 @@
 //! * [`journal`]: the headless summary (JSON).
 //! * [`autostart`]: the headless driver (prepare, start, end).
 //! * [`scenario`]: mission files with an optional `faults:` section.
+//! * [`timing`]: control-loop tick durations for the summary.
 //! * [`node`]: the ROS node (DDS IO around the core).
 //!
 //! # Heartbeat
@@ -26,6 +27,7 @@ pub mod journal;
 pub mod node;
 pub mod scenario;
 pub mod simulate;
+pub mod timing;
 
 pub use self::core::{Core, CoreOptions};
 pub use autostart::{AutoAction, Autostart, AutostartOptions};

@@ -42,6 +42,7 @@ use crate::ros::std_types::{Path, TriggerRequest, TriggerResponse};
 use super::autostart::{AutoAction, Autostart, AutostartOptions};
 use super::core::{Core, CoreOptions};
 use super::journal::{Outcome, Summary};
+use super::timing::LoopTiming;
 
 /// Namespace of the node, its topics and services.
 pub const NAMESPACE: &str = "/formation";
@@ -261,6 +262,7 @@ pub struct Coordinator {
     ops: mpsc::UnboundedReceiver<Op>,
     auto: Option<Autostart>,
     seen: std::cell::RefCell<HashMap<String, tokio::time::Instant>>,
+    timing: LoopTiming,
 }
 
 /// How long a bridge's request reader must have been discovered before the
@@ -341,6 +343,7 @@ impl Coordinator {
             |r: TeamMemberRequest, tx| Op::Member(true, r.vehicle, tx),
         )?;
         let (inbound_tx, inbound) = mpsc::unbounded_channel();
+        let timing = LoopTiming::new(1.0 / opts.rate_hz);
         let mut c = Coordinator {
             node,
             core: Core::new(opts.core),
@@ -353,6 +356,7 @@ impl Coordinator {
             ops,
             auto: None,
             seen: std::cell::RefCell::new(HashMap::new()),
+            timing,
         };
         if let Some(text) = c.opts.mission.clone() {
             let now = epoch_now();
@@ -627,6 +631,7 @@ impl Coordinator {
         let period = Duration::from_secs_f64(1.0 / self.opts.rate_hz);
         let mut ticker = tokio::time::interval(period);
         ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+        let clock = std::time::Instant::now();
         pin_mut!(shutdown);
         let mut outcome = None;
         loop {
@@ -639,7 +644,11 @@ impl Coordinator {
                 }
                 Some(op) = self.ops.recv() => self.handle_op(op, epoch_now()),
                 _ = ticker.tick() => {
-                    if let Some(o) = self.tick(epoch_now()) {
+                    let start = clock.elapsed().as_secs_f64();
+                    let finished = self.tick(epoch_now());
+                    let took = clock.elapsed().as_secs_f64() - start;
+                    self.timing.record(start, took);
+                    if let Some(o) = finished {
                         outcome = Some(o);
                         break;
                     }
@@ -652,7 +661,10 @@ impl Coordinator {
             Some(Phase::Aborted) => Outcome::Aborted,
             _ => Outcome::Running,
         });
-        let summary = self.core.summary(summary_outcome, now);
+        let mut summary = self.core.summary(summary_outcome, now);
+        if let Some(s) = summary.as_mut() {
+            s.loop_timing = Some(self.timing.summary());
+        }
         if outcome.is_some() && self.opts.linger_s > 0.0 {
             // Keep answering and publishing briefly: the last STOPs and events
             // must reach the bridges before the participant goes away.
