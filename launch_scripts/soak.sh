@@ -70,7 +70,7 @@ done
 # DDS on loopback only, on a domain of its own.
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export ROS_DOMAIN_ID=$((RANDOM % 90 + 10))
-export RUST_LOG=${RUST_LOG:-warn,rustdds=error,ros2_client=error}
+export RUST_LOG=${RUST_LOG:-warn,rustdds=off,ros2_client=error}
 mkdir -p "$LOG_DIR"
 
 PIDS=()
