@@ -53,7 +53,7 @@ fn team_and_vehicles_files_describe_the_same_vehicles() {
 }
 
 fn scripts() -> Vec<PathBuf> {
-    ["sim_team.sh", "real_team.sh", "hosts.sh"]
+    ["sim_team.sh", "real_team.sh", "hosts.sh", "faults.sh"]
         .iter()
         .map(|s| root().join("launch_scripts").join(s))
         .collect()
