@@ -128,11 +128,15 @@ async fn killing_the_coordinator_mid_mission_parks_every_vehicle() {
     }
 }
 
-// Known broken: after its bridge restarts, the slave stops following its plan and
-// the mission ends at the time limit (seen once; cause not found yet).
-#[ignore = "known broken: the slave stops after its bridge restarts"]
+// The restarted bridge's new reader gets the coordinator's old requests (LOAD,
+// prepare, mission START) repaired from the writer's DDS history; the bridge drops
+// them as stale (ros::bridge::freshness) instead of restarting the slave's plan.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_bridge_restart_mid_mission_is_survived() {
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter("info,rustdds=off,ros2_client=error")
+        .with_test_writer()
+        .try_init();
     let text = mission_text("scenarios/master_catches_up.yaml");
     let file = parse_mission_file(&text).unwrap();
     let mut rig = start_team(&file, 154, 5.0).await;
@@ -153,7 +157,21 @@ async fn a_bridge_restart_mid_mission_is_survived() {
     }
     tokio::time::sleep(Duration::from_secs(8)).await;
     rig.team.stop_bridge("lauv_2");
-    tokio::time::sleep(Duration::from_secs(2)).await;
+    // Down until the coordinator sees the outage (telemetry timeout 3 s), then
+    // back well within the mission's link timeout (10 s).
+    let deadline = tokio::time::Instant::now() + Duration::from_secs(30);
+    while !events
+        .lock()
+        .unwrap()
+        .iter()
+        .any(|(_, e)| e.text == "link to lauv_2 down")
+    {
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "the outage was never seen"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
     rig.team.start_bridge("lauv_2").unwrap();
     let r = h.await.unwrap();
     let s = r.summary.unwrap();
@@ -161,6 +179,9 @@ async fn a_bridge_restart_mid_mission_is_survived() {
     assert_eq!(s.outcome, Outcome::Done);
     assert!(s.vehicles.iter().all(|v| v.active && v.finished));
     assert!(first(&s, "fault", None).is_none());
+    // No old request reached the vehicle again (a replayed LOAD fails on a vehicle
+    // that executes a plan; a replayed START restarts its plan).
+    assert!(first(&s, "command_failed", None).is_none());
     // The outage was seen (link down, then up again).
     let ks = kinds(&s);
     assert!(ks.iter().filter(|k| *k == "link").count() >= 2, "{ks:?}");

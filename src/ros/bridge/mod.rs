@@ -6,11 +6,14 @@
 //! * [`config`]: YAML configuration and CLI-resolved node settings.
 //! * [`validate`]: pure request validation.
 //! * [`watchdog`]: the coordinator watchdog state machine.
+//! * [`freshness`]: stale coordinator requests (replayed by DDS to a restarted
+//!   bridge) judged on the coordinator's clock.
 //! * [`status`]: LinkState / diagnostics messages from the link state.
 //! * [`translate`]: pure IMC packet -> published messages (also used offline).
 //! * [`node`]: the async node (publishers, services, loops).
 
 pub mod config;
+pub mod freshness;
 pub mod node;
 pub mod status;
 pub mod translate;

@@ -23,6 +23,7 @@ use crate::ros::std_types::{
 };
 
 use super::config::{NodeSettings, ParkAction};
+use super::freshness::{CoordinatorClock, JUDGE_WAIT, Verdict};
 use super::status::{self, BridgeFacts};
 use super::translate::{Output, Translator};
 use super::validate;
@@ -113,6 +114,7 @@ struct Pubs {
 struct Shared {
     translator: Translator,
     watchdog: Watchdog,
+    clock: CoordinatorClock,
     facts: BridgeFacts,
 }
 
@@ -266,6 +268,7 @@ impl BridgeNode {
             shared: Mutex::new(Shared {
                 translator: Translator::new(&vname, settings.odom_origin, settings.publish_raw),
                 watchdog: Watchdog::new(vname.clone(), timeout),
+                clock: CoordinatorClock::default(),
                 facts: BridgeFacts::default(),
             }),
             settings,
@@ -515,7 +518,36 @@ fn checked(inner: &Inner, pc: &msg::PlanControl) -> Result<imc::PlanControl, Req
         })
 }
 
+/// false for a request replayed from the coordinator's DDS history to this
+/// (restarted) bridge: it is dropped without a reply (see [`super::freshness`]).
+async fn fresh(inner: &Inner, pc: &msg::PlanControl) -> bool {
+    let stamp = pc.header.stamp.as_secs_f64();
+    let arrived = Instant::now();
+    loop {
+        let verdict = inner.shared().clock.judge(stamp, arrived);
+        match verdict {
+            Verdict::Fresh => return true,
+            Verdict::Stale { age_s } => {
+                let text = format!(
+                    "imc/plan_control request {} dropped: {age_s:.1} s old on the coordinator's \
+                     clock (a replay of its history to this restarted bridge)",
+                    pc.request_id
+                );
+                tracing::warn!("{}: {text}", inner.name);
+                ros2_client::rosout!(inner.logger, ros2_client::ros2::LogLevel::Warn, "{text}");
+                return false;
+            }
+            // No status to judge by (yet): wait a little for one, else forward.
+            Verdict::Unknown if arrived.elapsed() >= JUDGE_WAIT => return true,
+            Verdict::Unknown => tokio::time::sleep(Duration::from_millis(50)).await,
+        }
+    }
+}
+
 async fn coordinator_request(inner: &Inner, pc: msg::PlanControl) {
+    if !fresh(inner, &pc).await {
+        return;
+    }
     let imc_pc = match checked(inner, &pc) {
         Ok(p) => p,
         Err(e) => {
@@ -553,7 +585,12 @@ async fn coordinator_request(inner: &Inner, pc: msg::PlanControl) {
 async fn status_loop(inner: Arc<Inner>, statuses: ros2_client::Subscription<msg::FormationStatus>) {
     loop {
         match statuses.async_take().await {
-            Ok((s, _)) => inner.shared().watchdog.on_status(&s, Instant::now()),
+            Ok((s, _)) => {
+                let now = Instant::now();
+                let mut sh = inner.shared();
+                sh.clock.on_status(s.header.stamp.as_secs_f64(), now);
+                sh.watchdog.on_status(&s, now);
+            }
             Err(e) => {
                 tracing::debug!("{}: formation status: {e:?}", inner.name);
                 tokio::time::sleep(Duration::from_millis(100)).await;

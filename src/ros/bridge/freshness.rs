@@ -1,0 +1,144 @@
+//! Stale coordinator requests, a pure judgement (time is an argument).
+//!
+//! # Why
+//!
+//! RustDDS lets a newly matched reliable reader repair every sample still in a
+//! writer's history, Volatile durability or not. A bridge that restarts during
+//! a mission therefore receives the coordinator's *old* requests on
+//! `imc/plan_control` (the LOAD, the prepare plan, the mission START, ...) as
+//! soon as its new reader matches the coordinator's writer. Forwarded, they
+//! restart the vehicle's plan from its beginning: the slave falls behind and the
+//! mission fails.
+//!
+//! # Rule
+//!
+//! A request is judged by its `header.stamp` against the coordinator's clock,
+//! read from the stamps of `/formation/status` (both stamped by the
+//! coordinator, so the hosts' clocks need not agree): older than
+//! [`MAX_REQUEST_AGE_S`] on that clock is [`Verdict::Stale`] and is dropped. A
+//! request without a stamp (zero, e.g. published by hand) is always fresh;
+//! before any stamped status has arrived the verdict is [`Verdict::Unknown`]
+//! (the node then waits up to [`JUDGE_WAIT`] for one, and forwards if none
+//! comes: without a coordinator status nothing can be judged).
+//!
+//! The clock follows the *latest received* status, not the highest stamp: a
+//! replayed status (also repaired from the coordinator's history) is at most
+//! that history's span old, and a new coordinator whose clock is behind the old
+//! one's takes over at once.
+
+use std::time::{Duration, Instant};
+
+/// A request older than this on the coordinator's clock was not meant for this
+/// bridge's vehicle now, s. Live requests reach the bridge within a fraction of
+/// a second of the status published with them; a replay is older than the
+/// bridge's restart.
+pub const MAX_REQUEST_AGE_S: f64 = 5.0;
+
+/// How long a request waits for a first coordinator status to be judged.
+pub const JUDGE_WAIT: Duration = Duration::from_secs(2);
+
+/// What to do with a request from the coordinator's channel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Verdict {
+    /// Forward it.
+    Fresh,
+    /// Drop it: it is this old on the coordinator's clock, s.
+    Stale {
+        /// Age, s.
+        age_s: f64,
+    },
+    /// No coordinator status seen yet: cannot tell.
+    Unknown,
+}
+
+/// The coordinator's clock as seen through its status stamps.
+#[derive(Debug, Clone, Default)]
+pub struct CoordinatorClock {
+    latest: Option<(f64, Instant)>,
+}
+
+fn stamped(s: f64) -> bool {
+    s.is_finite() && s > 0.0
+}
+
+impl CoordinatorClock {
+    /// A `/formation/status` stamped `stamp_s` (s since the epoch, the
+    /// coordinator's clock) arrived at `now`. Unstamped statuses are ignored.
+    pub fn on_status(&mut self, stamp_s: f64, now: Instant) {
+        if stamped(stamp_s) {
+            self.latest = Some((stamp_s, now));
+        }
+    }
+
+    /// The coordinator's time at `now`, if a stamped status was seen.
+    pub fn coordinator_now(&self, now: Instant) -> Option<f64> {
+        self.latest
+            .map(|(s, at)| s + now.saturating_duration_since(at).as_secs_f64())
+    }
+
+    /// Judges a request stamped `stamp_s` that arrived at `now`.
+    pub fn judge(&self, stamp_s: f64, now: Instant) -> Verdict {
+        if !stamped(stamp_s) {
+            return Verdict::Fresh;
+        }
+        match self.coordinator_now(now) {
+            None => Verdict::Unknown,
+            Some(c) if c - stamp_s > MAX_REQUEST_AGE_S => Verdict::Stale { age_s: c - stamp_s },
+            Some(_) => Verdict::Fresh,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    const T: f64 = 1_765_500_000.0;
+
+    #[test]
+    fn replayed_requests_are_stale_live_ones_fresh() {
+        let t0 = Instant::now();
+        let mut c = CoordinatorClock::default();
+        assert_eq!(c.judge(T, t0), Verdict::Unknown);
+        c.on_status(T + 20.0, t0);
+        // The LOAD and START of 20 and 12 s ago, replayed by DDS.
+        assert_eq!(c.judge(T, t0), Verdict::Stale { age_s: 20.0 });
+        assert!(matches!(c.judge(T + 8.0, t0), Verdict::Stale { .. }));
+        // A request published with the status, or a little before or after it.
+        assert_eq!(c.judge(T + 20.0, t0), Verdict::Fresh);
+        assert_eq!(c.judge(T + 18.0, t0), Verdict::Fresh);
+        assert_eq!(c.judge(T + 20.5, t0), Verdict::Fresh);
+        // The clock runs on between statuses (on this host's monotonic clock).
+        let later = t0 + Duration::from_secs(10);
+        assert!((c.coordinator_now(later).unwrap() - (T + 30.0)).abs() < 1e-6);
+        assert!(matches!(c.judge(T + 20.0, later), Verdict::Stale { .. }));
+        assert_eq!(c.judge(T + 29.0, later), Verdict::Fresh);
+    }
+
+    #[test]
+    fn unstamped_requests_and_statuses() {
+        let t0 = Instant::now();
+        let mut c = CoordinatorClock::default();
+        // A request published by hand (zero stamp) is never judged.
+        assert_eq!(c.judge(0.0, t0), Verdict::Fresh);
+        assert_eq!(c.judge(f64::NAN, t0), Verdict::Fresh);
+        c.on_status(0.0, t0);
+        c.on_status(f64::INFINITY, t0);
+        assert_eq!(c.coordinator_now(t0), None);
+        assert_eq!(c.judge(T, t0), Verdict::Unknown);
+    }
+
+    #[test]
+    fn the_latest_status_sets_the_clock_even_if_it_is_behind() {
+        // A new coordinator on a host whose clock is an hour behind takes over.
+        let t0 = Instant::now();
+        let mut c = CoordinatorClock::default();
+        c.on_status(T + 3600.0, t0);
+        c.on_status(T, t0 + Duration::from_secs(1));
+        assert_eq!(
+            c.judge(T + 1.0, t0 + Duration::from_secs(1)),
+            Verdict::Fresh
+        );
+    }
+}
