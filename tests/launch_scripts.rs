@@ -58,6 +58,7 @@ fn scripts() -> Vec<PathBuf> {
         "sim_team.sh",
         "real_team.sh",
         "hosts.sh",
+        "faults.sh",
         "demo.sh",
         "demo_check.sh",
         "soak.sh",
