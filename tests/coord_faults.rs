@@ -32,7 +32,16 @@ async fn headless_run(text: &str, domain: u16) -> (Rig, imc_ros2::ros::coordinat
     let s = r.summary.unwrap();
     dump(&s);
     assert_eq!(r.outcome, Some(s.outcome));
+    every_request_answered(&s);
     (rig, s)
+}
+
+/// The summary of a headless run waits for the last replies (the final STOPs of
+/// an abort included): every request sent has an outcome.
+fn every_request_answered(s: &imc_ros2::ros::coordinator::Summary) {
+    let q = &s.requests;
+    assert!(q.sent > 0);
+    assert_eq!(q.sent, q.succeeded + q.failed, "{q:?}");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -176,6 +185,7 @@ async fn a_bridge_restart_mid_mission_is_survived() {
     let r = h.await.unwrap();
     let s = r.summary.unwrap();
     dump(&s);
+    every_request_answered(&s);
     assert_eq!(s.outcome, Outcome::Done);
     assert!(s.vehicles.iter().all(|v| v.active && v.finished));
     assert!(first(&s, "fault", None).is_none());

@@ -62,6 +62,10 @@ pub(crate) struct Member {
     /// The vehicle reported its current plan completed.
     pub plan_done: bool,
     pub executing_at: Option<Time>,
+    /// Since when the vehicle has reported its plan engine READY/BLOCKED while
+    /// `current` is a plan it has not completed (cleared by every new request
+    /// and by any report of a running plan).
+    pub idle_since: Option<Time>,
     pub master_waits_used: u32,
     pub lagging: bool,
     pub violations: u32,
@@ -103,6 +107,7 @@ impl Member {
             finished: false,
             plan_done: false,
             executing_at: None,
+            idle_since: None,
             master_waits_used: 0,
             lagging: false,
             violations: 0,

@@ -24,10 +24,15 @@
 //!   count for TC1, TC2, progress or completion.
 //! * A master fault aborts the mission (every member gets STOP); a slave fault
 //!   takes that slave out of the team and STOPs it; the mission goes on.
+//! * A member seen not executing the plan it was told to run (READY/BLOCKED, in
+//!   SERVICE, its START acknowledged, not completed) for longer than
+//!   [`PLAN_STOPPED_GRACE`] while the mission runs is a fault (a restarted vehicle
+//!   that lost its plan); a member waiting stopped on purpose has no plan to run.
 //! * A link down for less than `link_timeout` freezes: no new TC1 strategy that
 //!   involves the member starts; longer is a fault.
 
 mod member;
+mod stopped;
 mod supervise;
 mod tc1;
 mod tc2;
@@ -36,6 +41,7 @@ mod update;
 
 use std::collections::VecDeque;
 
+pub use stopped::PLAN_STOPPED_GRACE;
 pub use types::{
     AbortReason, Behaviour, Event, EventKind, Fault, Input, LastOutcome, MemberStatus, OpMode,
     Phase, PlanState, ReplyType, RequestOutcome, Status, Strategy, Time, WaitReason,
@@ -470,6 +476,8 @@ impl Controller {
         self.next_request_id = self.next_request_id.wrapping_add(1).max(1);
         let plan_id = arg.as_ref().map(|a| a.plan_id.clone()).unwrap_or_default();
         if let Some(m) = self.members.get_mut(id) {
+            // A new request starts the stopped-plan clock afresh.
+            m.idle_since = None;
             match op {
                 PlanOp::Start => {
                     let from_wp = match kind {

@@ -2,6 +2,7 @@
 //! infeasibility (method sections 3 and 8).
 
 use super::Controller;
+use super::stopped::{PLAN_STOPPED_GRACE, StoppedView, idle_state, stopped};
 use super::types::{
     AbortReason, Behaviour, EventKind, Fault, Input, LastOutcome, OpMode, Phase, PlanState,
     ReplyType, RequestOutcome, Time,
@@ -89,6 +90,13 @@ fn plan_control_state(
     let Some(m) = c.members.get_mut(member) else {
         return;
     };
+    // Whatever plan id it names (a restarted vehicle names none), an idle plan
+    // engine while a plan is expected starts the stopped-plan clock.
+    if idle_state(state) && m.current.is_some() && !m.plan_done {
+        m.idle_since.get_or_insert(now);
+    } else {
+        m.idle_since = None;
+    }
     let Some(cur) = m.current.as_ref() else {
         return;
     };
@@ -114,6 +122,7 @@ fn plan_control_state(
         return;
     }
     m.plan_done = true;
+    m.idle_since = None;
     match (phase, kind) {
         (Phase::Preparing, CommandKind::Prepare) if !m.arrived => {
             m.arrived = true;
@@ -173,6 +182,15 @@ fn plan_control_reply(
         ReplyType::Success => {
             if rec.outcome == RequestOutcome::Pending {
                 rec.outcome = RequestOutcome::Success;
+            }
+            // The stopped-plan clock counts from the acknowledgement of the
+            // current plan: idle reports from before it are the old plan's.
+            if let Some(m) = c.members.get_mut(member)
+                && m.current
+                    .as_ref()
+                    .is_some_and(|cur| cur.request_id == request_id)
+            {
+                m.idle_since = None;
             }
         }
         ReplyType::Failure => {
@@ -243,6 +261,11 @@ pub(super) fn tick(c: &mut Controller, now: Time) {
         }
         Phase::Running => {
             for id in 0..c.members.len() {
+                if stopped(&stopped_view(c, id), now, PLAN_STOPPED_GRACE) {
+                    fault(c, id, Fault::PlanStopped, now);
+                }
+            }
+            for id in 0..c.members.len() {
                 let m = &c.members[id];
                 if m.join_pending && m.active && m.position.is_some() {
                     c.members[id].join_pending = false;
@@ -252,6 +275,24 @@ pub(super) fn tick(c: &mut Controller, now: Time) {
             }
         }
         _ => {}
+    }
+}
+
+/// The stopped-plan rule's view of member `id`.
+fn stopped_view(c: &Controller, id: MemberId) -> StoppedView {
+    let m = &c.members[id];
+    let start_acknowledged = m
+        .current
+        .as_ref()
+        .is_some_and(|cur| c.request_outcome(cur.request_id) != Some(RequestOutcome::Pending));
+    StoppedView {
+        running: c.phase == Phase::Running,
+        in_mission: m.active && !m.finished,
+        plan_expected: m.current.is_some() && !m.plan_done,
+        start_acknowledged,
+        link_up: m.link_up,
+        op_mode: m.op_mode,
+        idle_since: m.idle_since,
     }
 }
 

@@ -243,6 +243,10 @@ pub enum Fault {
     LinkLost,
     /// A plan request of the running mission failed (or was never acknowledged).
     CommandFailed,
+    /// Seen not executing its plan (READY/BLOCKED in SERVICE, the plan neither
+    /// completed nor stopped on purpose) for longer than
+    /// [`PLAN_STOPPED_GRACE`](super::PLAN_STOPPED_GRACE): e.g. a restarted vehicle.
+    PlanStopped,
 }
 
 /// Why the mission was aborted.

@@ -309,6 +309,7 @@ fn fault_text(f: Fault) -> &'static str {
         Fault::VehicleError => "vehicle in ERROR",
         Fault::LinkLost => "link lost",
         Fault::CommandFailed => "plan request failed",
+        Fault::PlanStopped => "stopped executing its plan (restarted?)",
     }
 }
 

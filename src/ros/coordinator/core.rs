@@ -679,6 +679,14 @@ impl Core {
         members_ok && l.held.is_empty() && l.sent.values().all(|s| s.op != PlanOp::Load)
     }
 
+    /// Requests published or held that have no outcome yet (SUCCESS, FAILURE or
+    /// the bridge's timeout): the headless run waits for these before its summary.
+    pub fn outstanding_requests(&self) -> usize {
+        self.loaded
+            .as_ref()
+            .map_or(0, |l| l.sent.len() + l.held.len())
+    }
+
     /// Events produced since the last call (publish on `/formation/events`).
     pub fn take_events(&mut self) -> Vec<FormationEvent> {
         std::mem::take(&mut self.events)

@@ -102,6 +102,10 @@ impl Default for CoordinatorOptions {
     }
 }
 
+/// Longest wait, after a headless run ended, for the outcome of the last requests
+/// (the final STOPs) before the summary is written anyway.
+const SUMMARY_SETTLE: Duration = Duration::from_secs(2);
+
 /// Result of a run that ended (headless, or on shutdown).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunResult {
@@ -646,20 +650,36 @@ impl Coordinator {
                 }
             }
         }
-        let now = epoch_now();
         let summary_outcome = outcome.unwrap_or(match self.core.phase() {
             Some(Phase::Done) => Outcome::Done,
             Some(Phase::Aborted) => Outcome::Aborted,
             _ => Outcome::Running,
         });
-        let summary = self.core.summary(summary_outcome, now);
-        if outcome.is_some() && self.opts.linger_s > 0.0 {
-            // Keep answering and publishing briefly: the last STOPs and events
-            // must reach the bridges before the participant goes away.
-            let until = tokio::time::Instant::now() + Duration::from_secs_f64(self.opts.linger_s);
+        let mut summary = None;
+        if outcome.is_some() {
+            // Keep answering and publishing: the last STOPs and events must reach
+            // the bridges before the participant goes away (linger), and the
+            // summary waits (bounded) until every request has an outcome, so that
+            // its counts add up (sent = succeeded + failed).
+            let start = tokio::time::Instant::now();
+            let linger_until = start + Duration::from_secs_f64(self.opts.linger_s.max(0.0));
+            let settle_until = start + SUMMARY_SETTLE;
             loop {
+                let t = tokio::time::Instant::now();
+                if summary.is_none() && (self.core.outstanding_requests() == 0 || t >= settle_until)
+                {
+                    summary = Some(self.core.summary(summary_outcome, epoch_now()));
+                }
+                if summary.is_some() && t >= linger_until {
+                    break;
+                }
+                let until = if summary.is_none() {
+                    settle_until
+                } else {
+                    linger_until
+                };
                 tokio::select! {
-                    _ = tokio::time::sleep_until(until) => break,
+                    _ = tokio::time::sleep_until(until) => {}
                     Some(m) = self.inbound.recv() => {
                         let now = epoch_now();
                         self.handle_inbound(m, now);
@@ -669,6 +689,7 @@ impl Coordinator {
                 }
             }
         }
+        let summary = summary.unwrap_or_else(|| self.core.summary(summary_outcome, epoch_now()));
         RunResult { outcome, summary }
     }
 }
