@@ -15,7 +15,7 @@
 //! and `link` (latched), `imc/plan_control_reply` (Reliable depth 50), and
 //! publishes its requests on `/<vehicle>/imc/plan_control` (Reliable depth 50).
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::future::Future;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
@@ -267,6 +267,7 @@ pub struct Coordinator {
     auto: Option<Autostart>,
     seen: std::cell::RefCell<HashMap<String, tokio::time::Instant>>,
     timing: LoopTiming,
+    participant: rustdds::DomainParticipant,
 }
 
 /// How long a bridge's request reader must have been discovered before the
@@ -361,6 +362,7 @@ impl Coordinator {
             auto: None,
             seen: std::cell::RefCell::new(HashMap::new()),
             timing,
+            participant: context.domain_participant(),
         };
         if let Some(text) = c.opts.mission.clone() {
             let now = epoch_now();
@@ -471,12 +473,30 @@ impl Coordinator {
     /// The bridge of `vehicle` listens: its `imc/plan_control` reader has been
     /// discovered for at least [`LISTEN_SETTLE`] (a reader is announced before
     /// the reliable match completes; a request published in between is lost).
+    /// DDS names of the topics that have a discovered reader, from one scan of
+    /// the discovery database. (`Node::subscription_count` copies the whole
+    /// database on every call; called once per member and tick it made the
+    /// tick of a 50-vehicle team take ~15 ms.)
+    fn read_topics(participant: &rustdds::DomainParticipant) -> HashSet<String> {
+        participant
+            .discovered_readers()
+            .into_iter()
+            .map(|r| r.subscription_topic_data.topic_name)
+            .collect()
+    }
+
+    /// The bridge of `vehicle` reads its request topic, and has for
+    /// [`LISTEN_SETTLE`]. `topics`: see [`Self::read_topics`], taken at most
+    /// once per call site.
     fn listening(
-        node: &Node,
+        topics: &std::cell::OnceCell<HashSet<String>>,
+        participant: &rustdds::DomainParticipant,
         seen: &std::cell::RefCell<HashMap<String, tokio::time::Instant>>,
         vehicle: &str,
     ) -> bool {
-        let present = node.subscription_count(&format!("/{vehicle}/imc/plan_control")) > 0;
+        let present = topics
+            .get_or_init(|| Self::read_topics(participant))
+            .contains(&format!("rt/{vehicle}/imc/plan_control"));
         let mut seen = seen.borrow_mut();
         if !present {
             seen.remove(vehicle);
@@ -490,11 +510,11 @@ impl Coordinator {
     /// Publishes what the core produced: requests whose bridge listens, events,
     /// and the operator log lines.
     fn flush(&mut self, now: f64) {
-        let node = &self.node;
-        let seen = &self.seen;
+        let (participant, seen) = (&self.participant, &self.seen);
+        let topics = std::cell::OnceCell::new();
         for r in self
             .core
-            .poll_requests(now, |v| Self::listening(node, seen, v))
+            .poll_requests(now, |v| Self::listening(&topics, participant, seen, v))
         {
             info!(
                 "-> {}: request {} {} {}",
@@ -604,11 +624,11 @@ impl Coordinator {
         if let Some(auto) = self.auto.as_mut()
             && let Some(phase) = self.core.phase()
         {
-            let node = &self.node;
-            let seen = &self.seen;
+            let (participant, seen) = (&self.participant, &self.seen);
+            let topics = std::cell::OnceCell::new();
             let ready = self
                 .core
-                .team_ready(now, |v| Self::listening(node, seen, v));
+                .team_ready(now, |v| Self::listening(&topics, participant, seen, v));
             match auto.poll(now, phase, ready) {
                 AutoAction::Wait => {}
                 AutoAction::Prepare => {
