@@ -157,6 +157,28 @@ fn established_to(port: u16) -> bool {
     })
 }
 
+/// Kills the script and what it started if the test fails half-way (a panic
+/// must not leave simulators and bridges running behind it).
+struct KillOnDrop {
+    script: std::process::Child,
+    pids_file: PathBuf,
+}
+
+impl Drop for KillOnDrop {
+    fn drop(&mut self) {
+        // Only on failure: after a clean stop the pids are gone (and may be reused).
+        if !std::thread::panicking() {
+            return;
+        }
+        let pids = std::fs::read_to_string(&self.pids_file).unwrap_or_default();
+        for pid in pids.lines().filter_map(|l| l.split_whitespace().nth(1)) {
+            let _ = Command::new("kill").args(["-KILL", pid]).status();
+        }
+        let _ = self.script.kill();
+        let _ = self.script.wait();
+    }
+}
+
 fn alive(pid: &str) -> bool {
     Command::new("kill")
         .args(["-0", pid])
@@ -191,7 +213,7 @@ fn sim_team_sh_starts_a_team_and_stops_it_on_ctrl_c() {
     std::fs::write(&vehicles_file, vehicles).unwrap();
     let bin_dir = Path::new(env!("CARGO_BIN_EXE_lauv_sim")).parent().unwrap();
     assert!(bin_dir.join("imc_bridge").exists());
-    let mut child = Command::new(root().join("launch_scripts/sim_team.sh"))
+    let child = Command::new(root().join("launch_scripts/sim_team.sh"))
         .args(["--no-build", "--team"])
         .arg(&team_file)
         .arg("--vehicles")
@@ -205,10 +227,16 @@ fn sim_team_sh_starts_a_team_and_stops_it_on_ctrl_c() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
+    let mut guard = KillOnDrop {
+        script: child,
+        pids_file: logs.join("pids"),
+    };
+    let child = &mut guard.script;
 
     // Both bridges connect to their simulated vehicle (a TCP connection to
-    // each sim port is established).
-    let deadline = Instant::now() + Duration::from_secs(30);
+    // each sim port is established). Generous: a loaded machine right after a
+    // build starts debug binaries slowly, and the bridges back off between tries.
+    let deadline = Instant::now() + Duration::from_secs(90);
     loop {
         if ports.iter().all(|p| established_to(*p)) {
             break;
@@ -239,14 +267,13 @@ fn sim_team_sh_starts_a_team_and_stops_it_on_ctrl_c() {
         .args(["-INT", &child.id().to_string()])
         .status()
         .unwrap();
-    let deadline = Instant::now() + Duration::from_secs(20);
+    let deadline = Instant::now() + Duration::from_secs(30);
     let status = loop {
         if let Some(s) = child.try_wait().unwrap() {
             break s;
         }
         if Instant::now() > deadline {
-            child.kill().unwrap();
-            panic!("sim_team.sh did not stop within 20 s of SIGINT");
+            panic!("sim_team.sh did not stop within 30 s of SIGINT");
         }
         std::thread::sleep(Duration::from_millis(100));
     };
