@@ -39,6 +39,7 @@ use imc_ros2::ros::bridge::BridgeNode;
 use imc_ros2::ros::bridge::config::{BridgeDefaults, VehicleConfig};
 use imc_ros2::ros::msg::EstimatedState;
 use imc_ros2::ros::participant::{DdsSettings, create_context};
+use imc_ros2::ros::soak::{ProcReading, load_average, percentile, read_proc};
 use imc_ros2::ros::{RosType, qos};
 use ros2_client::{Name, NodeName, NodeOptions};
 
@@ -49,32 +50,18 @@ fn epoch_now() -> f64 {
         .as_secs_f64()
 }
 
-/// utime + stime of a process, seconds (USER_HZ = 100 on Linux).
+/// utime + stime of a process, seconds (USER_HZ = 100 on Linux); 0 if it is gone.
 fn cpu_seconds(pid: &str) -> f64 {
-    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
-    let after = stat.rsplit(')').next().unwrap_or("");
-    let f: Vec<&str> = after.split_whitespace().collect();
-    let get = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    (get(11) + get(12)) / 100.0
+    proc_reading(pid).map_or(0.0, |r| r.cpu_ticks as f64 / 100.0)
 }
 
-/// VmRSS of a process, MiB.
+/// VmRSS of a process, MiB; 0 if it is gone.
 fn rss_mib(pid: &str) -> f64 {
-    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
-    status
-        .lines()
-        .find(|l| l.starts_with("VmRSS:"))
-        .and_then(|l| l.split_whitespace().nth(1))
-        .and_then(|v| v.parse::<f64>().ok())
-        .map_or(0.0, |kib| kib / 1024.0)
+    proc_reading(pid).map_or(0.0, |r| r.rss_kib as f64 / 1024.0)
 }
 
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let i = ((sorted.len() - 1) as f64 * p).round() as usize;
-    sorted[i.min(sorted.len() - 1)]
+fn proc_reading(pid: &str) -> Option<ProcReading> {
+    read_proc(pid.parse().ok()?)
 }
 
 /// p50, p99 of `n` loopback TCP round trips of 100 bytes, seconds.
@@ -313,15 +300,6 @@ fn run_team(rt: &tokio::runtime::Runtime, n: usize, domain: u16, window: Duratio
         rss_sim,
         paced,
     }
-}
-
-fn load_average() -> String {
-    std::fs::read_to_string("/proc/loadavg")
-        .unwrap_or_default()
-        .split_whitespace()
-        .take(3)
-        .collect::<Vec<_>>()
-        .join(" ")
 }
 
 fn main() {

@@ -28,7 +28,7 @@ use imc_ros2::ros::msg::{EstimatedState, FormationStatus};
 use imc_ros2::ros::participant::{DdsSettings, RosEnv, create_context};
 use imc_ros2::ros::soak::{
     FIRST_SIM_ID, LatencyStats, ProcReading, bridge_team_yaml, count_estimated_states,
-    mission_yaml, read_proc, ros_name, sim_team_yaml,
+    load_average, mission_yaml, read_proc, ros_name, sim_team_yaml,
 };
 use imc_ros2::ros::{RosType, qos};
 use ros2_client::{Name, NodeName, NodeOptions};
@@ -117,15 +117,6 @@ fn epoch_now() -> f64 {
     std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0.0, |d| d.as_secs_f64())
-}
-
-fn load_average() -> String {
-    std::fs::read_to_string("/proc/loadavg")
-        .unwrap_or_default()
-        .split_whitespace()
-        .take(3)
-        .collect::<Vec<_>>()
-        .join(" ")
 }
 
 #[derive(Debug, Serialize, Deserialize)]

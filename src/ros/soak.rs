@@ -241,6 +241,17 @@ pub fn read_proc(pid: u32) -> Option<ProcReading> {
     parse_proc(&stat, &status)
 }
 
+/// The machine's load average (1, 5, 15 min) as `/proc/loadavg` gives it;
+/// empty when it cannot be read. Printed beside every figure: the machines are shared.
+pub fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .unwrap_or_default()
+        .split_whitespace()
+        .take(3)
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 /// EstimatedStates per IMC source address in a log whose IMC timestamp lies
 /// in `[from, to)` (epoch s): what the simulator that wrote the log sent then.
 pub fn count_estimated_states(
