@@ -31,6 +31,18 @@ cargo build -q "${BINS[@]}"
 
 # Loopback only, and a domain of our own so parallel runs do not meet.
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-$((100 + RANDOM % 100))}
+# The domain is leased like the Rust tests' (tests/dds_domain/mod.rs): an exclusive
+# flock on $TMPDIR/imc_ros2-dds-domains/<id>.lock, held by fd 9 until this script (and
+# the python it execs, which inherits fd 9) ends.
+if [ -z "${ROS_DOMAIN_ID:-}" ]; then
+  LOCK_DIR="${TMPDIR:-/tmp}/imc_ros2-dds-domains"
+  mkdir -p "$LOCK_DIR"
+  for id in $(seq 100 199 | shuf 2>/dev/null || seq 100 199); do
+    exec 9>"$LOCK_DIR/$id.lock"
+    if flock -n 9; then export ROS_DOMAIN_ID=$id; break; fi
+    exec 9>&-
+  done
+  [ -n "${ROS_DOMAIN_ID:-}" ] || { echo "test_rclpy.sh: every DDS domain 100-199 is leased" >&2; exit 1; }
+fi
 echo "== rclpy suite (ROS_DOMAIN_ID=$ROS_DOMAIN_ID, loopback only)"
 exec "$VENV/bin/python" tests/python/run.py "$@"

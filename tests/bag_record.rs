@@ -4,6 +4,7 @@
 //! available, passes tests/python/check_bag.py).
 #![allow(clippy::unwrap_used)]
 
+mod dds_domain;
 mod bag_common;
 
 use std::time::Duration;
@@ -20,7 +21,7 @@ use ros2_client::{Name, NodeName, NodeOptions};
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn records_a_live_topic_and_a_latched_one() {
     // A domain of its own, so parallel test runs do not hear each other.
-    let domain = 120 + u16::try_from(std::process::id() % 100).unwrap();
+    let domain = dds_domain::lease();
     let settings = DdsSettings::localhost(domain);
     let pub_ctx = create_context(settings).unwrap();
     let mut node = pub_ctx

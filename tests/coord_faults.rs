@@ -5,6 +5,7 @@
 //! mid-mission is survived.
 #![allow(clippy::unwrap_used)]
 
+mod dds_domain;
 mod coord_support;
 
 use std::time::Duration;
@@ -47,7 +48,7 @@ fn every_request_answered(s: &imc_ros2::ros::coordinator::Summary) {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn master_error_aborts_the_team() {
     let text = mission_with("  - { at_s: 5.0, vehicle: lauv_1, fault: { kind: error } }\n");
-    let (rig, s) = headless_run(&text, 151).await;
+    let (rig, s) = headless_run(&text, dds_domain::lease()).await;
     assert_eq!(s.outcome, Outcome::Aborted);
     assert!(!s.success);
     let fault = first(&s, "fault", Some("lauv_1")).unwrap();
@@ -69,7 +70,7 @@ async fn master_error_aborts_the_team() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn slave_error_drops_the_slave_and_the_mission_completes() {
     let text = mission_with("  - { at_s: 5.0, vehicle: lauv_2, fault: { kind: error } }\n");
-    let (_rig, s) = headless_run(&text, 152).await;
+    let (_rig, s) = headless_run(&text, dds_domain::lease()).await;
     assert_eq!(s.outcome, Outcome::Done);
     assert!(s.success);
     assert!(first(&s, "fault", Some("lauv_2")).is_some());
@@ -97,9 +98,10 @@ async fn killing_the_coordinator_mid_mission_parks_every_vehicle() {
     let text = mission_text("scenarios/master_catches_up.yaml");
     let file = parse_mission_file(&text).unwrap();
     let watchdog = 3.0;
-    let rig = start_team(&file, 153, watchdog).await;
+    let domain = dds_domain::lease();
+    let rig = start_team(&file, domain, watchdog).await;
     let events = rig.events();
-    let (h, stop) = spawn_coordinator(153, headless(&text, 200.0));
+    let (h, stop) = spawn_coordinator(domain, headless(&text, 200.0));
     // Wait for the mission to run, then some more.
     let deadline = tokio::time::Instant::now() + Duration::from_secs(60);
     loop {
@@ -148,9 +150,10 @@ async fn a_bridge_restart_mid_mission_is_survived() {
         .try_init();
     let text = mission_text("scenarios/master_catches_up.yaml");
     let file = parse_mission_file(&text).unwrap();
-    let mut rig = start_team(&file, 154, 5.0).await;
+    let domain = dds_domain::lease();
+    let mut rig = start_team(&file, domain, 5.0).await;
     let events = rig.events();
-    let (h, _stop) = spawn_coordinator(154, headless(&text, 200.0));
+    let (h, _stop) = spawn_coordinator(domain, headless(&text, 200.0));
     let deadline = tokio::time::Instant::now() + Duration::from_secs(60);
     while !events
         .lock()

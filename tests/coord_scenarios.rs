@@ -4,6 +4,7 @@
 //! strategies the method expects and the summary's figures.
 #![allow(clippy::unwrap_used)]
 
+mod dds_domain;
 mod coord_support;
 
 use coord_support::*;
@@ -23,7 +24,7 @@ async fn run(name: &str, domain: u16, limit: f64) -> imc_ros2::ros::coordinator:
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn slave_b_falls_behind_master_and_a_wait_then_b_is_left_behind() {
-    let s = run("slave_b_falls_behind", 141, 240.0).await;
+    let s = run("slave_b_falls_behind", dds_domain::lease(), 240.0).await;
     assert_eq!(s.outcome, Outcome::Done);
     assert!(s.success);
     let violated = first(&s, "tc1_violated", Some("lauv_3")).unwrap();
@@ -59,7 +60,7 @@ async fn slave_b_falls_behind_master_and_a_wait_then_b_is_left_behind() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn master_falls_behind_the_slave_waits_cs2() {
-    let s = run("master_falls_behind", 142, 240.0).await;
+    let s = run("master_falls_behind", dds_domain::lease(), 240.0).await;
     assert_eq!(s.outcome, Outcome::Done);
     let running = s.phase_times["running"];
     let violated = first(&s, "tc1_violated", Some("lauv_2")).unwrap();
@@ -81,7 +82,7 @@ async fn master_falls_behind_the_slave_waits_cs2() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn slave_catches_up_the_slave_waits_cs3() {
-    let s = run("slave_catches_up", 143, 240.0).await;
+    let s = run("slave_catches_up", dds_domain::lease(), 240.0).await;
     assert_eq!(s.outcome, Outcome::Done);
     let running = s.phase_times["running"];
     let violated = first(&s, "tc1_violated", Some("lauv_2")).unwrap();
@@ -97,7 +98,7 @@ async fn slave_catches_up_the_slave_waits_cs3() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn master_catches_up_formation_holds() {
-    let s = run("master_catches_up", 144, 240.0).await;
+    let s = run("master_catches_up", dds_domain::lease(), 240.0).await;
     assert_eq!(s.outcome, Outcome::Done);
     // Path deviations may name CS3/CS4 early on; nothing else fires.
     let ks = kinds(&s);

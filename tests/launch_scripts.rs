@@ -3,6 +3,8 @@
 //! file compiles, soak.sh explains itself and refuses bad arguments, and
 //! sim_team.sh starts a team (on free loopback ports) whose bridges connect,
 //! then stops it cleanly on Ctrl-C (SIGINT).
+
+mod dds_domain;
 #![allow(clippy::unwrap_used)]
 
 use std::path::{Path, PathBuf};
@@ -221,7 +223,7 @@ fn sim_team_sh_starts_a_team_and_stops_it_on_ctrl_c() {
         .arg("--log-dir")
         .arg(&logs)
         .env("IMC_ROS2_BIN", bin_dir)
-        .env("ROS_DOMAIN_ID", "97")
+        .env("ROS_DOMAIN_ID", dds_domain::lease().to_string())
         .env_remove("ROS_AUTOMATIC_DISCOVERY_RANGE")
         .stdout(Stdio::null())
         .stderr(Stdio::null())

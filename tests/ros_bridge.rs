@@ -4,6 +4,7 @@
 //! link loss shows on `link` and `/diagnostics`, the coordinator watchdog parks.
 #![allow(clippy::unwrap_used)]
 
+mod dds_domain;
 mod ros_common;
 
 use std::time::Duration;

@@ -2,6 +2,7 @@
 //! status and event reach the view's state and show in the rendered frame.
 #![allow(clippy::unwrap_used)]
 
+mod dds_domain;
 mod ros_common;
 
 use std::time::{Duration, Instant};
@@ -14,8 +15,8 @@ use ros_common::Peer;
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn the_view_shows_a_fake_coordinators_status_and_events() {
-    // A domain of its own (the bridge tests use 120-219).
-    let domain = 60 + (std::process::id() % 40) as u16;
+    // A domain of its own, leased.
+    let domain = dds_domain::lease();
     let mut peer = Peer::new(domain);
     let status_pub = peer.publisher::<FormationStatus>("/formation/status", qos::telemetry());
     let event_pub = peer.publisher::<FormationEvent>("/formation/events", qos::commands());

@@ -26,12 +26,9 @@ pub const BRIDGE_ID: u16 = 0x4001;
 /// Start position of the simulator (APDL, Porto).
 pub const START: (f64, f64) = (41.185, -8.706);
 
-/// A ROS domain of this test alone (tests of one binary run in parallel; other
-/// test binaries and the rclpy suite use other ranges).
+/// A ROS domain of this test alone: leased, so no other test of any checkout meets it.
 pub fn domain() -> u16 {
-    static NEXT: AtomicU16 = AtomicU16::new(0);
-    let base = 120 + (std::process::id() % 20) as u16 * 5;
-    base + NEXT.fetch_add(1, Ordering::SeqCst) % 5
+    crate::dds_domain::lease()
 }
 
 /// Starts a simulator on 127.0.0.1 with free ports and no UDP/announces.
