@@ -4,8 +4,8 @@
 //! available, passes tests/python/check_bag.py).
 #![allow(clippy::unwrap_used)]
 
-mod dds_domain;
 mod bag_common;
+mod dds_domain;
 
 use std::time::Duration;
 

@@ -5,8 +5,8 @@
 //! mid-mission is survived.
 #![allow(clippy::unwrap_used)]
 
-mod dds_domain;
 mod coord_support;
+mod dds_domain;
 
 use std::time::Duration;
 

@@ -4,8 +4,8 @@
 //! strategies the method expects and the summary's figures.
 #![allow(clippy::unwrap_used)]
 
-mod dds_domain;
 mod coord_support;
+mod dds_domain;
 
 use coord_support::*;
 use imc_ros2::ros::coordinator::Outcome;

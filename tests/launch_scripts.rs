@@ -4,8 +4,9 @@
 //! sim_team.sh starts a team (on free loopback ports) whose bridges connect,
 //! then stops it cleanly on Ctrl-C (SIGINT).
 
-mod dds_domain;
 #![allow(clippy::unwrap_used)]
+
+mod dds_domain;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

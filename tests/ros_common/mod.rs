@@ -3,7 +3,6 @@
 //! ROS peer on its own loopback-only DDS participant.
 #![allow(clippy::unwrap_used, dead_code)]
 
-use std::sync::atomic::{AtomicU16, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
