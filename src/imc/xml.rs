@@ -94,6 +94,29 @@ pub enum XmlError {
         /// The duplicated value.
         value: String,
     },
+    /// A `<value>` whose id does not fit the integer type of the field using it
+    /// (a negative id on an unsigned field, 300 on a `uint8_t`, any value on a
+    /// non-integer field).
+    #[error(
+        "<value abbrev={abbrev:?}> near byte {position}: id {value} does not fit \
+         {imc_type} (message {message}, field {field}{def})"
+    )]
+    ValueOutOfRange {
+        /// The value's abbrev.
+        abbrev: String,
+        /// The value, as parsed.
+        value: i64,
+        /// The type of the field using it.
+        imc_type: ImcType,
+        /// Message name.
+        message: String,
+        /// Field name.
+        field: String,
+        /// `, enum-def X` / `, bitfield-def X` when the value comes from a definition.
+        def: String,
+        /// Byte offset of the `<value>` element.
+        position: u64,
+    },
     /// The root element is not `<messages>`.
     #[error("not an IMC.xml: root element is not <messages>")]
     NotImcXml,
@@ -102,8 +125,10 @@ pub enum XmlError {
 /// One named value of an enumeration or one bit (mask) of a bitfield.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct NamedValue {
-    /// Numeric value (enumerations) or mask (bitfields).
-    pub value: u64,
+    /// Numeric value (enumerations; negative ones occur on signed fields, e.g.
+    /// `-1` for "unknown") or mask (bitfields). `i64` holds every IMC integer
+    /// type (the widest are `uint32_t` and `int64_t`).
+    pub value: i64,
     /// Short name (`abbrev`), the name used in JSON, e.g. `BOOT`.
     pub abbrev: String,
 }
@@ -269,11 +294,14 @@ impl Definitions {
 }
 
 fn named(values: &[(u64, &str)]) -> Arc<[NamedValue]> {
+    // Compiled values are masks/ids of at most 32 bits, so none is dropped.
     values
         .iter()
-        .map(|&(value, abbrev)| NamedValue {
-            value,
-            abbrev: abbrev.to_owned(),
+        .filter_map(|&(value, abbrev)| {
+            Some(NamedValue {
+                value: i64::try_from(value).ok()?,
+                abbrev: abbrev.to_owned(),
+            })
         })
         .collect()
 }

@@ -82,17 +82,20 @@ pub enum Command {
 /// Where definitions for messages without a compiled definition come from.
 #[derive(Debug, Clone, Args)]
 pub struct XmlArgs {
-    /// IMC.xml (or IMC.xml.gz) used to decode messages that have no compiled
-    /// definition. `auto` uses IMC.xml.gz or IMC.xml next to the input file if
-    /// there is one (DUNE writes it into every log folder), and nothing otherwise.
-    #[arg(long, value_name = "PATH|auto")]
+    /// IMC.xml (or IMC.xml.gz) used to decode messages that have no built-in
+    /// definition. `auto` uses IMC.xml.gz or IMC.xml in the input's log folder
+    /// if there is one (DUNE writes it into every log folder), and nothing
+    /// otherwise; `none` uses no IMC.xml. Default for `decode` and `stats`:
+    /// `auto` (said on standard error when a file is used); for the others: none.
+    #[arg(long, value_name = "PATH|auto|none")]
     pub imc_xml: Option<String>,
 }
 
 /// `decode` options.
 #[derive(Debug, Args)]
 pub struct DecodeArgs {
-    /// Input: raw IMC frames, Data.lsf or Data.lsf.gz; `-` for standard input.
+    /// Input: raw IMC frames, Data.lsf or Data.lsf.gz, a DUNE log folder
+    /// (its Data.lsf.gz or Data.lsf); `-` for standard input.
     #[arg(default_value = "-")]
     pub file: String,
     /// Print one human-readable line per packet instead of JSON: UTC time,
@@ -160,7 +163,7 @@ pub struct DumpArgs {
 /// `stats` options.
 #[derive(Debug, Args)]
 pub struct StatsArgs {
-    /// Log or raw frame stream; `-` for standard input.
+    /// Log, DUNE log folder or raw frame stream; `-` for standard input.
     pub file: String,
     /// Names for message ids without a compiled definition.
     #[command(flatten)]

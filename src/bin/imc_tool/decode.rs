@@ -6,12 +6,17 @@ use imc_ros2::imc::json::Catalogue;
 
 use crate::args::DecodeArgs;
 use crate::frames::FrameSink;
-use crate::input::{load_xml, open_frames};
+use crate::input::{XmlDefault, load_xml, open_frames};
 use crate::output::Output;
 
 /// Runs the subcommand.
 pub fn run(args: &DecodeArgs) -> anyhow::Result<ExitCode> {
-    let xml = load_xml(&args.xml, Some(&args.file), args.quiet)?;
+    let xml = load_xml(
+        &args.xml,
+        Some(&args.file),
+        args.quiet,
+        XmlDefault::LogFolder,
+    )?;
     let mut reader = open_frames(&args.file)?;
     let mut sink = FrameSink::new(Catalogue::new(xml), args.summary, Output::stdout(), None);
     let read = reader.for_each_frame(|frame| sink.handle(frame));

@@ -13,7 +13,7 @@ use tokio::sync::broadcast::error::RecvError;
 
 use crate::args::DumpArgs;
 use crate::frames::FrameSink;
-use crate::input::load_xml;
+use crate::input::{XmlDefault, load_xml};
 use crate::output::Output;
 
 /// Runs the subcommand.
@@ -33,7 +33,7 @@ pub fn run(args: &DumpArgs) -> anyhow::Result<ExitCode> {
         Some(s) => bail!("--duration {s}: expected a non-negative number of seconds"),
         None => None,
     };
-    let xml = load_xml(&args.xml, None, args.quiet)?;
+    let xml = load_xml(&args.xml, None, args.quiet, XmlDefault::Nothing)?;
     let sink = FrameSink::new(
         Catalogue::new(xml),
         args.summary,

@@ -8,7 +8,7 @@ use imc_ros2::imc::json::Catalogue;
 use imc_ros2::imc::lsf::{Compression, LsfWriter, decompressing_reader};
 
 use crate::args::EncodeArgs;
-use crate::input::{is_stdin, load_xml};
+use crate::input::{XmlDefault, is_stdin, load_xml};
 
 /// Longest JSON line accepted (a 65 KB payload of small nested messages is
 /// far below this), so a file without newlines cannot exhaust memory.
@@ -16,7 +16,12 @@ const MAX_LINE: u64 = 16 * 1024 * 1024;
 
 /// Runs the subcommand.
 pub fn run(args: &EncodeArgs) -> anyhow::Result<ExitCode> {
-    let catalogue = Catalogue::new(load_xml(&args.xml, Some(&args.file), false)?);
+    let catalogue = Catalogue::new(load_xml(
+        &args.xml,
+        Some(&args.file),
+        false,
+        XmlDefault::Nothing,
+    )?);
     let input: Box<dyn Read> = if is_stdin(&args.file) {
         decompressing_reader(io::stdin())?
     } else {

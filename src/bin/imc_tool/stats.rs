@@ -8,7 +8,7 @@ use imc_ros2::imc::DecoderStats;
 use imc_ros2::imc::json::{Catalogue, utc_time};
 
 use crate::args::StatsArgs;
-use crate::input::{load_xml, open_frames};
+use crate::input::{XmlDefault, load_xml, open_frames};
 
 /// Figures of one message id.
 #[derive(Debug, Clone, Copy)]
@@ -105,7 +105,12 @@ impl LogStats {
 
 /// Runs the subcommand.
 pub fn run(args: &StatsArgs) -> anyhow::Result<ExitCode> {
-    let catalogue = Catalogue::new(load_xml(&args.xml, Some(&args.file), false)?);
+    let catalogue = Catalogue::new(load_xml(
+        &args.xml,
+        Some(&args.file),
+        false,
+        XmlDefault::LogFolder,
+    )?);
     let mut reader = open_frames(&args.file)?;
     let mut stats = LogStats::default();
     let read = reader.for_each_frame(|frame| {

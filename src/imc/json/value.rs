@@ -174,7 +174,7 @@ struct ValueJson<'a> {
 impl Serialize for ValueJson<'_> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         if let (Some(FieldKind::Enum(values)), Some(n)) = (self.kind, self.value.as_i128())
-            && let Some(named) = u64::try_from(n)
+            && let Some(named) = i64::try_from(n)
                 .ok()
                 .and_then(|n| values.iter().find(|v| v.value == n))
         {
