@@ -2,9 +2,11 @@
 //! invalid field is a clear error naming it.
 #![allow(clippy::unwrap_used)]
 
+use imc_ros2::formation::controller::Controller;
 use imc_ros2::formation::mission::{Epsilon, Method, Mission, ProgressSource};
 use imc_ros2::formation::plan::plan_team;
 use imc_ros2::formation::{FormationError, Invalid};
+use imc_ros2::ros::coordinator::parse_mission_file;
 
 fn missions_dir() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/missions")
@@ -183,6 +185,41 @@ fn validation_names_each_invalid_field() {
     );
     expect_field(|m| m.speed_limits.min = 0.0, "speed_limits.min");
     expect_field(|m| m.name = "".into(), "name");
+    expect_field(|m| m.name = "-lead".into(), "name");
+    expect_field(|m| m.name = "a/b".into(), "name");
+    expect_field(|m| m.name = "a b".into(), "name");
+    expect_field(|m| m.name = "x".repeat(65), "name");
+    // Vehicle names become ROS namespaces: no '-' or '.' there.
+    expect_field(|m| m.team[1].name = "lauv-2".into(), "team[1].name");
+}
+
+#[test]
+fn mission_names_take_what_imc_plan_ids_take() {
+    use imc_ros2::formation::request::mission_plan_id;
+    for name in ["thesis-2018-U", "survey.v2", "2018_run", "a", "A-b.c_d"] {
+        let mut m = load("slave_b_falls_behind.yaml");
+        m.name = name.into();
+        m.validate()
+            .unwrap_or_else(|e| panic!("{name:?} refused: {e}"));
+        // The coordinator's file check (ROS names of the members) passes too,
+        // and the controller's LOADs carry `<mission>_<vehicle>` plan ids.
+        let file = format!("{}\n", serde_yaml::to_string(&m).unwrap());
+        parse_mission_file(&file).unwrap_or_else(|e| panic!("{name:?}: {e:?}"));
+        let vehicles: Vec<String> = m.team.iter().map(|v| v.name.clone()).collect();
+        let mut controller = Controller::new(m, 0.0).unwrap();
+        let mut ids = Vec::new();
+        while let Some(command) = controller.poll_command() {
+            ids.push(command.plan_id);
+        }
+        assert_eq!(ids.len(), vehicles.len(), "{ids:?}");
+        for v in &vehicles {
+            assert!(ids.contains(&mission_plan_id(name, v)), "{ids:?}");
+        }
+    }
+    let mut m = load("slave_b_falls_behind.yaml");
+    m.name = "thesis 2018".into();
+    let text = m.validate().unwrap_err().to_string();
+    assert!(text.contains("' '") && text.contains("'-'"), "{text}");
 }
 
 #[test]

@@ -6,11 +6,12 @@ use std::process::ExitCode;
 
 use anyhow::Context as _;
 use clap::Parser;
+use imc_ros2::cli::{DdsArgs, init_logging};
 use imc_ros2::ros::coordinator::{
     AutostartOptions, Coordinator, CoordinatorOptions, CoreOptions, Outcome, SimulatedTeam,
     parse_mission_file,
 };
-use imc_ros2::ros::participant::{DdsSettings, RosEnv, create_context};
+use imc_ros2::ros::participant::create_context;
 
 /// Runs the cooperative formation method over the team's `imc_bridge` nodes.
 ///
@@ -27,8 +28,9 @@ use imc_ros2::ros::participant::{DdsSettings, RosEnv, create_context};
 ///   formation_coordinator --simulate --localhost --autostart --summary s.json \
 ///     --mission config/missions/scenarios/slave_b_falls_behind.yaml
 ///
-/// Environment: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (or
-/// --localhost) keeps DDS on loopback, RUST_LOG (default info) filters the logs.
+/// Environment: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST or
+/// ROS_LOCALHOST_ONLY=1 (or --localhost) keeps DDS on loopback, RUST_LOG (default
+/// info; rustdds and ros2_client stay at warn unless named) filters the logs.
 #[derive(Debug, Parser)]
 #[command(name = "formation_coordinator", version, verbatim_doc_comment)]
 struct Args {
@@ -59,12 +61,9 @@ struct Args {
     /// A member whose telemetry is older than this counts as link down, s.
     #[arg(long, value_name = "S", default_value_t = 3.0)]
     telemetry_timeout: f64,
-    /// ROS domain id (overrides ROS_DOMAIN_ID).
-    #[arg(long, value_name = "N")]
-    domain_id: Option<u16>,
-    /// Keep DDS on loopback (as ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).
-    #[arg(long)]
-    localhost: bool,
+    /// DDS domain and discovery range (shared by every executable).
+    #[command(flatten)]
+    dds: DdsArgs,
     /// Also run the team in this process: one lauv_sim and one imc_bridge per
     /// member of --mission, each vehicle starting at its lead-in point; the
     /// mission file's `faults:` are applied to the sims after START.
@@ -134,7 +133,7 @@ async fn run(args: Args) -> anyhow::Result<ExitCode> {
         autostart,
         ..CoordinatorOptions::default()
     };
-    let settings = DdsSettings::resolve(&RosEnv::from_process(), args.domain_id, args.localhost)?;
+    let settings = args.dds.settings(None, false)?;
     // The simulated team gets its own participant (as separate processes would).
     let team = match (&opts.mission, args.simulate) {
         (Some(text), true) => {
@@ -177,12 +176,7 @@ const DEFAULT_LOG: &str = "info,rustdds=off,ros2_client=error";
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(DEFAULT_LOG)),
-        )
-        .init();
+    init_logging(DEFAULT_LOG);
     let rt = match tokio::runtime::Runtime::new() {
         Ok(rt) => rt,
         Err(e) => {

@@ -13,8 +13,9 @@ use clap::{Parser, Subcommand};
 use imc_ros2::bag::record::{Progress, RecordOptions, record};
 use imc_ros2::bag::topics::{Selection, absolute_topic};
 use imc_ros2::bag::{BagReader, SchemaRegistry};
+use imc_ros2::cli::{DdsArgs, init_logging};
 use imc_ros2::plot;
-use imc_ros2::ros::participant::{DdsSettings, RosEnv, create_context};
+use imc_ros2::ros::participant::create_context;
 
 /// rosbag2 (MCAP) bags of an imc_ros2 run: record a live ROS 2 graph, plot a run.
 #[derive(Debug, Parser)]
@@ -41,7 +42,7 @@ enum Command {
     /// Record topics of a live ROS 2 graph into a rosbag2 bag (MCAP storage),
     /// readable by `ros2 bag info/play`. Stops on Ctrl-C or after --duration,
     /// finishing the file (index, summary) and metadata.yaml. Honours
-    /// ROS_DOMAIN_ID and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST.
+    /// ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and ROS_LOCALHOST_ONLY=1.
     Record {
         /// Bag folder to create (must not exist).
         #[arg(short, long)]
@@ -60,12 +61,9 @@ enum Command {
         /// Stop after this many seconds.
         #[arg(short, long, value_name = "SECONDS")]
         duration: Option<f64>,
-        /// Keep DDS on loopback (as ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).
-        #[arg(long)]
-        localhost: bool,
-        /// ROS domain id (default: ROS_DOMAIN_ID, else 0).
-        #[arg(long)]
-        domain_id: Option<u16>,
+        /// DDS domain and discovery range (shared by every executable).
+        #[command(flatten)]
+        dds: DdsArgs,
     },
     /// Print a bag's topics, types and message counts.
     Info {
@@ -93,8 +91,7 @@ fn run_record(
     topics: Vec<String>,
     all: bool,
     duration: Option<f64>,
-    localhost: bool,
-    domain_id: Option<u16>,
+    dds: DdsArgs,
 ) -> anyhow::Result<()> {
     let duration = match duration {
         Some(s) if s.is_finite() && s > 0.0 && s < 1e9 => {
@@ -108,7 +105,7 @@ fn run_record(
     } else {
         Selection::Topics(topics.iter().map(|t| absolute_topic(t)).collect())
     };
-    let settings = DdsSettings::resolve(&RosEnv::from_process(), domain_id, localhost)?;
+    let settings = dds.settings(None, false)?;
     let runtime = tokio::runtime::Runtime::new()?;
     let summary = runtime.block_on(async {
         let context = create_context(settings)?;
@@ -152,6 +149,7 @@ fn run_record(
 }
 
 fn main() -> anyhow::Result<()> {
+    init_logging("warn");
     let cli = Cli::parse();
     match cli.command {
         Command::Record {
@@ -159,9 +157,8 @@ fn main() -> anyhow::Result<()> {
             topics,
             all,
             duration,
-            localhost,
-            domain_id,
-        } => run_record(output, topics, all, duration, localhost, domain_id)?,
+            dds,
+        } => run_record(output, topics, all, duration, dds)?,
         Command::Plot { input, output } => {
             let data =
                 plot::load(&input).with_context(|| format!("reading {}", input.display()))?;

@@ -7,10 +7,11 @@ use std::path::PathBuf;
 
 use anyhow::{Context as _, bail};
 use clap::Parser;
+use imc_ros2::cli::{DdsArgs, init_logging};
 use imc_ros2::link;
 use imc_ros2::ros::bridge::config::{BridgeDefaults, BridgeFile, VehicleConfig};
 use imc_ros2::ros::bridge::{BridgeNode, NodeSettings};
-use imc_ros2::ros::participant::{DdsSettings, DiscoveryRange, RosEnv, create_context};
+use imc_ros2::ros::participant::{DiscoveryRange, create_context};
 
 /// Bridge IMC vehicles into ROS 2: one node `/<vehicle>/imc_bridge` per vehicle
 /// publishing `imc/estimated_state`, `fix`, `odom`, `imc/vehicle_state`, `link`,
@@ -21,7 +22,8 @@ use imc_ros2::ros::participant::{DdsSettings, DiscoveryRange, RosEnv, create_con
 ///   imc_bridge --vehicles config/vehicles.yaml
 ///
 /// Environment: ROS_DOMAIN_ID (domain), ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-/// (keep DDS on loopback), RUST_LOG (log filter, default info).
+/// or ROS_LOCALHOST_ONLY=1 (keep DDS on loopback), RUST_LOG (log filter, default
+/// info; rustdds and ros2_client stay at warn unless RUST_LOG names them).
 #[derive(Debug, Parser)]
 #[command(name = "imc_bridge", version, verbatim_doc_comment)]
 struct Cli {
@@ -44,12 +46,9 @@ struct Cli {
     /// e.g. config/bridge.yaml).
     #[arg(long, conflicts_with = "vehicles")]
     config: Option<PathBuf>,
-    /// ROS domain id (default: ROS_DOMAIN_ID, else 0).
-    #[arg(long)]
-    domain_id: Option<u16>,
-    /// Keep DDS on loopback (also set by ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).
-    #[arg(long)]
-    localhost_only: bool,
+    /// DDS domain and discovery range (shared by every executable).
+    #[command(flatten)]
+    dds: DdsArgs,
     /// Publish every IMC frame on imc/raw.
     #[arg(long)]
     raw: bool,
@@ -69,6 +68,7 @@ fn read_file(path: &PathBuf) -> anyhow::Result<BridgeFile> {
     BridgeFile::from_yaml(&text).with_context(|| format!("in {}", path.display()))
 }
 
+/// The nodes to run, and the `dds:` section of the file (domain id, loopback).
 fn settings(cli: &Cli) -> anyhow::Result<(Vec<NodeSettings>, Option<u16>, bool)> {
     if let Some(path) = &cli.vehicles {
         let mut file = read_file(path)?;
@@ -76,11 +76,7 @@ fn settings(cli: &Cli) -> anyhow::Result<(Vec<NodeSettings>, Option<u16>, bool)>
             file.bridge.publish_raw = true;
         }
         let nodes = file.node_settings()?;
-        return Ok((
-            nodes,
-            cli.domain_id.or(file.dds.domain_id),
-            cli.localhost_only || file.dds.localhost_only,
-        ));
+        return Ok((nodes, file.dds.domain_id, file.dds.localhost_only));
     }
     let (Some(name), Some(url)) = (&cli.name, &cli.link) else {
         bail!("give --vehicles FILE, or --name and --link (see --help)");
@@ -103,21 +99,16 @@ fn settings(cli: &Cli) -> anyhow::Result<(Vec<NodeSettings>, Option<u16>, bool)>
     };
     Ok((
         vec![defaults.node_settings(&v)?],
-        cli.domain_id.or(dds.domain_id),
-        cli.localhost_only || dds.localhost_only,
+        dds.domain_id,
+        dds.localhost_only,
     ))
 }
 
 fn main() -> anyhow::Result<()> {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info,rustdds=error")),
-        )
-        .init();
+    init_logging("info");
     let cli = Cli::parse();
     let (nodes, domain_id, localhost) = settings(&cli)?;
-    let dds = DdsSettings::resolve(&RosEnv::from_process(), domain_id, localhost)?;
+    let dds = cli.dds.settings(domain_id, localhost)?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()?;

@@ -100,12 +100,7 @@ fn team_config(cli: &Cli) -> Result<TeamConfig> {
 
 #[tokio::main]
 async fn main() -> Result<()> {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .init();
+    imc_ros2::cli::init_logging("info");
     let cli = Cli::parse();
     let cfg = team_config(&cli)?;
     let team = Team::start(&cfg).await?;

@@ -5,7 +5,8 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use clap::Parser;
-use imc_ros2::ros::participant::{DdsSettings, RosEnv, create_context};
+use imc_ros2::cli::{DdsArgs, init_logging};
+use imc_ros2::ros::participant::create_context;
 use imc_ros2::ros::view::{ViewNode, render};
 
 /// Shows /formation/status and /formation/events in the terminal: phase, one
@@ -13,8 +14,9 @@ use imc_ros2::ros::view::{ViewNode, render};
 /// distance, TC1 error in units of epsilon, link), team progress and ETA, and
 /// the last 8 events. Redrawn in place (ANSI) unless --plain or --once.
 ///
-/// Environment: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (or
-/// --localhost) keeps DDS on loopback.
+/// Environment: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST or
+/// ROS_LOCALHOST_ONLY=1 (or --localhost) keeps DDS on loopback; RUST_LOG
+/// (default warn, to standard error).
 #[derive(Debug, Parser)]
 #[command(name = "team_view", version, verbatim_doc_comment)]
 struct Args {
@@ -37,12 +39,9 @@ struct Args {
     /// Line width (default: $COLUMNS, else 100).
     #[arg(long, value_name = "N")]
     width: Option<usize>,
-    /// ROS domain id (overrides ROS_DOMAIN_ID).
-    #[arg(long, value_name = "N")]
-    domain_id: Option<u16>,
-    /// Keep DDS on loopback (as ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).
-    #[arg(long)]
-    localhost: bool,
+    /// DDS domain and discovery range (shared by every executable).
+    #[command(flatten)]
+    dds: DdsArgs,
 }
 
 fn seconds(name: &str, v: f64) -> anyhow::Result<Duration> {
@@ -62,7 +61,7 @@ async fn run(args: Args) -> anyhow::Result<ExitCode> {
         .or_else(|| std::env::var("COLUMNS").ok()?.trim().parse().ok())
         .unwrap_or(100)
         .clamp(20, 1000);
-    let settings = DdsSettings::resolve(&RosEnv::from_process(), args.domain_id, args.localhost)?;
+    let settings = args.dds.settings(None, false)?;
     let context = create_context(settings)?;
     let view = ViewNode::start(&context)?;
     let started = Instant::now();
@@ -110,14 +109,8 @@ async fn run(args: Args) -> anyhow::Result<ExitCode> {
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
-                tracing_subscriber::EnvFilter::new("warn,rustdds=off,ros2_client=off")
-            }),
-        )
-        .init();
+    // The view owns the terminal: by default even the DDS stack's warnings are off.
+    init_logging("warn,rustdds=off,ros2_client=off");
     let rt = match tokio::runtime::Runtime::new() {
         Ok(rt) => rt,
         Err(e) => {

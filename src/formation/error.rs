@@ -46,6 +46,18 @@ pub enum Invalid {
         /// The repeated name.
         name: String,
     },
+    /// A mission name that cannot be the base of an IMC plan id.
+    #[error(
+        "{name:?} is not a valid mission name: {reason} (a mission name may hold letters, \
+         digits, '_', '-' and '.', as IMC plan ids in DUNE and Neptus, starting with a \
+         letter or digit, at most 64)"
+    )]
+    BadMissionName {
+        /// The name.
+        name: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A name with characters a ROS name or IMC plan id cannot hold.
     #[error(
         "{name:?} is not a valid name (letters, digits and '_', starting with a letter, at most 64)"

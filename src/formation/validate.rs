@@ -40,11 +40,40 @@ impl Checks {
     }
 }
 
-/// A name usable as a ROS namespace and inside an IMC plan id.
+/// Longest mission or member name.
+pub const MAX_NAME_LEN: usize = 64;
+
+/// A mission name: the base of every IMC plan id sent to the vehicles
+/// (`<mission>_<vehicle>`, see [`crate::formation::request::mission_plan_id`])
+/// and nothing else (it names no ROS entity), so it may hold what DUNE and
+/// Neptus accept in plan ids: ASCII letters, digits, `_`, `-` and `.`,
+/// starting with a letter or digit, at most [`MAX_NAME_LEN`] characters (e.g.
+/// `thesis-2018-U`, `survey.v2`).
+pub fn is_valid_mission_name(name: &str) -> bool {
+    mission_name_problem(name).is_none()
+}
+
+/// Why `name` is not a valid mission name, or `None` when it is.
+pub fn mission_name_problem(name: &str) -> Option<String> {
+    let Some(first) = name.chars().next() else {
+        return Some("it is empty".to_owned());
+    };
+    if name.len() > MAX_NAME_LEN {
+        return Some(format!("it is longer than {MAX_NAME_LEN} characters"));
+    }
+    if !first.is_ascii_alphanumeric() {
+        return Some(format!("it starts with {first:?}, not a letter or digit"));
+    }
+    name.chars()
+        .find(|&c| !(c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.')))
+        .map(|c| format!("{c:?} is not a letter, digit, '_', '-' or '.'"))
+}
+
+/// A name usable as a ROS namespace and inside an IMC plan id (member names).
 pub fn is_valid_name(name: &str) -> bool {
     let mut chars = name.chars();
     matches!(chars.next(), Some(c) if c.is_ascii_alphabetic())
-        && name.len() <= 64
+        && name.len() <= MAX_NAME_LEN
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
@@ -66,11 +95,12 @@ impl Mission {
     /// list holds more entries than allowed (its count is the error).
     pub fn validate_all(&self) -> Vec<FormationError> {
         let mut c = Checks::default();
-        if !is_valid_name(&self.name) {
+        if let Some(reason) = mission_name_problem(&self.name) {
             c.fail(
                 "name",
-                Invalid::BadName {
+                Invalid::BadMissionName {
                     name: self.name.clone(),
+                    reason,
                 },
             );
         }

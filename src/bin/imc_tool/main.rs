@@ -18,6 +18,9 @@ use clap::Parser;
 use args::{Cli, Command};
 
 fn main() -> ExitCode {
+    // Logs (from the link of `dump udp://`, for one) go to standard error;
+    // standard output carries the data.
+    imc_ros2::cli::init_logging("warn");
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Decode(args) => decode::run(args),
