@@ -145,7 +145,7 @@ fn unsuccessful_mission_slaves_wait_again_when_the_master_falls_behind_again() {
 
 #[test]
 fn tc2_near_collision_b_yields_a_holds_and_they_stay_apart() {
-    let r = run(&scenarios::tc2_near_collision(), Variant::SpeedSync).unwrap();
+    let r = run(&scenarios::tc2_near_collision(), Variant::Ours).unwrap();
     let tc2 = r.events_where(|k| matches!(k, EventKind::Tc2Violated { .. }));
     assert!(!tc2.is_empty());
     assert!(
@@ -176,9 +176,10 @@ fn tc2_near_collision_b_yields_a_holds_and_they_stay_apart() {
         ))
         .is_empty()
     );
+    let d_min = scenarios::tc2_near_collision().mission.constraints.d_min;
     assert!(
-        r.metrics.min_separation > 3.5,
-        "no collision: {}",
+        r.metrics.min_separation >= d_min,
+        "d_min held: {}",
         r.metrics.min_separation
     );
     assert!(r.metrics.completed);

@@ -68,8 +68,15 @@ method:
   # TC2 prediction horizon, s: also act when the closest point of approach within
   # this horizon is closer than d_min. 0 = off (default).
   prediction_horizon: 0.0
-  # Retreat distance from the other vehicle, in units of d_min (> 1). Default 1.5.
+  # TC2 guard in units of d_min (> 1): a pair closer than retreat_factor * d_min
+  # (at most halfway to its desired distance), now or within the look-ahead, is a
+  # conflict (the lower-priority vehicle brakes or turns away, the other keeps its
+  # plan); released past twice that margin with no conflict predicted. Default 1.5.
   retreat_factor: 1.5
+  # TC2 always looks this far ahead, s (closest point of approach at the current
+  # velocities), whatever prediction_horizon says: a LAUV needs seconds to stop
+  # or turn. 0 = only prediction_horizon. Default 8.
+  tc2_guard_time: 8.0
   # Slave path displacement: spherical (destination point, R = 6371 km; default)
   # or ellipsoidal (WGS-84, DUNE's displace).
   path_model: spherical
@@ -78,8 +85,8 @@ method:
   # StationKeeping radius used for waiting, m. Default 10 (more than a LAUV coasts
   # after its propeller stops, so it does not loop back to the centre).
   station_keeping_radius: 10.0
-  # Completion radius of the vehicles' Goto, m: a retreat Goto aims this much
-  # beyond the retreat point so the vehicle does not stop short. Default 5.
+  # Completion radius of the vehicles' Goto, m. Default 5. (Kept for older
+  # files: collision avoidance no longer aims Gotos at a nearby point.)
   goto_tolerance: 5.0
   # Speed synchronisation (kind: speed_sync): u_i = u_0 (1 + gain (s_master - s_i)/L)
   # with s/L the fraction of its own path covered, clamped to speed_limits.

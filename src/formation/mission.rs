@@ -237,9 +237,16 @@ pub struct MethodOptions {
     /// TC2 prediction horizon, s (0 = off: only the current distance counts).
     #[serde(default)]
     pub prediction_horizon: f64,
-    /// Retreat distance from the other vehicle, in units of `d_min` (> 1).
+    /// TC2 guard distance in units of `d_min` (> 1): a pair closer than
+    /// `retreat_factor * d_min` (at most halfway to its desired distance), now or
+    /// within the look-ahead, is in conflict; it is released past twice that margin.
     #[serde(default = "defaults::retreat_factor")]
     pub retreat_factor: f64,
+    /// TC2 always looks this far ahead, s (the closest point of approach at the
+    /// current velocities), whatever `prediction_horizon` says: a LAUV needs
+    /// seconds to stop or turn. 0 = act on `prediction_horizon` only.
+    #[serde(default = "defaults::tc2_guard_time")]
+    pub tc2_guard_time: f64,
     /// Slave path displacement model.
     #[serde(default)]
     pub path_model: PathModel,
@@ -249,8 +256,8 @@ pub struct MethodOptions {
     /// Radius of the StationKeeping used for waiting, m.
     #[serde(default = "defaults::station_keeping_radius")]
     pub station_keeping_radius: f64,
-    /// Completion radius of the vehicles' Goto, m: a retreat Goto aims this much
-    /// beyond the retreat point so the vehicle does not stop short of it.
+    /// Completion radius of the vehicles' Goto, m (kept for older mission files:
+    /// collision avoidance no longer aims a Goto at a nearby point).
     #[serde(default = "defaults::goto_tolerance")]
     pub goto_tolerance: f64,
     /// Speed-synchronisation options (used when `kind: speed_sync`).
@@ -267,6 +274,7 @@ impl Default for MethodOptions {
             tc1_check: Tc1Check::default(),
             prediction_horizon: 0.0,
             retreat_factor: defaults::retreat_factor(),
+            tc2_guard_time: defaults::tc2_guard_time(),
             path_model: PathModel::default(),
             lead_in: defaults::lead_in(),
             station_keeping_radius: defaults::station_keeping_radius(),
@@ -319,6 +327,11 @@ pub mod defaults {
     /// Retreat factor (times d_min).
     pub fn retreat_factor() -> f64 {
         1.5
+    }
+    /// TC2 look-ahead that always applies, s: about the time a LAUV coasts
+    /// from cruise speed to half of it (propeller time constant ~8 s).
+    pub fn tc2_guard_time() -> f64 {
+        8.0
     }
     /// Lead-in distance, m (thesis).
     pub fn lead_in() -> f64 {

@@ -244,6 +244,7 @@ impl Mission {
                 },
             );
         }
+        c.in_range("method.tc2_guard_time", m.tc2_guard_time, 0.0, 600.0);
         c.in_range("method.lead_in", m.lead_in, 0.0, 10_000.0);
         c.positive("method.station_keeping_radius", m.station_keeping_radius);
         c.in_range("method.goto_tolerance", m.goto_tolerance, 0.0, 1000.0);

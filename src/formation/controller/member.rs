@@ -74,6 +74,12 @@ pub(crate) struct Member {
     pub plan_speed: f64,
     pub last_speed_send: Time,
     pub join_pending: bool,
+    /// The yielder's collision-avoidance manoeuvre and when it was (re)considered.
+    pub avoid: Option<(super::tc2::Manoeuvre, Time)>,
+    /// Since when the avoiding pair has been apart enough to be released.
+    pub apart_since: Option<Time>,
+    /// Released from an avoidance with this member and not yet well apart.
+    pub caution: Option<super::super::request::MemberId>,
 }
 
 impl Member {
@@ -116,6 +122,9 @@ impl Member {
             plan_speed: speed,
             last_speed_send: f64::NEG_INFINITY,
             join_pending: false,
+            avoid: None,
+            apart_since: None,
+            caution: None,
         }
     }
 

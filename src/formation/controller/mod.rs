@@ -53,9 +53,9 @@ use super::mission::{MemberSpec, Method, Mission, Role, WaitBehaviour};
 use super::plan::{TeamPlan, check_path_collisions, displaced_waypoints, plan_team};
 use super::request::{
     Command, CommandKind, MemberId, PlanOp, PlanSpec, goto_plan, mission_plan_id, prepare_plan,
-    resume_plan, retreat_plan, wait_plan,
+    resume_plan, wait_plan,
 };
-use crate::geo::{Path, Wgs84, bearing, destination, haversine_distance, lead_in_point};
+use crate::geo::{Path, Wgs84, lead_in_point};
 
 /// Requests remembered for outcome tracking (oldest forgotten first).
 const REQUEST_HISTORY: usize = 256;
@@ -550,17 +550,6 @@ impl Controller {
             CommandKind::Resume { from_wp: from }
         };
         self.send(id, PlanOp::Start, Some(spec), kind);
-    }
-
-    /// Retreat to `point` at the highest allowed speed (getting apart is urgent).
-    /// The Goto target lies `goto_tolerance` further along the line from `from`,
-    /// so that the vehicle's own Goto completion radius does not stop it short.
-    fn command_retreat(&mut self, id: MemberId, from: Wgs84, point: Wgs84) {
-        let speed = self.mission.speed_limits.max;
-        let d = haversine_distance(from, point) + self.mission.method.goto_tolerance;
-        let target = destination(from, bearing(from, point), d);
-        let spec = retreat_plan(&self.members[id].base, target, self.mission.depth, speed);
-        self.send(id, PlanOp::Start, Some(spec), CommandKind::Retreat);
     }
 
     /// Take a member out of the loop, unwinding every wait or avoidance that

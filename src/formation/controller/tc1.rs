@@ -277,7 +277,12 @@ pub(super) fn speed_sync(c: &mut Controller, now: Time) {
             continue;
         }
         let s_i = m.arc / m.plan.path.length().max(f64::MIN_POSITIVE);
-        let u = (u0 * (1.0 + opts.gain * (s_master - s_i))).clamp(lim.min, lim.max);
+        let mut u = (u0 * (1.0 + opts.gain * (s_master - s_i))).clamp(lim.min, lim.max);
+        if u > u0 && (m.caution.is_some() || super::tc2::speed_up_closes(c, id, u)) {
+            // Just released from a collision avoidance, or a faster plan would bring
+            // it within the release distance of another vehicle: TC2 first.
+            u = u0;
+        }
         if (u - m.plan_speed).abs() > opts.speed_threshold
             && now - m.last_speed_send >= opts.min_interval
         {

@@ -1,12 +1,65 @@
-//! TC2 collision avoidance ([ours], method section 6): pairwise distance (and,
-//! with a horizon, closest point of approach); the lower-priority vehicle retreats,
-//! the other holds; both resume once apart with the same hysteresis idea as TC1.
+//! TC2 collision avoidance ([ours], method section 6), with priority over every
+//! other behaviour in every method.
+//!
+//! * **Detection** looks ahead: a pair is in conflict when it is, or within
+//!   `max(prediction_horizon, tc2_guard_time)` seconds at its current velocities
+//!   will be, closer than its guard distance (between `d_min` and
+//!   `retreat_factor * d_min`, never more than halfway to the pair's desired
+//!   distance). A LAUV needs seconds and metres to stop or turn (it coasts about
+//!   8 m from 1 m/s and turns on a 12 m circle), so acting only at `d_min` is too
+//!   late to hold `d_min`.
+//! * **Manoeuvre**: only the lower-priority vehicle (the yielder) gets a new plan;
+//!   the holder keeps the one it has (a vehicle pushed off course keeps being the
+//!   stand-on vessel). The yielder's manoeuvre is the one of a small set (propeller
+//!   off and coast, or a Goto at the highest speed on one of twelve headings) that
+//!   keeps the pair farthest apart over the next [`LOOK_AHEAD`] seconds on a
+//!   LAUV-class kinematic model: braking when it comes up behind the holder,
+//!   turning away when they meet. It is re-chosen every [`REPLAN_PERIOD`] seconds
+//!   only if the running one is predicted to come closer than the guard and another
+//!   does clearly better (no plan churn).
+//! * **Release** only past the release distance (the guard plus the same margin
+//!   again), with no approach closer than that predicted, for [`RELEASE_DWELL`]
+//!   seconds; then the yielder resumes its path
+//!   (the holder only if its plan was changed). Until the pair is well apart
+//!   (halfway to its desired distance) both are "cautioned": speed
+//!   synchronisation does not speed them up past the plan speed, which would
+//!   close the gap again. While in avoidance neither vehicle
+//!   is the subject of a TC1 strategy (see `tc1`), and speed synchronisation never
+//!   re-sends a plan to it.
 
 use super::types::{Behaviour, EventKind, Time, WaitReason};
 use super::{Controller, tc1};
 use crate::formation::mission::Role;
-use crate::formation::request::MemberId;
-use crate::geo::{bearing, destination, haversine_distance};
+use crate::formation::request::{CommandKind, MemberId, PlanOp, retreat_plan};
+use crate::geo::{Wgs84, destination, haversine_distance};
+
+/// Seconds of motion over which the yielder's candidate manoeuvres are compared.
+pub const LOOK_AHEAD: f64 = 20.0;
+/// A running manoeuvre is reconsidered at most this often, s.
+pub const REPLAN_PERIOD: f64 = 2.0;
+/// A pair is released once it has been apart (past the release distance, no
+/// conflict predicted) for this long, s: marginal predictions do not flip it.
+pub const RELEASE_DWELL: f64 = 5.0;
+/// Distance of an escape Goto's target, m: far enough that the Goto never
+/// completes during the avoidance (the release ends it).
+const ESCAPE_DISTANCE: f64 = 200.0;
+/// LAUV-class model used only to rank manoeuvres (not a guarantee): turning
+/// radius, m; yaw-rate limit, rad/s; speed time constants propelled and coasting, s.
+const TURN_RADIUS: f64 = 12.0;
+const MAX_YAW_RATE: f64 = 0.35;
+const TAU_PROPELLED: f64 = 2.0;
+const TAU_COAST: f64 = 8.0;
+/// Integration step of the ranking model, s.
+const MODEL_DT: f64 = 0.25;
+
+/// The yielder's manoeuvre.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Manoeuvre {
+    /// Propeller off (PlanControl STOP): the vehicle coasts to a halt.
+    Brake,
+    /// A Goto at the highest speed towards this course, rad clockwise from north.
+    Escape(f64),
+}
 
 /// Priority: the master first, then slaves in team order (lower value = higher).
 fn priority(c: &Controller, id: MemberId) -> usize {
@@ -14,6 +67,56 @@ fn priority(c: &Controller, id: MemberId) -> usize {
         0
     } else {
         id + 1
+    }
+}
+
+/// How far ahead conflicts are predicted, s.
+fn horizon(c: &Controller) -> f64 {
+    c.mission
+        .method
+        .prediction_horizon
+        .max(c.mission.method.tc2_guard_time)
+}
+
+/// Desired distance of a pair in formation, m (offset difference).
+fn desired_pair_distance(c: &Controller, a: MemberId, b: MemberId) -> f64 {
+    let (pa, pb) = (&c.members[a].plan, &c.members[b].plan);
+    (pa.east - pb.east).hypot(pa.north - pb.north)
+}
+
+/// Guard distance of a pair: `retreat_factor * d_min`, at most halfway between
+/// `d_min` and the pair's desired distance (a formation in shape is never in
+/// conflict), at least `d_min`.
+fn guard_distance(c: &Controller, a: MemberId, b: MemberId) -> f64 {
+    let d_min = c.mission.constraints.d_min;
+    let desired = desired_pair_distance(c, a, b);
+    (c.mission.method.retreat_factor * d_min)
+        .min(0.5 * (d_min + desired))
+        .max(d_min)
+}
+
+/// Release distance of a pair: the guard plus the guard's margin over `d_min`
+/// again, at most halfway between the guard and the desired distance.
+fn release_distance(c: &Controller, a: MemberId, b: MemberId) -> f64 {
+    let d_min = c.mission.constraints.d_min;
+    let guard = guard_distance(c, a, b);
+    let desired = desired_pair_distance(c, a, b);
+    (2.0 * guard - d_min)
+        .min(0.5 * (guard + desired))
+        .max(guard)
+}
+
+/// Flat distance of the pair now, m (a cheap pre-filter).
+fn flat_distance(c: &Controller, a: MemberId, b: MemberId) -> f64 {
+    let (ma, mb) = (&c.members[a], &c.members[b]);
+    (mb.xy[0] - ma.xy[0]).hypot(mb.xy[1] - ma.xy[1])
+}
+
+/// Distance of the pair now on the sphere, m (infinite if a position is unknown).
+fn distance(c: &Controller, a: MemberId, b: MemberId) -> f64 {
+    match (c.members[a].position, c.members[b].position) {
+        (Some(p), Some(q)) => haversine_distance(p, q),
+        _ => f64::INFINITY,
     }
 }
 
@@ -32,81 +135,219 @@ fn cpa(c: &Controller, a: MemberId, b: MemberId, horizon: f64) -> (f64, f64) {
     ((r[0] + v[0] * t).hypot(r[1] + v[1] * t), t)
 }
 
-/// Release distance: `d_min (1 + (1 - resume_fraction) (retreat_factor - 1))`, so
-/// with the seed's `resume_fraction = 1` the pair resumes as soon as it is more
-/// than `d_min` apart, and with 0.5 halfway to the retreat distance.
-fn release_distance(c: &Controller) -> f64 {
-    let d_min = c.mission.constraints.d_min;
-    let rf = c.mission.constraints.resume_fraction;
-    d_min * (1.0 + (1.0 - rf) * (c.mission.method.retreat_factor - 1.0))
+/// Smallest predicted distance over [`LOOK_AHEAD`] if the yielder flies `m`
+/// (LAUV-class kinematics) while the holder keeps its velocity.
+fn predicted_min(c: &Controller, yielder: MemberId, holder: MemberId, m: Manoeuvre) -> f64 {
+    let (y, h) = (&c.members[yielder], &c.members[holder]);
+    let u_max = c.mission.speed_limits.max;
+    let (mut px, mut py) = (y.xy[0], y.xy[1]);
+    let (mut hx, mut hy) = (h.xy[0], h.xy[1]);
+    let mut u = y.speed;
+    let mut psi = y.heading;
+    let mut best = (hx - px).hypot(hy - py);
+    let steps = (LOOK_AHEAD / MODEL_DT) as usize;
+    for _ in 0..steps {
+        match m {
+            Manoeuvre::Brake => u -= u * MODEL_DT / TAU_COAST,
+            Manoeuvre::Escape(course) => {
+                u += (u_max - u) * MODEL_DT / TAU_PROPELLED;
+                let rate = MAX_YAW_RATE.min(u / TURN_RADIUS);
+                let err = wrap(course - psi);
+                psi += err.clamp(-rate * MODEL_DT, rate * MODEL_DT);
+            }
+        }
+        let (s, co) = psi.sin_cos();
+        px += u * s * MODEL_DT;
+        py += u * co * MODEL_DT;
+        hx += h.vxy[0] * MODEL_DT;
+        hy += h.vxy[1] * MODEL_DT;
+        best = best.min((hx - px).hypot(hy - py));
+    }
+    best
 }
 
-/// Distance of the retreat point from the other vehicle: `retreat_factor * d_min`,
-/// but never closer to it than the yielder already is (a predicted conflict is
-/// found while still farther apart than that): then the current distance plus
-/// `(retreat_factor - 1) d_min`.
-fn retreat_distance(c: &Controller, current: f64) -> f64 {
-    let d_min = c.mission.constraints.d_min;
-    let rf = c.mission.method.retreat_factor;
-    (rf * d_min).max(current + (rf - 1.0) * d_min)
+/// Angle wrapped to (-pi, pi].
+fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let r = a.rem_euclid(t);
+    if r > std::f64::consts::PI { r - t } else { r }
+}
+
+/// The best manoeuvre for the yielder and its predicted smallest distance.
+/// Ties go to the smaller change (braking first, then the smallest turn).
+fn choose(c: &Controller, yielder: MemberId, holder: MemberId) -> (Manoeuvre, f64) {
+    let (y, h) = (&c.members[yielder], &c.members[holder]);
+    let away = (y.xy[0] - h.xy[0]).atan2(y.xy[1] - h.xy[1]);
+    let mut best = (
+        Manoeuvre::Brake,
+        predicted_min(c, yielder, holder, Manoeuvre::Brake),
+    );
+    for k in 0..12 {
+        let course = wrap(away + f64::from(k) * std::f64::consts::PI / 6.0);
+        let m = Manoeuvre::Escape(course);
+        let d = predicted_min(c, yielder, holder, m);
+        // A clear gain is needed to prefer an escape over braking or a wider turn.
+        if d > best.1 + 0.25 {
+            best = (m, d);
+        }
+    }
+    best
+}
+
+/// Command the yielder's manoeuvre; returns the target (its own position when braking).
+fn command(c: &mut Controller, yielder: MemberId, m: Manoeuvre, now: Time) -> Wgs84 {
+    let here = c.members[yielder].position.unwrap_or_default();
+    c.members[yielder].avoid = Some((m, now));
+    match m {
+        Manoeuvre::Brake => {
+            c.send(yielder, PlanOp::Stop, None, CommandKind::Retreat);
+            here
+        }
+        Manoeuvre::Escape(course) => {
+            let target = destination(here, course, ESCAPE_DISTANCE);
+            let spec = retreat_plan(
+                &c.members[yielder].base,
+                target,
+                c.mission.depth,
+                c.mission.speed_limits.max,
+            );
+            c.send(yielder, PlanOp::Start, Some(spec), CommandKind::Retreat);
+            target
+        }
+    }
+}
+
+/// End one member's avoidance: the yielder resumes its path; the holder resumes
+/// only if its plan is not its path any more (it kept its plan otherwise).
+fn end_avoidance(c: &mut Controller, id: MemberId, now: Time) {
+    if !matches!(
+        c.members[id].behaviour,
+        Behaviour::CollisionAvoidance { .. }
+    ) {
+        return;
+    }
+    c.members[id].avoid = None;
+    c.members[id].apart_since = None;
+    let kept_path = c.members[id].path_plan().is_some() && !c.members[id].plan_done;
+    let yielding = matches!(
+        c.members[id].behaviour,
+        Behaviour::CollisionAvoidance { yielding: true, .. }
+    );
+    if !yielding && kept_path {
+        c.members[id].behaviour = Behaviour::PathFollowing;
+        let waited = 0.0;
+        c.emit(now, EventKind::Resumed { member: id, waited });
+    } else {
+        tc1::resume(c, id, now);
+    }
 }
 
 /// End the avoidance of the pair (a, b) without a clearance event (re-pairing).
 fn release_pair(c: &mut Controller, a: MemberId, b: MemberId, now: Time) {
     for id in [a, b] {
-        if matches!(
-            c.members[id].behaviour,
-            Behaviour::CollisionAvoidance { .. }
-        ) {
-            tc1::resume(c, id, now);
-        }
+        end_avoidance(c, id, now);
     }
+}
+
+/// Would member `id` at plan speed `u` come within the release distance of any
+/// other usable member within the look-ahead (its velocity scaled to `u`)?
+pub(super) fn speed_up_closes(c: &Controller, id: MemberId, u: f64) -> bool {
+    let h = horizon(c);
+    let m = &c.members[id];
+    let scale = if m.speed > 0.1 { u / m.speed } else { 1.0 };
+    let v = [m.vxy[0] * scale, m.vxy[1] * scale];
+    (0..c.members.len()).any(|j| {
+        let o = &c.members[j];
+        if j == id || !o.usable() || o.finished {
+            return false;
+        }
+        let r = [o.xy[0] - m.xy[0], o.xy[1] - m.xy[1]];
+        let w = [o.vxy[0] - v[0], o.vxy[1] - v[1]];
+        let ww = w[0] * w[0] + w[1] * w[1];
+        let t = if ww > 1e-12 {
+            (-(r[0] * w[0] + r[1] * w[1]) / ww).clamp(0.0, h)
+        } else {
+            0.0
+        };
+        (r[0] + w[0] * t).hypot(r[1] + w[1] * t) <= release_distance(c, id, j)
+    })
 }
 
 pub(super) fn check(c: &mut Controller, now: Time) {
     let d_min = c.mission.constraints.d_min;
-    let horizon = c.mission.method.prediction_horizon;
-    let release = release_distance(c);
+    let h = horizon(c);
     let n = c.members.len();
 
-    // 1. Releases (checked from the yielder's side, once per pair).
+    // 1. Releases and re-planning (from the yielder's side, once per pair).
     for id in 0..n {
-        if let Behaviour::CollisionAvoidance {
+        let Behaviour::CollisionAvoidance {
             other,
             yielding: true,
         } = c.members[id].behaviour
-        {
-            let (Some(p), Some(q)) = (c.members[id].position, c.members[other].position) else {
-                continue;
-            };
-            let apart = haversine_distance(p, q) > release
-                && (horizon <= 0.0 || cpa(c, id, other, horizon).0 > d_min);
-            if apart || !c.members[other].active {
-                c.emit(
-                    now,
-                    EventKind::Tc2Cleared {
-                        holder: other,
-                        yielder: id,
-                    },
-                );
-                tc1::resume(c, id, now);
-                if matches!(
-                    c.members[other].behaviour,
-                    Behaviour::CollisionAvoidance { .. }
-                ) {
-                    tc1::resume(c, other, now);
-                }
-            } else if c.members[id].plan_done {
-                // Retreat finished but still too close (the other drifted): retreat
-                // again from the new geometry.
-                let d = retreat_distance(c, haversine_distance(p, q));
-                let retreat = destination(q, bearing(q, p), d);
-                c.command_retreat(id, q, retreat);
+        else {
+            continue;
+        };
+        if c.members[id].position.is_none() || c.members[other].position.is_none() {
+            continue;
+        }
+        let guard = guard_distance(c, id, other);
+        let distance = distance(c, id, other);
+        let release = release_distance(c, id, other);
+        let apart = distance > release && cpa(c, id, other, h).0 > release;
+        let since = if apart {
+            *c.members[id].apart_since.get_or_insert(now)
+        } else {
+            c.members[id].apart_since = None;
+            now
+        };
+        let released = apart && now - since >= RELEASE_DWELL;
+        if released || !c.members[other].active || !c.members[id].active {
+            c.emit(
+                now,
+                EventKind::Tc2Cleared {
+                    holder: other,
+                    yielder: id,
+                },
+            );
+            end_avoidance(c, id, now);
+            end_avoidance(c, other, now);
+            c.members[id].caution = Some(other);
+            c.members[other].caution = Some(id);
+            continue;
+        }
+        let Some((running, since)) = c.members[id].avoid else {
+            continue;
+        };
+        if now - since < REPLAN_PERIOD {
+            continue;
+        }
+        // Reconsider only when the running manoeuvre no longer keeps the guard
+        // (or an escape Goto ended) and another one does clearly better.
+        let current = predicted_min(c, id, other, running);
+        let ended = matches!(running, Manoeuvre::Escape(_)) && c.members[id].plan_done;
+        if current < guard || ended {
+            let (m, d) = choose(c, id, other);
+            if ended || (m != running && d > current + 1.0) {
+                command(c, id, m, now);
+            } else {
+                c.members[id].avoid = Some((running, now));
             }
         }
     }
 
-    // 2. New violations (pairwise; cheap flat pre-filter before haversine).
+    // Caution after a release ends once the pair is well apart (halfway from the
+    // release distance to its desired distance).
+    for id in 0..n {
+        if let Some(other) = c.members[id].caution {
+            let clear =
+                0.5 * (release_distance(c, id, other) + desired_pair_distance(c, id, other));
+            if distance(c, id, other) >= clear || !c.members[other].active {
+                c.members[id].caution = None;
+            }
+        }
+    }
+
+    // 2. New conflicts (pairwise; cheap flat pre-filter first).
     for i in 0..n {
         for j in i + 1..n {
             let (a, b) = (&c.members[i], &c.members[j]);
@@ -122,30 +363,29 @@ pub(super) fn check(c: &mut Controller, now: Time) {
                 continue; // this pair is already being handled
             }
             let busy = pa_.is_some() || pb_.is_some();
-            let dx = b.xy[0] - a.xy[0];
-            let dy = b.xy[1] - a.xy[1];
-            let reach = d_min + horizon * (a.speed + b.speed) + 1.0;
-            if dx * dx + dy * dy > reach * reach * 1.1 {
+            let guard = guard_distance(c, i, j);
+            let reach = guard + h * (a.speed + b.speed) + 1.0;
+            if flat_distance(c, i, j) > 1.05 * reach {
                 continue;
             }
-            let (Some(pa), Some(pb)) = (a.position, b.position) else {
-                continue;
-            };
-            let distance = haversine_distance(pa, pb);
-            let now_violated = distance <= d_min;
+            let distance = distance(c, i, j);
             // A member busy with another pair is re-paired only for an actual
-            // violation (the nearer threat wins), never for a prediction.
-            let predicted = !now_violated && !busy && horizon > 0.0 && {
-                let (d, t) = cpa(c, i, j, horizon);
-                d <= d_min && t > 0.0
+            // violation of d_min (the nearer threat wins), never for a prediction.
+            let conflict = if busy {
+                distance <= d_min
+            } else {
+                distance <= guard || {
+                    let (d, t) = cpa(c, i, j, h);
+                    d <= guard && t > 0.0
+                }
             };
-            if now_violated || predicted {
+            if conflict {
                 for id in [i, j] {
                     if let Some(old) = partner(&c.members[id]) {
                         release_pair(c, id, old, now);
                     }
                 }
-                start_avoidance(c, i, j, distance, predicted, now);
+                start_avoidance(c, i, j, distance, distance > d_min, now);
             }
         }
     }
@@ -173,10 +413,6 @@ fn start_avoidance(
             tc1::end_master_wait(c, now);
         }
     }
-    let (Some(ph), Some(py)) = (c.members[holder].position, c.members[yielder].position) else {
-        return;
-    };
-    let retreat = destination(ph, bearing(ph, py), retreat_distance(c, distance));
     c.members[holder].behaviour = Behaviour::CollisionAvoidance {
         other: yielder,
         yielding: false,
@@ -185,8 +421,8 @@ fn start_avoidance(
         other: holder,
         yielding: true,
     };
-    c.command_wait(holder);
-    c.command_retreat(yielder, ph, retreat);
+    let (m, _) = choose(c, yielder, holder);
+    let target = command(c, yielder, m, now);
     c.emit(
         now,
         EventKind::Tc2Violated {
@@ -194,7 +430,7 @@ fn start_avoidance(
             yielder,
             distance,
             predicted,
-            retreat,
+            retreat: target,
         },
     );
 }

@@ -1,6 +1,6 @@
 //! The scenarios: the four reference missions of the method document, the
 //! "unsuccessful mission" sequence, a TC2 near-collision (with and without
-//! prediction), master error, slave error, master link loss, a detach
+//! prediction, and the family over cross currents and offsets), master error, slave error, master link loss, a detach
 //! mid-mission, a lossy network and a 10-vehicle team.
 
 use super::{Action, Knobs, Scenario, Scripted, Start};
@@ -135,22 +135,45 @@ fn current(vehicle: usize, at: f64, east_mps: f64) -> Scripted {
     }
 }
 
+/// The TC2 family: slaves A (`a_east`, -20) and B (`b_east`, -20); from `at` s
+/// for `duration` s a cross current of `current_east` m/s (negative: west) acts
+/// on B, pushing it towards (or past) A's line.
+pub fn tc2_cross_current(
+    a_east: f64,
+    b_east: f64,
+    current_east: f64,
+    at: f64,
+    duration: f64,
+) -> Scenario {
+    let mut m = mission(SLAVE_B);
+    m.name = "tc2_cross_current".into();
+    m.team[1].east = a_east;
+    m.team[2].east = b_east;
+    Scenario {
+        script: vec![current(2, at, current_east), current(2, at + duration, 0.0)],
+        ..base(
+            "tc2_cross_current",
+            "B pushed towards A's line by a cross current",
+            m,
+        )
+    }
+}
+
 /// TC2: slaves A (10, -20) and B (-10, -20), 20 m apart; from 30 s to 120 s a
 /// cross current of 0.8 m/s east pushes B about 20 m off its path, onto A's line,
 /// and slows its progress, so B comes up behind A.
 pub fn tc2_near_collision() -> Scenario {
-    let mut m = mission(SLAVE_B);
-    m.name = "tc2_near_collision".into();
-    m.team[1].east = 10.0;
-    m.team[2].east = -10.0;
-    Scenario {
-        script: vec![current(2, 30.0, 0.8), current(2, 120.0, 0.0)],
-        ..base(
-            "tc2_near_collision",
-            "B pushed onto A's line by a current 30-120 s",
-            m,
-        )
-    }
+    let mut s = tc2_cross_current(10.0, -10.0, 0.8, 30.0, 90.0);
+    s.mission.name = "tc2_near_collision".into();
+    s.renamed(
+        "tc2_near_collision",
+        "B pushed onto A's line by a current 30-120 s",
+    )
+}
+
+/// Every TC2 scenario (the report and the TC2 tests run each in every method).
+pub fn tc2_all() -> Vec<Scenario> {
+    vec![tc2_near_collision(), tc2_predicted()]
 }
 
 /// The same near-collision with a 10 s prediction horizon.
