@@ -233,3 +233,264 @@ fn same_plan_same_start_behaves_like_dune() {
         "track differs from DUNE's by up to {worst:.1} m"
     );
 }
+
+// ---------------------------------------------------------------------------
+// The project's demo mission flown on three of DUNE's simulators
+// (tests/fixtures/dune-formation-demo: DUNE's own logs, trimmed to PlanControl,
+// PlanControlState, DesiredPath/Speed, VehicleState, PlanDB and EstimatedState at
+// 5 Hz; in DUNE's Simulation profile EstimatedState is within 6 cm of the
+// simulator's ground truth). Every PlanControl request the vehicle got is replayed
+// into a lauv_sim vehicle at the same time, from the same start: the DUNE-fitted
+// model (`ModelParams::dune()`) must fly the same track with the same timing; the
+// ideal model is shown beside it (and must be clearly worse, or the fit says
+// nothing).
+
+use imc_ros2::imc::PlanControlType;
+use imc_ros2::sim::model::ModelParams;
+
+struct DuneVehicle {
+    imc_id: u16,
+    /// (t, position, u) of every EstimatedState.
+    track: Vec<(f64, Wgs84, f64)>,
+    /// PlanControl requests addressed to the vehicle.
+    requests: Vec<Packet>,
+    /// (t, plan id, maneuver id) whenever an EXECUTING maneuver starts.
+    switches: Vec<(f64, String, String)>,
+}
+
+fn demo_log(k: u32) -> DuneVehicle {
+    let path = format!(
+        "{}/tests/fixtures/dune-formation-demo/lauv-simulator-{k}.lsf.gz",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut bytes = Vec::new();
+    flate2::read::MultiGzDecoder::new(std::fs::File::open(path).unwrap())
+        .read_to_end(&mut bytes)
+        .unwrap();
+    let mut dec = StreamDecoder::new();
+    dec.push(&bytes);
+    let mut pkts = Vec::new();
+    while let Some(p) = dec.next_packet() {
+        pkts.push(p.unwrap());
+    }
+    let imc_id = pkts
+        .iter()
+        .find(|p| matches!(p.message, Message::EstimatedState(_)))
+        .unwrap()
+        .header
+        .src;
+    let mut v = DuneVehicle {
+        imc_id,
+        track: Vec::new(),
+        requests: Vec::new(),
+        switches: Vec::new(),
+    };
+    let mut last: Option<(String, String)> = None;
+    for p in pkts {
+        let t = p.header.timestamp;
+        match &p.message {
+            Message::EstimatedState(e) if p.header.src == imc_id => {
+                v.track.push((t, position(e), f64::from(e.u)));
+            }
+            Message::PlanControl(pc)
+                if pc.r#type == PlanControlType::REQUEST && p.header.dst == imc_id =>
+            {
+                v.requests.push(p.clone());
+            }
+            Message::PlanControlState(s) if p.header.src == imc_id => {
+                let key = (s.plan_id.to_string(), s.man_id.to_string());
+                if s.state == PlanControlStateState::EXECUTING && last.as_ref() != Some(&key) {
+                    v.switches.push((t, key.0.clone(), key.1.clone()));
+                }
+                last = (s.state == PlanControlStateState::EXECUTING).then_some(key);
+            }
+            _ => {}
+        }
+    }
+    v
+}
+
+/// The DUNE vehicle's requests replayed into lauv_sim with `params`.
+fn replay(d: &DuneVehicle, params: ModelParams) -> DuneVehicle {
+    let (t0, start, _) = d.track[0];
+    let heading = 0.0; // DUNE's simulator starts heading north (psi 0 in the log).
+    let mut cfg = SimVehicleConfig::new("lauv-simulator", d.imc_id, start);
+    cfg.heading_rad = heading;
+    cfg.boot_time_s = 0.0;
+    cfg.model = params;
+    let mut v = SimVehicle::new(cfg);
+    let end = d.track.last().unwrap().0;
+    let mut out = DuneVehicle {
+        imc_id: d.imc_id,
+        track: Vec::new(),
+        requests: Vec::new(),
+        switches: Vec::new(),
+    };
+    let mut next = 0;
+    let mut last: Option<(String, String)> = None;
+    let mut t = t0;
+    v.step(t);
+    while t < end {
+        t += 0.05;
+        while let Some(r) = d.requests.get(next).filter(|r| r.header.timestamp <= t) {
+            v.handle_packet(r, r.header.timestamp);
+            next += 1;
+        }
+        v.step(t);
+        let s = v.state();
+        out.track.push((t, s.position, s.u_mps));
+        for p in v.drain_outputs() {
+            if let Message::PlanControlState(s) = &p.message {
+                let key = (s.plan_id.to_string(), s.man_id.to_string());
+                if s.state == PlanControlStateState::EXECUTING && last.as_ref() != Some(&key) {
+                    out.switches.push((t, key.0.clone(), key.1.clone()));
+                }
+                last = (s.state == PlanControlStateState::EXECUTING).then_some(key);
+            }
+        }
+    }
+    out
+}
+
+fn sample(track: &[(f64, Wgs84, f64)], t: f64) -> (Wgs84, f64) {
+    let i = track.partition_point(|x| x.0 < t).min(track.len() - 1);
+    (track[i].1, track[i].2)
+}
+
+/// Largest and mean distance between the two tracks over DUNE's samples.
+fn track_error(dune: &DuneVehicle, sim: &DuneVehicle) -> (f64, f64, f64) {
+    let (mut worst, mut sum, mut n, mut at) = (0.0f64, 0.0, 0.0, 0.0);
+    let first = dune.requests[0].header.timestamp;
+    for &(t, p, _) in dune.track.iter().filter(|x| x.0 >= first) {
+        let d = displacement(p, sample(&sim.track, t).0).horizontal_norm();
+        if d > worst {
+            worst = d;
+            at = t - first;
+        }
+        sum += d;
+        n += 1.0;
+    }
+    (worst, sum / n, at)
+}
+
+/// Seconds from `from` until u first reaches `speed`.
+fn time_to_speed(track: &[(f64, Wgs84, f64)], from: f64, speed: f64) -> f64 {
+    track
+        .iter()
+        .find(|x| x.0 >= from && x.2 >= speed)
+        .map_or(f64::INFINITY, |x| x.0 - from)
+}
+
+/// Mean speed over ground between `a` and `b` (from the positions).
+fn ground_speed(track: &[(f64, Wgs84, f64)], a: f64, b: f64) -> f64 {
+    displacement(sample(track, a).0, sample(track, b).0).horizontal_norm() / (b - a)
+}
+
+#[test]
+fn demo_mission_replayed_on_the_dune_model_flies_like_dune() {
+    let dune: Vec<DuneVehicle> = (1..=3).map(demo_log).collect();
+    let t_ref = dune[0].requests[0].header.timestamp;
+    let mut worst_dune_model: f64 = 0.0;
+    let mut worst_ideal: f64 = 0.0;
+    let mut sims = Vec::new();
+    for d in &dune {
+        assert!(d.requests.len() >= 3, "requests of 0x{:04X}", d.imc_id);
+        let sim = replay(d, ModelParams::dune());
+        let ideal = replay(d, ModelParams::ideal());
+        let (w, mean, at) = track_error(d, &sim);
+        let (wi, mi, _) = track_error(d, &ideal);
+        eprintln!(
+            "0x{:04X}: track vs DUNE: dune model max {w:.1} m (at {at:.0} s) mean {mean:.1} m; ideal max {wi:.1} m mean {mi:.1} m",
+            d.imc_id
+        );
+        worst_dune_model = worst_dune_model.max(w);
+        worst_ideal = worst_ideal.max(wi);
+        // Every maneuver DUNE started, the model starts at about the same time.
+        for (t, plan, man) in &d.switches {
+            let s = sim
+                .switches
+                .iter()
+                .find(|x| &x.1 == plan && &x.2 == man)
+                .unwrap_or_else(|| panic!("{plan}/{man} never started in lauv_sim"));
+            eprintln!(
+                "  {plan}/{man}: DUNE {:.1} s, lauv_sim {:.1} s",
+                t - t_ref,
+                s.0 - t_ref
+            );
+            assert!(
+                (s.0 - t).abs() <= 1.5,
+                "{plan}/{man} starts {:.1} s apart",
+                s.0 - t
+            );
+        }
+        // Speed from rest after the first START: DUNE ramps its RPM.
+        let start = d
+            .requests
+            .iter()
+            .find(
+                |r| matches!(&r.message, Message::PlanControl(pc) if pc.op == PlanControlOp::START),
+            )
+            .unwrap()
+            .header
+            .timestamp;
+        let (td, ts) = (
+            time_to_speed(&d.track, start, 1.4),
+            time_to_speed(&sim.track, start, 1.4),
+        );
+        let ti = time_to_speed(&ideal.track, start, 1.4);
+        eprintln!("  0 -> 1.4 m/s: DUNE {td:.1} s, dune model {ts:.1} s, ideal {ti:.1} s");
+        assert!((td - ts).abs() <= 2.0, "ramp {ts:.1} s vs DUNE {td:.1} s");
+        sims.push(sim);
+    }
+    // Speed held on the mission's first leg (commanded 1.5 m/s), t_ref + 52..75 s.
+    for (d, s) in dune.iter().zip(&sims) {
+        let (a, b) = (t_ref + 52.0, t_ref + 75.0);
+        let (vd, vs) = (ground_speed(&d.track, a, b), ground_speed(&s.track, a, b));
+        eprintln!(
+            "0x{:04X}: cruise over ground DUNE {vd:.2} m/s, lauv_sim {vs:.2} m/s",
+            d.imc_id
+        );
+        assert!((vd - vs).abs() <= 0.03 * vd, "cruise {vs:.2} vs {vd:.2}");
+    }
+    // The formation at the mission's START (what the coordinator saw: both slaves
+    // ~8.2 m from their places, epsilon 6 m): slaves 30 m east / west of the master.
+    let mission_start = dune[0]
+        .requests
+        .iter()
+        .find(|r| {
+            matches!(&r.message, Message::PlanControl(pc) if pc.plan_id == "demo_lauv_1"
+            && pc.op == PlanControlOp::START)
+        })
+        .unwrap()
+        .header
+        .timestamp;
+    for (k, east) in [(1usize, 30.0), (2, -30.0)] {
+        let err = |v: &[DuneVehicle]| {
+            let m = sample(&v[0].track, mission_start).0;
+            let place = displace(
+                m,
+                Ned {
+                    north: 0.0,
+                    east,
+                    down: 0.0,
+                },
+            );
+            displacement(place, sample(&v[k].track, mission_start).0).horizontal_norm()
+        };
+        let (ed, es) = (err(&dune), err(&sims));
+        eprintln!("slave {k}: formation error at START: DUNE {ed:.1} m, lauv_sim {es:.1} m");
+        assert!(
+            (ed - es).abs() <= 2.0,
+            "error at START {es:.1} vs DUNE {ed:.1}"
+        );
+    }
+    eprintln!("worst track error: dune model {worst_dune_model:.1} m, ideal {worst_ideal:.1} m");
+    assert!(
+        worst_dune_model <= 4.0,
+        "track {worst_dune_model:.1} m from DUNE's"
+    );
+    assert!(
+        worst_ideal > 2.0 * worst_dune_model,
+        "the ideal model ({worst_ideal:.1} m) is not clearly worse than the fit"
+    );
+}

@@ -51,6 +51,38 @@ pub struct ModelParams {
     /// When the vehicle is farther than this from the reference point, the reference
     /// moves to the vehicle and the NED offset resets to zero (DUNE: 1000 m).
     pub max_distance_to_reference_m: f64,
+    /// Speed actually held per m/s commanded (DUNE's simulated LAUV cruises at
+    /// about 1.245 times the commanded speed over ground; ideal: 1).
+    pub speed_bias: f64,
+    /// Largest rate at which the propeller's thrust (expressed as the speed it
+    /// sustains) grows, m/s² (DUNE's RPM ramp: about 0.1; ideal: infinite).
+    pub max_acceleration_mps2: f64,
+    /// Thrust a ramp starts from when it starts from zero, m/s (DUNE: about 0.35).
+    pub thrust_start_mps: f64,
+    /// A ramp from zero also starts at this fraction of the speed error, except the
+    /// first one after boot (DUNE's speed controller kicks the RPM in proportion to
+    /// the error once it has run before: about 0.5; ideal: 0).
+    pub thrust_kick_gain: f64,
+    /// After a PlanControl START the propeller stays at zero thrust this long, s
+    /// (DUNE: 0.3-0.9, its speed controller restarts; ideal: 0).
+    pub start_thrust_gap_s: f64,
+    /// Rudder authority: the yaw rate is also limited to `gain * u²`, rad/s per
+    /// (m/s)² (a finned vehicle barely turns at low speed; ideal: infinite).
+    pub rudder_yaw_gain: f64,
+    /// Fraction of the speed lost while turning at the full yaw-rate limit
+    /// (DUNE: about 0.15; ideal: 0).
+    pub turn_speed_loss: f64,
+    /// Coasting drag `du/dt = -(linear * u + quadratic * u²)`, 1/s and 1/m. When both
+    /// are zero the first-order [`ModelParams::coast_time_constant_s`] applies.
+    pub coast_drag_linear: f64,
+    /// See [`ModelParams::coast_drag_linear`].
+    pub coast_drag_quadratic: f64,
+    /// A new Goto leg starts at the previous Goto's end point (not at the vehicle)
+    /// when the vehicle is within this distance of it, m: DUNE's path controller
+    /// chains legs, so after an early arrival the next leg is the planned line, and
+    /// a Goto to the point just reached is done at once (ideal: 0, legs always
+    /// start at the vehicle).
+    pub leg_start_nearby_m: f64,
 }
 
 impl Default for ModelParams {
@@ -70,6 +102,56 @@ impl Default for ModelParams {
             current_north_mps: 0.0,
             current_east_mps: 0.0,
             max_distance_to_reference_m: 1000.0,
+            speed_bias: 1.0,
+            max_acceleration_mps2: f64::INFINITY,
+            thrust_start_mps: 0.0,
+            thrust_kick_gain: 0.0,
+            start_thrust_gap_s: 0.0,
+            rudder_yaw_gain: f64::INFINITY,
+            turn_speed_loss: 0.0,
+            coast_drag_linear: 0.0,
+            coast_drag_quadratic: 0.0,
+            leg_start_nearby_m: 0.0,
+        }
+    }
+}
+
+impl ModelParams {
+    /// The ideal LAUV of the unit tests: holds the commanded speed, first-order speed
+    /// response, 12 m turning circle (same as [`ModelParams::default`]).
+    pub fn ideal() -> Self {
+        Self::default()
+    }
+
+    /// DUNE's simulated LAUV (`lauv-simulator`, Simulation profile, surface), fitted
+    /// to DUNE's own logs (`tests/fixtures/dune-formation-demo/`, commanded 1.5 m/s):
+    /// cruises at 1.245 x the commanded speed over ground (1.87 m/s; DUNE reports
+    /// u 1.79); from rest the RPM ramps (about 0.1 m/s²: 14 s to cruise); a START
+    /// restarts the speed controller even at cruise (u drops to ~0.4 m/s and ramps
+    /// again); a Goto leg chains from the previous leg's end; turns at up to 0.41 rad/s on
+    /// a ~3.5 m circle, losing ~15 % speed; a Goto reports arrival ~4.7 s before the
+    /// target; with the propeller off it coasts (`du/dt = -(0.156 u + 0.0785 u²)`,
+    /// 1.79 -> 0.57 m/s in 5 s); line-of-sight look-ahead ~6 m.
+    pub fn dune() -> Self {
+        Self {
+            speed_time_constant_s: 1.0,
+            max_yaw_rate_rad_s: 0.41,
+            min_turn_radius_m: 3.5,
+            heading_gain: 1.0,
+            acceptance_radius_m: 4.0,
+            arrival_time_s: 4.7,
+            lookahead_m: 6.0,
+            speed_bias: 1.245,
+            max_acceleration_mps2: 0.095,
+            thrust_start_mps: 0.3,
+            thrust_kick_gain: 0.5,
+            start_thrust_gap_s: 0.5,
+            rudder_yaw_gain: 0.33,
+            turn_speed_loss: 0.15,
+            coast_drag_linear: 0.156,
+            coast_drag_quadratic: 0.0785,
+            leg_start_nearby_m: 15.0,
+            ..Self::default()
         }
     }
 }
@@ -155,6 +237,16 @@ pub struct VehicleModel {
     sk_moving: bool,
     speed_factor: f64,
     propulsion: bool,
+    // Thrust as the water speed it sustains, m/s (ramp-limited, see ModelParams).
+    thrust: f64,
+    // Seconds of zero thrust left after a START (speed controller restart).
+    thrust_gap_s: f64,
+    // Multiplier on the held speed from outside disturbances (realistic preset).
+    speed_noise: f64,
+    // End of the last Goto leg (local frame), where DUNE chains the next leg from.
+    last_goto_end: Option<[f64; 2]>,
+    // The propeller has been driven since boot (see ModelParams::thrust_kick_gain).
+    propelled_before: bool,
 }
 
 /// Wraps an angle into `(-pi, pi]`.
@@ -195,7 +287,31 @@ impl VehicleModel {
             sk_moving: true,
             speed_factor: 1.0,
             propulsion: true,
+            thrust: 0.0,
+            thrust_gap_s: 0.0,
+            speed_noise: 1.0,
+            last_goto_end: None,
+            propelled_before: false,
         }
+    }
+
+    /// What DUNE's speed controller does on a PlanControl START: thrust back to
+    /// zero for [`ModelParams::start_thrust_gap_s`], then the ramp starts again.
+    pub fn restart_propulsion(&mut self) {
+        if self.params.max_acceleration_mps2.is_finite() {
+            self.thrust = 0.0;
+            self.thrust_gap_s = self.params.start_thrust_gap_s.max(0.0);
+        }
+    }
+
+    /// Multiplies the held speed by `factor` (a disturbance: fluctuation, fouling);
+    /// clamped to `[0.5, 1.5]`, non-finite = 1.
+    pub fn set_speed_noise(&mut self, factor: f64) {
+        self.speed_noise = if factor.is_finite() {
+            factor.clamp(0.5, 1.5)
+        } else {
+            1.0
+        };
     }
 
     /// The parameters in use.
@@ -236,10 +352,17 @@ impl VehicleModel {
         self.arrived = false;
         self.sk_moving = true;
         let here = [self.north, self.east];
-        self.local = LocalTarget {
-            start: here,
-            end: self.local_point(guidance).unwrap_or(here),
-        };
+        let end = self.local_point(guidance).unwrap_or(here);
+        let mut start = here;
+        if let Guidance::Goto { .. } = guidance {
+            if let Some(prev) = self.last_goto_end
+                && (prev[0] - here[0]).hypot(prev[1] - here[1]) <= self.params.leg_start_nearby_m
+            {
+                start = prev;
+            }
+            self.last_goto_end = Some(end);
+        }
+        self.local = LocalTarget { start, end };
     }
 
     /// True when the current Goto reached its target, the vehicle is inside the
@@ -302,16 +425,51 @@ impl VehicleModel {
 
     fn substep(&mut self, dt: f64) {
         let (speed_cmd, heading_cmd) = self.guide();
-        let p = &self.params;
-        let (target_u, tau) = match (self.propulsion, speed_cmd) {
-            (true, Some(s)) => (s * self.speed_factor, p.speed_time_constant_s),
-            _ => (0.0, p.coast_time_constant_s),
+        let p = self.params;
+        let propelled = match (self.propulsion, speed_cmd) {
+            (true, Some(s)) => Some(s),
+            _ => None,
         };
-        let alpha = 1.0 - (-dt / tau.max(1e-3)).exp();
-        self.u += (target_u - self.u) * alpha;
-        let r_limit = p
+        match propelled {
+            Some(s) => {
+                let turning = if p.max_yaw_rate_rad_s > 0.0 {
+                    (self.r.abs() / p.max_yaw_rate_rad_s).min(1.0)
+                } else {
+                    0.0
+                };
+                self.ramp_thrust(s * self.speed_factor * p.speed_bias, dt);
+                // Turning and disturbances change the speed the thrust gives, not
+                // the thrust itself (DUNE keeps its RPM through a turn).
+                let held = self.thrust
+                    * self.speed_noise
+                    * (1.0 - p.turn_speed_loss.clamp(0.0, 0.9) * turning);
+                let alpha = 1.0 - (-dt / p.speed_time_constant_s.max(1e-3)).exp();
+                self.u += (held - self.u) * alpha;
+            }
+            None => {
+                // A Goto that just arrived keeps its RPM until the plan engine starts
+                // the next maneuver (or ends the plan: Idle).
+                if !(self.arrived && matches!(self.guidance, Guidance::Goto { .. })) {
+                    self.thrust = 0.0;
+                }
+                if p.coast_drag_linear > 0.0 || p.coast_drag_quadratic > 0.0 {
+                    let drag = p.coast_drag_linear * self.u
+                        + p.coast_drag_quadratic * self.u * self.u.abs();
+                    let next = self.u - drag * dt;
+                    // Drag slows the vehicle down, never reverses it.
+                    self.u = if next * self.u <= 0.0 { 0.0 } else { next };
+                } else {
+                    let alpha = 1.0 - (-dt / p.coast_time_constant_s.max(1e-3)).exp();
+                    self.u -= self.u * alpha;
+                }
+            }
+        }
+        let mut r_limit = p
             .max_yaw_rate_rad_s
             .min(self.u.abs() / p.min_turn_radius_m.max(0.1));
+        if p.rudder_yaw_gain.is_finite() {
+            r_limit = r_limit.min(p.rudder_yaw_gain.max(0.0) * self.u * self.u);
+        }
         self.r = match (self.propulsion, heading_cmd) {
             (true, Some(h)) => (p.heading_gain * wrap_angle(h - self.psi)).clamp(-r_limit, r_limit),
             _ => 0.0,
@@ -320,6 +478,37 @@ impl VehicleModel {
         let (vx, vy) = self.ground_velocity();
         self.north += vx * dt;
         self.east += vy * dt;
+    }
+
+    /// Thrust towards `target`: down at once, up at most `max_acceleration_mps2`
+    /// (after the START gap; a ramp from zero starts at `thrust_start_mps`).
+    fn ramp_thrust(&mut self, target: f64, dt: f64) {
+        let p = &self.params;
+        if !p.max_acceleration_mps2.is_finite() {
+            self.thrust = target;
+            return;
+        }
+        if self.thrust_gap_s > 0.0 {
+            self.thrust_gap_s -= dt;
+            self.thrust = 0.0;
+            return;
+        }
+        if target <= self.thrust {
+            self.thrust = target;
+            return;
+        }
+        let from = if self.thrust <= 0.0 {
+            let kick = if self.propelled_before {
+                p.thrust_kick_gain * (target - self.u)
+            } else {
+                0.0
+            };
+            self.propelled_before = true;
+            p.thrust_start_mps.max(kick).min(target)
+        } else {
+            self.thrust
+        };
+        self.thrust = (from + p.max_acceleration_mps2.max(0.0) * dt).min(target);
     }
 
     fn ground_velocity(&self) -> (f64, f64) {
@@ -455,6 +644,7 @@ impl VehicleModel {
         let end = self
             .local_point(self.guidance)
             .unwrap_or(shift(self.local.end));
+        self.last_goto_end = self.last_goto_end.map(shift);
         self.local = LocalTarget {
             start: shift(self.local.start),
             end,

@@ -158,6 +158,8 @@ impl SimVehicle {
         let start = exec.plan.start;
         self.plan_id = exec.plan_id.clone();
         self.exec = Some(exec);
+        // DUNE restarts its speed controller on every START (even at cruise).
+        self.model.restart_propulsion();
         self.reply(
             PlanControlType::SUCCESS,
             None,
