@@ -16,7 +16,18 @@ vehicles:
     current:                   # water current, m/s (ground velocity of the water)
       north_mps: 0.0
       east_mps: 0.0
-    model:                     # vehicle model overrides (omit a key for the LAUV default)
+    profile:                   # which model: ideal (default) | dune | realistic
+      kind: realistic          # realistic = DUNE's simulated LAUV (dune) made imperfect, seeded:
+      seed: 7                  #   this vehicle's draws (speed bias, slower start, fluctuation)
+      current_seed: 1          #   the water's draws: give a team the same one (default 0)
+      speed_bias_sd: 0.04      #   speed bias, standard deviation (fraction of the speed)
+      speed_fluctuation: 0.03  #   slow fluctuation of the held speed (fraction)
+      correlation_s: 30.0      #   correlation time of the fluctuation and the current, s
+      slow_start: 0.6          #   acceleration = DUNE's x a factor drawn in [slow_start, 1]
+      heavy: false             #   true: turns on a 12 m circle at 0.2 rad/s at most, -25 % speed
+      current_mps: 0.08        #   mean current (direction drawn), m/s, added to `current`
+      current_variation_mps: 0.03  # slow variation of the current per component, m/s
+    model:                     # vehicle model overrides on top of the profile (omit a key for its value)
       min_speed_mps: 0.5       # commanded speeds are clamped to [min, max]
       max_speed_mps: 2.0
       speed_time_constant_s: 2.0   # first-order speed response

@@ -3,6 +3,8 @@
 
 use imc_ros2::sim::config::TeamConfig;
 use imc_ros2::sim::faults::Fault;
+use imc_ros2::sim::model::ModelParams;
+use imc_ros2::sim::profile::VehicleProfile;
 
 fn load(name: &str) -> TeamConfig {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -28,6 +30,19 @@ fn example_files_parse() {
         }
     );
     assert_eq!(v.model.min_turn_radius_m, Some(12.0));
+    match v.profile {
+        VehicleProfile::Realistic(r) => {
+            assert_eq!((r.seed, r.current_seed, r.heavy), (7, 1, false));
+            assert_eq!(r.slow_start, 0.6);
+        }
+        other => panic!("sim-full.yaml profile {other:?}"),
+    }
+    // No profile: the ideal model (what the unit tests fly).
+    assert_eq!(team.vehicles[0].profile, VehicleProfile::Ideal);
+    assert_eq!(
+        team.vehicles[0].to_engine().unwrap().model,
+        ModelParams::ideal()
+    );
     let single = load("sim-single.yaml");
     assert_eq!(single.vehicles[0].tcp_port, 6006);
     assert_eq!(single.vehicles[0].udp_port, Some(6002));
@@ -69,6 +84,18 @@ fn bad_files_are_refused_with_a_reason() {
             "port also used",
         ),
         ("vehicles: []\n".to_string(), "no vehicles"),
+        (
+            format!("{base}    profile: {{ kind: perfect }}\n"),
+            "perfect",
+        ),
+        (
+            format!("{base}    profile: {{ kind: realistic, seed: 1, slow_start: 2 }}\n"),
+            "slow_start",
+        ),
+        (
+            format!("{base}    profile: {{ kind: realistic, seed: 1, wobble: 1 }}\n"),
+            "wobble",
+        ),
     ];
     for (text, why) in cases {
         let err = TeamConfig::from_yaml(&text).unwrap_err().to_string();

@@ -12,6 +12,7 @@ use crate::geo::Wgs84;
 use super::engine::SimVehicleConfig;
 use super::faults::{FaultError, TimedFault};
 use super::model::ModelParams;
+use super::profile::VehicleProfile;
 
 /// DUNE's discovery ports: the first free one is used when none is configured.
 pub const DISCOVERY_PORTS: [u16; 5] = [30100, 30101, 30102, 30103, 30104];
@@ -154,7 +155,11 @@ pub struct VehicleConfig {
     /// Initial water current.
     #[serde(default)]
     pub current: CurrentConfig,
-    /// Model parameter overrides.
+    /// Which model the vehicle flies: `ideal` (default), `dune` (DUNE's simulated
+    /// LAUV) or `realistic` (DUNE's with seeded imperfections and a current).
+    #[serde(default)]
+    pub profile: VehicleProfile,
+    /// Model parameter overrides (applied on top of the profile's parameters).
     #[serde(default)]
     pub model: ModelOverrides,
     /// Faults at given times after start.
@@ -179,6 +184,7 @@ impl VehicleConfig {
             udp_contact_refresh_s: default_contact_refresh(),
             boot_time_s: default_boot_time(),
             current: CurrentConfig::default(),
+            profile: VehicleProfile::default(),
             model: ModelOverrides::default(),
             faults: Vec::new(),
         }
@@ -225,10 +231,13 @@ impl VehicleConfig {
         {
             return Err(bad("current must be finite and at most 5 m/s".into()));
         }
+        if let VehicleProfile::Realistic(r) = &self.profile {
+            r.validate().map_err(|e| bad(format!("profile: {e}")))?;
+        }
         let mut model = ModelParams {
             current_north_mps: c.north_mps,
             current_east_mps: c.east_mps,
-            ..ModelParams::default()
+            ..self.profile.params()
         };
         let o = self.model;
         let fields: [(&str, Option<f64>, &mut f64); 9] = [
@@ -286,7 +295,8 @@ impl VehicleConfig {
                 source,
             })?;
         }
-        let mut cfg = SimVehicleConfig::new(&self.name, self.imc_id, start);
+        let mut cfg =
+            SimVehicleConfig::new(&self.name, self.imc_id, start).with_profile(&self.profile);
         cfg.heading_rad = self.heading_deg.to_radians();
         cfg.model = model;
         cfg.boot_time_s = self.boot_time_s;

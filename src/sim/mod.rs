@@ -4,6 +4,7 @@
 //! * [`model`]: pure surface kinematics and guidance, stepped with `dt`.
 //! * [`plan`], [`progress`], [`plandb`]: plan parsing, DUNE's progress/ETA, the plan store.
 //! * [`engine`]: the sans-IO vehicle ([`engine::SimVehicle`]): packets in, packets out.
+//! * [`profile`]: which model a vehicle flies (ideal, DUNE, realistic preset).
 //! * [`faults`]: faults to inject.
 //! * [`config`]: the team file (serde, unknown keys refused).
 //! * [`server`]: TCP server, UDP transport and discovery (tokio; bytes only).
@@ -18,6 +19,7 @@ pub mod faults;
 pub mod model;
 pub mod plan;
 pub mod plandb;
+pub mod profile;
 pub mod progress;
 pub mod server;
 pub mod team;

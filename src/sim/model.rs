@@ -247,6 +247,8 @@ pub struct VehicleModel {
     last_goto_end: Option<[f64; 2]>,
     // The propeller has been driven since boot (see ModelParams::thrust_kick_gain).
     propelled_before: bool,
+    // Extra current from the disturbances (added to the configured one), m/s.
+    extra_current: (f64, f64),
 }
 
 /// Wraps an angle into `(-pi, pi]`.
@@ -292,6 +294,7 @@ impl VehicleModel {
             speed_noise: 1.0,
             last_goto_end: None,
             propelled_before: false,
+            extra_current: (0.0, 0.0),
         }
     }
 
@@ -302,6 +305,12 @@ impl VehicleModel {
             self.thrust = 0.0;
             self.thrust_gap_s = self.params.start_thrust_gap_s.max(0.0);
         }
+    }
+
+    /// A current added to the configured one (the realistic preset's slowly varying
+    /// water), m/s north and east; non-finite values are treated as zero.
+    pub fn set_disturbance_current(&mut self, north_mps: f64, east_mps: f64) {
+        self.extra_current = (finite_or_zero(north_mps), finite_or_zero(east_mps));
     }
 
     /// Multiplies the held speed by `factor` (a disturbance: fluctuation, fouling);
@@ -513,8 +522,8 @@ impl VehicleModel {
 
     fn ground_velocity(&self) -> (f64, f64) {
         (
-            self.u * self.psi.cos() + self.params.current_north_mps,
-            self.u * self.psi.sin() + self.params.current_east_mps,
+            self.u * self.psi.cos() + self.params.current_north_mps + self.extra_current.0,
+            self.u * self.psi.sin() + self.params.current_east_mps + self.extra_current.1,
         )
     }
 

@@ -50,6 +50,7 @@ use super::faults::{ActiveFaults, Fault, FaultError};
 use super::model::{Guidance, ModelParams, ModelState, VehicleModel};
 use super::plan::{ManeuverSpec, ParsedPlan};
 use super::plandb::PlanDb;
+use super::profile::{Disturbances, Realism, VehicleProfile};
 use super::progress::Progress;
 
 pub use report::entity;
@@ -107,9 +108,21 @@ pub struct SimVehicleConfig {
     pub rates: OutputRates,
     /// Announce `services` (the IO layer sets it once it knows its ports).
     pub services: String,
+    /// Seeded disturbances of the realistic preset (None: undisturbed).
+    pub realism: Option<Realism>,
 }
 
 impl SimVehicleConfig {
+    /// This configuration flying `profile` (model parameters and disturbances).
+    pub fn with_profile(mut self, profile: &VehicleProfile) -> Self {
+        self.model = profile.params();
+        self.realism = match profile {
+            VehicleProfile::Realistic(r) => Some(*r),
+            _ => None,
+        };
+        self
+    }
+
     /// Defaults of DUNE's lauv-simulator-1 with the given identity and position.
     pub fn new(name: &str, imc_id: u16, start: Wgs84) -> Self {
         SimVehicleConfig {
@@ -124,6 +137,7 @@ impl SimVehicleConfig {
             max_depth_m: 100.0,
             rates: OutputRates::default(),
             services: String::new(),
+            realism: None,
         }
     }
 }
@@ -180,6 +194,7 @@ pub struct SimVehicle {
     last_request: Option<RequestRef>,
     report: report::Reporter,
     systems: HashMap<u16, String>,
+    disturbances: Option<Disturbances>,
 }
 
 impl SimVehicle {
@@ -188,7 +203,9 @@ impl SimVehicle {
     pub fn new(cfg: SimVehicleConfig) -> Self {
         let model = VehicleModel::new(cfg.model, cfg.start, cfg.heading_rad);
         let report = report::Reporter::new(&cfg.rates);
+        let disturbances = cfg.realism.as_ref().map(Disturbances::new);
         SimVehicle {
+            disturbances,
             cfg,
             model,
             db: PlanDb::new(),
@@ -348,6 +365,12 @@ impl SimVehicle {
         }
         self.faults.expire(now);
         self.apply_fault_effects();
+        if let Some(d) = self.disturbances.as_mut() {
+            let now_d = d.step(dt);
+            self.model.set_speed_noise(now_d.speed_factor);
+            self.model
+                .set_disturbance_current(now_d.current_north_mps, now_d.current_east_mps);
+        }
         self.model.step(dt);
         self.supervise(now);
         self.advance_execution(now);
