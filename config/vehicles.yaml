@@ -18,13 +18,23 @@ bridge:
   request_timeout_s: 15.0
   # Publish every IMC frame on /<vehicle>/imc/raw (imc_ros_msgs/ImcRaw).
   publish_raw: false
-  # Origin of every vehicle's odom frame (ENU). null = each vehicle's first
-  # EstimatedState reference point. Give one shared origin to see a whole team
-  # in one frame.
+  # Origin (ENU) of the team-wide TF frame `map` and of every vehicle's odom
+  # frame. null = the first EstimatedState reference point any vehicle of this
+  # process sends (one origin per process, so map -> <v>/odom is the identity).
+  # Several bridge processes of one team: give each the same origin here (and
+  # the coordinator learns it from /map_origin).
   odom_origin: null
   #   lat_deg: 41.185
   #   lon_deg: -8.706
   #   height_m: 0.0
+  # TF (REP 105): map -> <v>/odom on /tf_static (Reliable + TransientLocal),
+  # <v>/odom -> <v>/base_link on /tf with every odom message, and the origin as
+  # a latched sensor_msgs/NavSatFix on /<frame_prefix>map_origin.
+  tf:
+    enabled: true
+    # Prepended to every frame id (map, <v>/odom, <v>/base_link, <v>/ned):
+    # empty, or letters/digits/'_'/'/' ending in '/', e.g. "team_a/".
+    frame_prefix: ""
   # Requests outside these limits are rejected before they reach a vehicle.
   limits:
     max_speed_mps: 3.0        # SPEED_UNITS_METERS_PS

@@ -13,7 +13,9 @@ pub mod participant;
 pub mod qos;
 pub mod soak;
 pub mod std_types;
+pub mod tf;
 pub mod view;
+pub mod viz_types;
 
 /// A ROS message type: its package and name, e.g. `imc_ros_msgs` /
 /// `EstimatedState` (DDS type `imc_ros_msgs::msg::dds_::EstimatedState_`).

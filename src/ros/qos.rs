@@ -10,6 +10,10 @@
 //!   (`imc/plan_control`, `imc/plan_control_reply`, events) must not be lost to
 //!   a burst.
 //! * [`service`]: Reliable + Volatile, depth 10, as rclpy's services.
+//! * [`tf`], [`tf_static`]: what tf2_ros's broadcasters and listeners use for
+//!   `/tf` (Reliable + Volatile, depth 100) and `/tf_static` (Reliable +
+//!   TransientLocal, depth 1: each publisher's one message holds all of its
+//!   static transforms).
 
 use ros2_client::QosProfile;
 use ros2_client::qos::{Durability, History, WhenFull};
@@ -41,4 +45,17 @@ pub fn commands() -> QosProfile {
 /// Reliable + Volatile, KeepLast(10): service requests and responses.
 pub fn service() -> QosProfile {
     telemetry()
+}
+
+/// Reliable + Volatile, KeepLast(100): `/tf`, as tf2_ros.
+pub fn tf() -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability_reliable(WhenFull::DEFAULT)
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: 100 })
+}
+
+/// Reliable + TransientLocal, KeepLast(1): `/tf_static`, as tf2_ros.
+pub fn tf_static() -> QosProfile {
+    latched()
 }

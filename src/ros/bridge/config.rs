@@ -10,6 +10,8 @@ use serde::Deserialize;
 
 use crate::geo::Wgs84;
 use crate::link::{LinkConfig, LinkTuning, LinkUrl};
+use crate::ros::bridge::translate::SharedOrigin;
+use crate::ros::tf::{FrameNames, check_prefix};
 
 /// Errors of the bridge configuration.
 #[derive(Debug, thiserror::Error)]
@@ -148,6 +150,27 @@ pub struct GeoPoint {
     pub height_m: f64,
 }
 
+/// TF output (see `crate::ros::tf` for the tree).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TfConfig {
+    /// Publish `map -> <v>/odom` on `/tf_static` and `<v>/odom -> <v>/base_link`
+    /// on `/tf`.
+    pub enabled: bool,
+    /// Prepended to every frame id (`map`, `<v>/odom`, `<v>/base_link`,
+    /// `<v>/ned`): empty, or e.g. `team_a/`.
+    pub frame_prefix: String,
+}
+
+impl Default for TfConfig {
+    fn default() -> Self {
+        TfConfig {
+            enabled: true,
+            frame_prefix: String::new(),
+        }
+    }
+}
+
 /// Settings shared by every bridge node (each vehicle may override some).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -158,9 +181,16 @@ pub struct BridgeDefaults {
     pub request_timeout_s: f64,
     /// Publish every frame on `imc/raw`.
     pub publish_raw: bool,
-    /// Origin of every vehicle's `odom` frame (default: each vehicle's first
-    /// EstimatedState reference point).
+    /// Origin of the `map` frame and of every vehicle's `odom` frame (default:
+    /// the first EstimatedState reference point any vehicle of this process
+    /// sends). Give several bridge processes of one team the same value.
     pub odom_origin: Option<GeoPoint>,
+    /// TF output.
+    pub tf: TfConfig,
+    /// The origin every node made from these defaults shares when
+    /// `odom_origin` is unset (one per bridge process).
+    #[serde(skip)]
+    pub shared_origin: SharedOrigin,
     /// Request limits.
     pub limits: Limits,
     /// Coordinator watchdog.
@@ -176,6 +206,8 @@ impl Default for BridgeDefaults {
             request_timeout_s: 15.0,
             publish_raw: false,
             odom_origin: None,
+            tf: TfConfig::default(),
+            shared_origin: SharedOrigin::default(),
             limits: Limits::default(),
             watchdog: WatchdogConfig::default(),
             link: LinkTuning::default(),
@@ -221,6 +253,13 @@ pub struct NodeSettings {
     pub publish_raw: bool,
     /// Fixed odom origin, if configured.
     pub odom_origin: Option<Wgs84>,
+    /// The `map` / odom origin, shared with the process's other nodes (fixed
+    /// when `odom_origin` is set).
+    pub origin: SharedOrigin,
+    /// Publish TF.
+    pub publish_tf: bool,
+    /// Frame ids (with the configured prefix).
+    pub frames: FrameNames,
 }
 
 /// Checks a ROS-safe vehicle name (also a valid namespace and frame prefix).
@@ -351,6 +390,7 @@ impl BridgeDefaults {
             Wgs84::try_from_degrees(o.lat_deg, o.lon_deg, o.height_m)
                 .map_err(|e| invalid("bridge.odom_origin", e.to_string()))?;
         }
+        check_prefix(&self.tf.frame_prefix).map_err(|e| invalid("bridge.tf.frame_prefix", e))?;
         if self.system_name.is_empty() || !self.system_name.chars().all(|c| c.is_ascii_graphic()) {
             return Err(invalid(
                 "bridge.system_name",
@@ -380,6 +420,9 @@ impl BridgeDefaults {
             .map_err(|e| invalid("bridge_imc_id", e.to_string()))?;
         let limits = v.limits.clone().unwrap_or_else(|| self.limits.clone());
         limits.check()?;
+        let odom_origin = self
+            .odom_origin
+            .map(|o| Wgs84::from_degrees(o.lat_deg, o.lon_deg, o.height_m));
         Ok(NodeSettings {
             name: v.name.clone(),
             link,
@@ -387,9 +430,13 @@ impl BridgeDefaults {
             watchdog: self.watchdog.clone(),
             request_timeout_s: self.request_timeout_s,
             publish_raw: v.publish_raw.unwrap_or(self.publish_raw),
-            odom_origin: self
-                .odom_origin
-                .map(|o| Wgs84::from_degrees(o.lat_deg, o.lon_deg, o.height_m)),
+            odom_origin,
+            origin: match odom_origin {
+                Some(o) => SharedOrigin::fixed(o),
+                None => self.shared_origin.clone(),
+            },
+            publish_tf: self.tf.enabled,
+            frames: FrameNames::new(&self.tf.frame_prefix),
         })
     }
 }

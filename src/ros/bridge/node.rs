@@ -19,8 +19,11 @@ use crate::ros::convert::RequestError;
 use crate::ros::msg;
 use crate::ros::qos;
 use crate::ros::std_types::{
-    DiagnosticArray, Header, NavSatFix, Odometry, Time, TriggerRequest, TriggerResponse,
+    DiagnosticArray, Header, NavSatFix, NavSatStatus, Odometry, Time, TriggerRequest,
+    TriggerResponse,
 };
+use crate::ros::tf;
+use crate::ros::viz_types::TFMessage;
 
 use super::config::{NodeSettings, ParkAction};
 use super::freshness::{CoordinatorClock, JUDGE_WAIT, Verdict};
@@ -109,6 +112,18 @@ struct Pubs {
     diagnostics: Publisher<DiagnosticArray>,
     events: Publisher<msg::FormationEvent>,
     raw: Option<Publisher<msg::ImcRaw>>,
+    tf: Option<TfPubs>,
+}
+
+/// TF output of one bridge node (as a tf2_ros broadcaster pair of one node).
+struct TfPubs {
+    /// `/tf`: `<v>/odom -> <v>/base_link` with every odom message.
+    dynamic: Publisher<TFMessage>,
+    /// `/tf_static`: `map -> <v>/odom`, once the origin is known.
+    fixed: Publisher<TFMessage>,
+    /// `/<prefix>map_origin`: the origin of `map` (latched NavSatFix), so other
+    /// processes (the coordinator) can place their frames in `map`.
+    origin: Publisher<NavSatFix>,
 }
 
 struct Shared {
@@ -116,6 +131,8 @@ struct Shared {
     watchdog: Watchdog,
     clock: CoordinatorClock,
     facts: BridgeFacts,
+    /// The static transform and the origin were published.
+    static_sent: bool,
 }
 
 struct Inner {
@@ -202,6 +219,20 @@ impl BridgeNode {
             } else {
                 None
             },
+            tf: if settings.publish_tf {
+                let origin_topic = format!("/{}map_origin", settings.frames.prefix);
+                let origin_name = Name::parse(&origin_topic).map_err(|e| BridgeError::Name {
+                    name: origin_topic.clone(),
+                    reason: format!("{e:?}"),
+                })?;
+                Some(TfPubs {
+                    dynamic: publisher(&mut node, &name("/", "tf")?, qos::tf())?,
+                    fixed: publisher(&mut node, &name("/", "tf_static")?, qos::tf_static())?,
+                    origin: publisher(&mut node, &origin_name, qos::latched())?,
+                })
+            } else {
+                None
+            },
         };
 
         let request_topic = create(
@@ -266,10 +297,16 @@ impl BridgeNode {
             name: vname.clone(),
             logger: node.logging_handle(),
             shared: Mutex::new(Shared {
-                translator: Translator::new(&vname, settings.odom_origin, settings.publish_raw),
+                translator: Translator::sharing(
+                    &vname,
+                    settings.origin.clone(),
+                    settings.frames.clone(),
+                    settings.publish_raw,
+                ),
                 watchdog: Watchdog::new(vname.clone(), timeout),
                 clock: CoordinatorClock::default(),
                 facts: BridgeFacts::default(),
+                static_sent: false,
             }),
             settings,
             link,
@@ -335,7 +372,14 @@ fn on_packet(inner: &Inner, pkt: &imc::Packet) {
         match o {
             Output::EstimatedState(m) => publish(&p.estimated_state, "estimated_state", m),
             Output::Fix(m) => publish(&p.fix, "fix", m),
-            Output::Odom(m) => publish(&p.odom, "odom", *m),
+            Output::Odom(m) => {
+                if let Some(t) = &p.tf {
+                    publish_static_once(inner, t, m.header.stamp);
+                    let transforms = vec![tf::odom_transform(&m)];
+                    publish(&t.dynamic, "/tf", TFMessage { transforms });
+                }
+                publish(&p.odom, "odom", *m)
+            }
             Output::VehicleState(m) => publish(&p.vehicle_state, "vehicle_state", m),
             Output::PlanControlState(m) => publish(&p.plan_control_state, "plan_control_state", m),
             Output::PlanControlReply(m) => publish(&p.plan_control_reply, "plan_control_reply", m),
@@ -346,6 +390,62 @@ fn on_packet(inner: &Inner, pkt: &imc::Packet) {
             }
         }
     }
+}
+
+/// Publishes `map -> <v>/odom` on `/tf_static` and the map origin, once: when
+/// the first odom message shows the origin is known. (Latched: late joiners
+/// get them from the DDS history, as from tf2_ros's static broadcaster.)
+fn publish_static_once(inner: &Inner, t: &TfPubs, stamp: Time) {
+    let (origin, frames) = {
+        let mut sh = inner.shared();
+        if sh.static_sent {
+            return;
+        }
+        let Some(o) = sh.translator.odom_origin() else {
+            return;
+        };
+        sh.static_sent = true;
+        (o, sh.translator.frames().clone())
+    };
+    let names = &inner.settings.frames;
+    // The odom origin is the map origin (one per process): the transform is
+    // the identity, computed rather than assumed.
+    let transform = tf::static_transform(stamp, &names.map(), origin, &frames.odom, origin);
+    publish(
+        &t.fixed,
+        "/tf_static",
+        TFMessage {
+            transforms: vec![transform],
+        },
+    );
+    publish(
+        &t.origin,
+        "map_origin",
+        NavSatFix {
+            header: Header {
+                stamp,
+                frame_id: names.map(),
+            },
+            status: NavSatStatus {
+                status: NavSatStatus::STATUS_NO_FIX,
+                service: 0,
+            },
+            latitude: origin.lat_deg(),
+            longitude: origin.lon_deg(),
+            altitude: origin.height,
+            position_covariance: [0.0; 9],
+            position_covariance_type: NavSatFix::COVARIANCE_TYPE_UNKNOWN,
+        },
+    );
+    tracing::info!(
+        "{}: TF {} -> {} published; map origin {:.7}, {:.7}, {:.2} m",
+        inner.name,
+        names.map(),
+        frames.odom,
+        origin.lat_deg(),
+        origin.lon_deg(),
+        origin.height
+    );
 }
 
 // ---------------------------------------------------------- link + diagnostics

@@ -5,15 +5,18 @@
 //!
 //! No IO, no clock: every stamp is the packet's IMC timestamp.
 
+use std::sync::{Arc, OnceLock};
+
 use serde::Serialize;
 
 use crate::geo::Wgs84;
 use crate::imc;
 use crate::ros::RosType;
 use crate::ros::cdr::{CdrError, to_cdr_bytes};
-use crate::ros::convert::{self, FrameIds, imc_header};
+use crate::ros::convert::{self, FrameIds, NavQuality, imc_header};
 use crate::ros::msg;
 use crate::ros::std_types::{NavSatFix, Odometry};
+use crate::ros::tf::FrameNames;
 
 /// One message the bridge publishes, with the topic it goes to.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,27 +70,97 @@ impl Output {
     }
 }
 
-/// Per-vehicle translation state: the odom origin (fixed at the first
-/// reference point unless configured) and the last absolute position.
+/// The origin of `map` and of the odom frames, shared by every vehicle of a
+/// bridge process: set once (configured, or by the first EstimatedState any of
+/// them translates), then fixed. Clones share the value.
+#[derive(Debug, Clone, Default)]
+pub struct SharedOrigin(Arc<OnceLock<Wgs84>>);
+
+impl SharedOrigin {
+    /// An origin fixed from the start.
+    pub fn fixed(origin: Wgs84) -> SharedOrigin {
+        SharedOrigin(Arc::new(OnceLock::from(origin)))
+    }
+
+    /// The origin, once known.
+    pub fn get(&self) -> Option<Wgs84> {
+        self.0.get().copied()
+    }
+
+    /// The origin, set to `first` if still unknown.
+    pub fn get_or_set(&self, first: Wgs84) -> Wgs84 {
+        *self.0.get_or_init(|| first)
+    }
+}
+
+impl PartialEq for SharedOrigin {
+    fn eq(&self, other: &Self) -> bool {
+        self.get() == other.get()
+    }
+}
+
+/// How long a NavigationUncertainty describes the EstimatedStates after it
+/// (DUNE sends both at the same rate and stamp), s.
+pub const UNCERTAINTY_MAX_AGE_S: f64 = 1.0;
+/// How long the last GpsFix describes the position (DUNE sends 1 Hz; some
+/// logs 0.2 Hz), s.
+pub const GPS_FIX_MAX_AGE_S: f64 = 10.0;
+
+/// Per-vehicle translation state: the odom origin (see [`SharedOrigin`]), the
+/// last absolute position, and the vehicle's last NavigationUncertainty and
+/// GpsFix (for honest NavSatFix / Odometry, see [`convert::NavQuality`]).
 #[derive(Debug, Clone)]
 pub struct Translator {
     name: String,
+    names: FrameNames,
     frames: FrameIds,
-    odom_origin: Option<Wgs84>,
+    odom_origin: SharedOrigin,
     position: Option<Wgs84>,
+    uncertainty: Option<(f64, imc::NavigationUncertainty)>,
+    gps_fix: Option<(f64, imc::GpsFix)>,
     raw: bool,
 }
 
 impl Translator {
     /// A translator for vehicle `name` (ROS-safe), with an optional fixed odom
-    /// origin; `raw` adds an `imc/raw` output for every packet.
+    /// origin (else its first reference point); `raw` adds an `imc/raw` output
+    /// for every packet.
     pub fn new(name: &str, odom_origin: Option<Wgs84>, raw: bool) -> Translator {
+        let origin = odom_origin.map(SharedOrigin::fixed).unwrap_or_default();
+        Self::sharing(name, origin, FrameNames::default(), raw)
+    }
+
+    /// A translator whose odom origin is `origin` (shared with the other
+    /// vehicles of the process) and whose frame ids come from `names`.
+    pub fn sharing(name: &str, origin: SharedOrigin, names: FrameNames, raw: bool) -> Translator {
         Translator {
             name: name.to_string(),
-            frames: FrameIds::for_vehicle(name),
-            odom_origin,
+            frames: FrameIds::named(&names, name),
+            names,
+            odom_origin: origin,
             position: None,
+            uncertainty: None,
+            gps_fix: None,
             raw,
+        }
+    }
+
+    /// The quality of an EstimatedState stamped `ts`.
+    fn quality(&self, ts: f64, es: &imc::EstimatedState) -> NavQuality {
+        let recent = |t: f64, max: f64| (ts - t).abs() <= max;
+        NavQuality {
+            uncertainty: self
+                .uncertainty
+                .as_ref()
+                .filter(|(t, _)| recent(*t, UNCERTAINTY_MAX_AGE_S))
+                .map(|(_, u)| u.clone()),
+            gnss: NavQuality::gnss_from(
+                self.gps_fix
+                    .as_ref()
+                    .filter(|(t, _)| recent(*t, GPS_FIX_MAX_AGE_S))
+                    .map(|(_, g)| g),
+                es.depth,
+            ),
         }
     }
 
@@ -99,7 +172,12 @@ impl Translator {
     /// The odom origin in use (None before the first EstimatedState when none
     /// was configured).
     pub fn odom_origin(&self) -> Option<Wgs84> {
-        self.odom_origin
+        self.odom_origin.get()
+    }
+
+    /// The vehicle's frame ids.
+    pub fn frames(&self) -> &FrameIds {
+        &self.frames
     }
 
     /// What the bridge publishes for `pkt`. Once the vehicle's IMC address is
@@ -131,22 +209,31 @@ impl Translator {
         match &pkt.message {
             imc::Message::EstimatedState(es) => {
                 let mut m = msg::EstimatedState::from(es);
-                m.header = imc_header(ts, &format!("{}/ned", self.name));
+                m.header = imc_header(ts, &self.names.ned(&self.name));
                 self.position = Some(convert::wgs84_position(es));
-                let origin = *self
-                    .odom_origin
-                    .get_or_insert_with(|| Wgs84::new(es.lat, es.lon, f64::from(es.height)));
+                let origin =
+                    self.odom_origin
+                        .get_or_set(Wgs84::new(es.lat, es.lon, f64::from(es.height)));
+                let quality = self.quality(ts, es);
                 out.push(Output::EstimatedState(m));
                 out.push(Output::Fix(convert::nav_sat_fix(
                     es,
                     imc_header(ts, &self.frames.base_link),
+                    &quality,
                 )));
                 out.push(Output::Odom(Box::new(convert::odometry(
                     es,
                     origin,
                     &self.frames,
                     imc_header(ts, ""),
+                    &quality,
                 ))));
+            }
+            imc::Message::NavigationUncertainty(u) => {
+                self.uncertainty = Some((ts, u.clone()));
+            }
+            imc::Message::GpsFix(g) => {
+                self.gps_fix = Some((ts, g.clone()));
             }
             imc::Message::VehicleState(vs) => {
                 let mut m = msg::VehicleState::from(vs);
@@ -255,5 +342,91 @@ mod tests {
         moved.lat += 1e-4;
         t.translate(&packet(1, 2.0, moved), None);
         assert_eq!(t.odom_origin().unwrap().lat, 41.185_f64.to_radians());
+    }
+
+    #[test]
+    fn uncertainty_and_gps_fix_make_the_fix_honest() {
+        let mut t = Translator::new("v", None, false);
+        let fix_of = |out: &[Output]| {
+            out.iter()
+                .find_map(|o| match o {
+                    Output::Fix(f) => Some(f.clone()),
+                    _ => None,
+                })
+                .unwrap()
+        };
+        let f = fix_of(&t.translate(&packet(1, 10.0, state(0.0)), None));
+        assert_eq!(
+            f.position_covariance_type,
+            NavSatFix::COVARIANCE_TYPE_UNKNOWN
+        );
+        assert_eq!(
+            f.status.status,
+            crate::ros::std_types::NavSatStatus::STATUS_NO_FIX
+        );
+        let u = imc::NavigationUncertainty {
+            x: 1.0,
+            y: 2.0,
+            z: 3.0,
+            ..Default::default()
+        };
+        t.translate(&packet(1, 10.5, u), None);
+        let gps = imc::GpsFix {
+            validity: imc::GpsFixValidity::VALID_POS,
+            r#type: imc::GpsFixType::SIMULATION,
+            ..Default::default()
+        };
+        t.translate(&packet(1, 10.5, gps), None);
+        let out = t.translate(&packet(1, 10.5, state(0.0)), None);
+        let f = fix_of(&out);
+        assert_eq!(
+            f.position_covariance_type,
+            NavSatFix::COVARIANCE_TYPE_DIAGONAL_KNOWN
+        );
+        assert_eq!(f.position_covariance[0], 2.0);
+        assert_eq!(
+            f.status.status,
+            crate::ros::std_types::NavSatStatus::STATUS_FIX
+        );
+        let Some(Output::Odom(o)) = out.get(2) else {
+            panic!("{out:?}")
+        };
+        assert_eq!(o.pose.covariance[7], 1.0);
+        // Submerged: dead-reckoned. Much later: the old uncertainty no longer counts.
+        let mut deep = state(0.0);
+        deep.depth = 5.0;
+        let f = fix_of(&t.translate(&packet(1, 11.0, deep), None));
+        assert_eq!(
+            f.status.status,
+            crate::ros::std_types::NavSatStatus::STATUS_NO_FIX
+        );
+        let f = fix_of(&t.translate(&packet(1, 30.0, state(0.0)), None));
+        assert_eq!(
+            f.position_covariance_type,
+            NavSatFix::COVARIANCE_TYPE_UNKNOWN
+        );
+        assert_eq!(
+            f.status.status,
+            crate::ros::std_types::NavSatStatus::STATUS_NO_FIX
+        );
+    }
+
+    #[test]
+    fn vehicles_of_one_process_share_the_first_origin() {
+        let shared = SharedOrigin::default();
+        let names = FrameNames::new("team_a/");
+        let mut a = Translator::sharing("a", shared.clone(), names.clone(), false);
+        let mut b = Translator::sharing("b", shared.clone(), names, false);
+        a.translate(&packet(1, 1.0, state(0.0)), None);
+        let mut other = state(0.0);
+        other.lat += 1e-4;
+        let out = b.translate(&packet(2, 1.0, other), None);
+        assert_eq!(b.odom_origin(), a.odom_origin());
+        assert_eq!(shared.get(), a.odom_origin());
+        let Some(Output::Odom(o)) = out.get(2) else {
+            panic!("{out:?}")
+        };
+        assert_eq!(o.header.frame_id, "team_a/b/odom");
+        assert!(o.pose.pose.position.y > 600.0, "{:?}", o.pose.pose.position);
     }
 }

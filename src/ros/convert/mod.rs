@@ -10,7 +10,10 @@ mod nav;
 mod plan;
 mod telemetry;
 
-pub use nav::{FrameIds, enu_quaternion_from_ned_euler, nav_sat_fix, odometry, wgs84_position};
+pub use nav::{
+    FrameIds, GnssFix, NavQuality, enu_quaternion_from_ned_euler, nav_sat_fix, odometry,
+    wgs84_position,
+};
 pub use plan::{RequestError, maneuver_name};
 
 use crate::ros::std_types::{Header, Time};

@@ -12,6 +12,21 @@
 //! * Orientation NED/FRD -> ENU/FLU: roll stays, pitch changes sign, yaw becomes
 //!   `pi/2 - psi` (ENU yaw is counter-clockwise from east).
 //! * Body velocities FRD -> FLU: (u, -v, -w); body rates: (p, -q, -r).
+//!
+//! # Honest fix status and covariance
+//!
+//! * Covariance: from the vehicle's NavigationUncertainty (IMC 354, variances of
+//!   the same navigation filter) of about the same time ([`NavQuality::uncertainty`]):
+//!   NavSatFix gets the ENU diagonal (east = `y`, north = `x`, up = `z`) with
+//!   `COVARIANCE_TYPE_DIAGONAL_KNOWN`, Odometry the diagonals of its pose (x, y,
+//!   z, roll, pitch, yaw) and twist (u, v, w, p, q, r) covariances. Without one
+//!   (or with a negative or non-finite variance): `COVARIANCE_TYPE_UNKNOWN` and
+//!   zero matrices (ROS's "unknown").
+//! * Status: `STATUS_FIX` (`STATUS_GBAS_FIX` for a differential fix) only while
+//!   the position rests on a GNSS fix ([`NavQuality::gnss`]: the vehicle's last
+//!   GpsFix is recent, has a valid position, is a receiver's fix and the vehicle
+//!   is at the surface); else `STATUS_NO_FIX`: the position is the vehicle's
+//!   dead-reckoned estimate (submerged, or no GNSS heard), still its best one.
 
 use crate::geo::{self, Ned, Wgs84};
 use crate::imc;
@@ -33,11 +48,75 @@ pub struct FrameIds {
 impl FrameIds {
     /// `<vehicle>/odom` and `<vehicle>/base_link`.
     pub fn for_vehicle(vehicle: &str) -> FrameIds {
+        Self::named(&crate::ros::tf::FrameNames::default(), vehicle)
+    }
+
+    /// The frames of `vehicle` with the prefix of `names`.
+    pub fn named(names: &crate::ros::tf::FrameNames, vehicle: &str) -> FrameIds {
         FrameIds {
-            odom: format!("{vehicle}/odom"),
-            base_link: format!("{vehicle}/base_link"),
+            odom: names.odom(vehicle),
+            base_link: names.base_link(vehicle),
         }
     }
+}
+
+/// Kind of GNSS fix behind a position.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GnssFix {
+    /// A receiver's own fix (also a simulated receiver's).
+    Standalone,
+    /// A differentially corrected fix (ground-based augmentation).
+    Differential,
+}
+
+/// What the bridge knows about the quality of one EstimatedState.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct NavQuality {
+    /// Variances of the same navigation estimate, when the vehicle sends them.
+    pub uncertainty: Option<imc::NavigationUncertainty>,
+    /// The position rests on a GNSS fix now; `None`: dead-reckoned.
+    pub gnss: Option<GnssFix>,
+}
+
+/// Deepest depth at which a GNSS fix still counts (DUNE's GPS simulator stops
+/// giving valid fixes below 0.2 m), m.
+pub const GNSS_MAX_DEPTH_M: f32 = 0.5;
+
+impl NavQuality {
+    /// The GNSS state from the vehicle's last GpsFix (`None`: none heard, or
+    /// older than the caller's window) and the state's depth: a valid position
+    /// from a receiver, at the surface.
+    pub fn gnss_from(last: Option<&imc::GpsFix>, depth_m: f32) -> Option<GnssFix> {
+        let g = last?;
+        if !g.validity.contains(imc::GpsFixValidity::VALID_POS) || depth_m > GNSS_MAX_DEPTH_M {
+            return None;
+        }
+        match g.r#type {
+            imc::GpsFixType::DIFFERENTIAL => Some(GnssFix::Differential),
+            imc::GpsFixType::STANDALONE | imc::GpsFixType::SIMULATION => Some(GnssFix::Standalone),
+            // DEAD_RECKONING and MANUAL_INPUT (a position typed in) are no fix.
+            _ => None,
+        }
+    }
+
+    /// The variances as usable numbers (all finite and >= 0), else `None`.
+    fn variances(&self) -> Option<[f64; 12]> {
+        let u = self.uncertainty.as_ref()?;
+        let v = [
+            u.x, u.y, u.z, u.phi, u.theta, u.psi, u.u, u.v, u.w, u.p, u.q, u.r,
+        ]
+        .map(f64::from);
+        v.iter().all(|x| x.is_finite() && *x >= 0.0).then_some(v)
+    }
+}
+
+/// A 6x6 row-major matrix with `d` on its diagonal.
+fn diagonal6(d: [f64; 6]) -> [f64; 36] {
+    let mut m = [0.0; 36];
+    for (i, v) in d.into_iter().enumerate() {
+        m[i * 7] = v;
+    }
+    m
 }
 
 /// The reference point of an EstimatedState (radians, metres).
@@ -71,21 +150,33 @@ pub fn enu_quaternion_from_ned_euler(phi: f64, theta: f64, psi: f64) -> Quaterni
 }
 
 /// `sensor_msgs/NavSatFix` of the absolute position: degrees, height above the
-/// ellipsoid, covariance unknown. `header` carries the IMC stamp and the
-/// `base_link` frame.
-pub fn nav_sat_fix(m: &imc::EstimatedState, header: Header) -> NavSatFix {
+/// ellipsoid, status and covariance from `quality` (see the module docs).
+/// `header` carries the IMC stamp and the `base_link` frame.
+pub fn nav_sat_fix(m: &imc::EstimatedState, header: Header, quality: &NavQuality) -> NavSatFix {
     let p = wgs84_position(m);
+    let status = match quality.gnss {
+        Some(GnssFix::Standalone) => NavSatStatus::STATUS_FIX,
+        Some(GnssFix::Differential) => NavSatStatus::STATUS_GBAS_FIX,
+        None => NavSatStatus::STATUS_NO_FIX,
+    };
+    let (position_covariance, position_covariance_type) = match quality.variances() {
+        Some(v) => (
+            [v[1], 0.0, 0.0, 0.0, v[0], 0.0, 0.0, 0.0, v[2]],
+            NavSatFix::COVARIANCE_TYPE_DIAGONAL_KNOWN,
+        ),
+        None => ([0.0; 9], NavSatFix::COVARIANCE_TYPE_UNKNOWN),
+    };
     NavSatFix {
         header,
         status: NavSatStatus {
-            status: NavSatStatus::STATUS_FIX,
+            status,
             service: NavSatStatus::SERVICE_GPS,
         },
         latitude: p.lat_deg(),
         longitude: p.lon_deg(),
         altitude: p.height,
-        position_covariance: [0.0; 9],
-        position_covariance_type: NavSatFix::COVARIANCE_TYPE_UNKNOWN,
+        position_covariance,
+        position_covariance_type,
     }
 }
 
@@ -94,13 +185,22 @@ pub fn nav_sat_fix(m: &imc::EstimatedState, header: Header) -> NavSatFix {
 /// When the message's reference point is the origin (the usual case), the
 /// position is the message's own NED offset turned into ENU, exactly; after the
 /// vehicle moved its reference, it is the offset of the absolute position from
-/// the origin (DUNE's `displacement`). Covariances are unknown (zero).
+/// the origin (DUNE's `displacement`). Covariances from `quality` (zero when
+/// unknown).
 pub fn odometry(
     m: &imc::EstimatedState,
     origin: Wgs84,
     frames: &FrameIds,
     header: Header,
+    quality: &NavQuality,
 ) -> Odometry {
+    let (pose_cov, twist_cov) = match quality.variances() {
+        Some(v) => (
+            diagonal6([v[1], v[0], v[2], v[3], v[4], v[5]]),
+            diagonal6([v[6], v[7], v[8], v[9], v[10], v[11]]),
+        ),
+        None => ([0.0; 36], [0.0; 36]),
+    };
     let ned = if reference(m) == origin {
         Ned::new(f64::from(m.x), f64::from(m.y), f64::from(m.z))
     } else {
@@ -126,7 +226,7 @@ pub fn odometry(
                     f64::from(m.psi),
                 ),
             },
-            covariance: [0.0; 36],
+            covariance: pose_cov,
         },
         twist: TwistWithCovariance {
             twist: Twist {
@@ -141,7 +241,7 @@ pub fn odometry(
                     z: -f64::from(m.r),
                 },
             },
-            covariance: [0.0; 36],
+            covariance: twist_cov,
         },
     }
 }
@@ -209,6 +309,7 @@ mod tests {
             reference(&m),
             &FrameIds::for_vehicle("v"),
             Header::default(),
+            &NavQuality::default(),
         );
         assert_eq!(o.header.frame_id, "v/odom");
         assert_eq!(o.child_frame_id, "v/base_link");
@@ -239,6 +340,7 @@ mod tests {
             origin,
             &FrameIds::for_vehicle("v"),
             Header::default(),
+            &NavQuality::default(),
         );
         let p = o.pose.pose.position;
         assert!(
@@ -250,12 +352,119 @@ mod tests {
     #[test]
     fn fix_is_in_degrees() {
         let m = state();
-        let f = nav_sat_fix(&m, Header::default());
+        let f = nav_sat_fix(&m, Header::default(), &NavQuality::default());
         let p = wgs84_position(&m);
         assert_eq!(
             (f.latitude, f.longitude, f.altitude),
             (p.lat_deg(), p.lon_deg(), p.height)
         );
         assert!((f.latitude - 0.7188_f64.to_degrees()).abs() < 0.001);
+    }
+
+    fn uncertainty() -> imc::NavigationUncertainty {
+        imc::NavigationUncertainty {
+            x: 4.0,
+            y: 9.0,
+            z: 0.25,
+            phi: 0.01,
+            theta: 0.02,
+            psi: 0.03,
+            p: 0.1,
+            q: 0.2,
+            r: 0.3,
+            u: 1.0,
+            v: 2.0,
+            w: 3.0,
+            bias_psi: 0.0,
+            bias_r: 0.0,
+        }
+    }
+
+    #[test]
+    fn without_uncertainty_or_gnss_the_fix_says_so() {
+        let f = nav_sat_fix(&state(), Header::default(), &NavQuality::default());
+        assert_eq!(
+            f.position_covariance_type,
+            NavSatFix::COVARIANCE_TYPE_UNKNOWN
+        );
+        assert_eq!(f.position_covariance, [0.0; 9]);
+        assert_eq!(f.status.status, NavSatStatus::STATUS_NO_FIX);
+    }
+
+    #[test]
+    fn navigation_uncertainty_gives_the_enu_diagonal() {
+        let q = NavQuality {
+            uncertainty: Some(uncertainty()),
+            gnss: Some(GnssFix::Standalone),
+        };
+        let f = nav_sat_fix(&state(), Header::default(), &q);
+        assert_eq!(
+            f.position_covariance_type,
+            NavSatFix::COVARIANCE_TYPE_DIAGONAL_KNOWN
+        );
+        assert_eq!(
+            f.position_covariance,
+            [9.0, 0.0, 0.0, 0.0, 4.0, 0.0, 0.0, 0.0, 0.25]
+        );
+        assert_eq!(f.status.status, NavSatStatus::STATUS_FIX);
+        let o = odometry(
+            &state(),
+            reference(&state()),
+            &FrameIds::for_vehicle("v"),
+            Header::default(),
+            &q,
+        );
+        let c = o.pose.covariance;
+        assert_eq!(
+            (c[0], c[7], c[14], c[35]),
+            (9.0, 4.0, 0.25, 0.03_f32 as f64)
+        );
+        assert_eq!(c.iter().filter(|v| **v != 0.0).count(), 6);
+        let t = o.twist.covariance;
+        assert_eq!((t[0], t[7], t[14], t[21]), (1.0, 2.0, 3.0, 0.1_f32 as f64));
+        // A negative variance is not a known covariance.
+        let mut bad = uncertainty();
+        bad.y = -1.0;
+        let q = NavQuality {
+            uncertainty: Some(bad),
+            gnss: None,
+        };
+        let f = nav_sat_fix(&state(), Header::default(), &q);
+        assert_eq!(
+            f.position_covariance_type,
+            NavSatFix::COVARIANCE_TYPE_UNKNOWN
+        );
+    }
+
+    #[test]
+    fn gnss_needs_a_valid_receiver_fix_at_the_surface() {
+        let fix = |validity, r#type| imc::GpsFix {
+            validity,
+            r#type,
+            ..Default::default()
+        };
+        let pos = imc::GpsFixValidity::VALID_POS;
+        let ok = fix(pos, imc::GpsFixType::STANDALONE);
+        assert_eq!(
+            NavQuality::gnss_from(Some(&ok), 0.0),
+            Some(GnssFix::Standalone)
+        );
+        assert_eq!(NavQuality::gnss_from(Some(&ok), 3.0), None, "submerged");
+        assert_eq!(NavQuality::gnss_from(None, 0.0), None);
+        let no_pos = fix(imc::GpsFixValidity::VALID_TIME, imc::GpsFixType::STANDALONE);
+        assert_eq!(NavQuality::gnss_from(Some(&no_pos), 0.0), None);
+        let manual = fix(pos, imc::GpsFixType::MANUAL_INPUT);
+        assert_eq!(NavQuality::gnss_from(Some(&manual), 0.0), None);
+        let dgps = fix(pos, imc::GpsFixType::DIFFERENTIAL);
+        assert_eq!(
+            NavQuality::gnss_from(Some(&dgps), 0.0),
+            Some(GnssFix::Differential)
+        );
+        let q = NavQuality {
+            uncertainty: None,
+            gnss: Some(GnssFix::Differential),
+        };
+        let f = nav_sat_fix(&state(), Header::default(), &q);
+        assert_eq!(f.status.status, NavSatStatus::STATUS_GBAS_FIX);
     }
 }
