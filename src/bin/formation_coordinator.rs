@@ -15,7 +15,8 @@ use imc_ros2::ros::participant::{DdsSettings, RosEnv, create_context};
 /// Runs the cooperative formation method over the team's `imc_bridge` nodes.
 ///
 /// Topics: /formation/status (at the loop rate: the bridges' watchdog heartbeat),
-/// /formation/events, /formation/<vehicle>/path. Services: /formation/load_mission,
+/// /formation/events, /formation/<vehicle>/path, /formation/markers (RViz /
+/// Foxglove), /tf_static (map -> formation, once the bridges' /map_origin is heard). Services: /formation/load_mission,
 /// prepare, start, abort, replan (std_srvs/Trigger), detach, attach.
 ///
 /// Headless (--mission FILE --autostart): prepare once every member is heard
@@ -70,6 +71,13 @@ struct Args {
     /// mission file's `faults:` are applied to the sims after START.
     #[arg(long, requires = "mission")]
     simulate: bool,
+    /// Prepended to the TF frame ids (map, formation) and to /map_origin: the
+    /// bridges' tf.frame_prefix (empty, or e.g. "team_a/").
+    #[arg(long, value_name = "PREFIX", default_value = "")]
+    frame_prefix: String,
+    /// Length of the vehicles' trails on /formation/markers, s.
+    #[arg(long, value_name = "S", default_value_t = 600.0)]
+    trail: f64,
     /// --simulate: the bridges park their vehicle after this long without
     /// /formation/status during a mission, s.
     #[arg(long, value_name = "S", default_value_t = 5.0)]
@@ -132,6 +140,8 @@ async fn run(args: Args) -> anyhow::Result<ExitCode> {
         },
         mission,
         autostart,
+        frame_prefix: args.frame_prefix.clone(),
+        trail_s: positive("trail", args.trail)?,
         ..CoordinatorOptions::default()
     };
     let settings = DdsSettings::resolve(&RosEnv::from_process(), args.domain_id, args.localhost)?;

@@ -9,6 +9,7 @@
 //!   link supervision, journal); time is an argument.
 //! * [`convert`]: domain types <-> ROS messages, and the operator's event texts.
 //! * [`journal`]: the headless summary (JSON).
+//! * [`markers`]: `/formation/markers` for RViz / Foxglove.
 //! * [`autostart`]: the headless driver (prepare, start, end).
 //! * [`scenario`]: mission files with an optional `faults:` section.
 //! * [`timing`]: control-loop tick durations for the summary.
@@ -24,6 +25,7 @@ pub mod autostart;
 pub mod convert;
 pub mod core;
 pub mod journal;
+pub mod markers;
 pub mod node;
 pub mod scenario;
 pub mod simulate;

@@ -6,7 +6,10 @@
 //! Topics and services (namespace `/formation`):
 //! * `status` (FormationStatus, Reliable/Volatile depth 10) at the loop rate,
 //!   also when idle; `events` (FormationEvent, Reliable/Volatile depth 50);
-//!   `<vehicle>/path` (nav_msgs/Path, latched) for each member;
+//!   `<vehicle>/path` (nav_msgs/Path, latched) for each member; `markers`
+//!   (visualization_msgs/MarkerArray, latched, every 0.5 s: see [`super::markers`]);
+//! * `/tf_static`: `map -> formation` (the paths' and markers' frame), once the
+//!   bridges' `/map_origin` is heard (latched, tf2_ros's QoS);
 //! * `load_mission` (imc_ros_msgs/srv/LoadMission), `prepare`, `start`, `abort`,
 //!   `replan` (std_srvs/Trigger), `detach`, `attach` (imc_ros_msgs/srv/TeamMember).
 //!
@@ -30,6 +33,7 @@ use tokio::sync::{mpsc, oneshot};
 use tracing::{info, warn};
 
 use crate::formation::controller::Phase;
+use crate::geo::Wgs84;
 use crate::ros::RosType;
 use crate::ros::msg::{
     EstimatedState, FormationEvent, FormationStatus, LinkState, LoadMissionRequest,
@@ -37,11 +41,14 @@ use crate::ros::msg::{
     VehicleState,
 };
 use crate::ros::qos;
-use crate::ros::std_types::{Path, TriggerRequest, TriggerResponse};
+use crate::ros::std_types::{NavSatFix, Path, TriggerRequest, TriggerResponse};
+use crate::ros::tf::{self, FrameNames};
+use crate::ros::viz_types::{MarkerArray, TFMessage};
 
 use super::autostart::{AutoAction, Autostart, AutostartOptions};
 use super::core::{Core, CoreOptions};
 use super::journal::{Outcome, Summary};
+use super::markers::MarkerView;
 use super::timing::LoopTiming;
 
 /// Namespace of the node, its topics and services.
@@ -89,6 +96,11 @@ pub struct CoordinatorOptions {
     /// After a headless run ends, keep publishing status this long so the last
     /// requests (STOPs) and events reach their subscribers, s.
     pub linger_s: f64,
+    /// Prepended to the frame ids (`map`, `formation`) and to `/map_origin`;
+    /// the bridges' `tf.frame_prefix`.
+    pub frame_prefix: String,
+    /// Length of the vehicles' trails on `/formation/markers`, s.
+    pub trail_s: f64,
 }
 
 impl Default for CoordinatorOptions {
@@ -99,6 +111,8 @@ impl Default for CoordinatorOptions {
             mission: None,
             autostart: None,
             linger_s: 1.0,
+            frame_prefix: String::new(),
+            trail_s: 600.0,
         }
     }
 }
@@ -122,6 +136,7 @@ enum Inbound {
     PlanState(String, PlanControlState),
     Reply(String, PlanControl),
     Link(String, LinkState),
+    MapOrigin(NavSatFix),
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -268,6 +283,55 @@ pub struct Coordinator {
     seen: std::cell::RefCell<HashMap<String, tokio::time::Instant>>,
     timing: LoopTiming,
     participant: rustdds::DomainParticipant,
+    viz: Viz,
+}
+
+/// The TF and marker output.
+struct Viz {
+    frames: FrameNames,
+    markers: Publisher<MarkerArray>,
+    tf_static: Publisher<TFMessage>,
+    view: MarkerView,
+    /// The bridges' map origin, once heard.
+    map_origin: Option<Wgs84>,
+    /// (map origin, formation origin) of the last `/tf_static` sent.
+    tf_sent: Option<(Wgs84, Wgs84)>,
+    /// When the markers were last published, s.
+    last_markers: f64,
+}
+
+/// Markers period, s (>= 2 Hz).
+const MARKERS_PERIOD_S: f64 = 0.5;
+
+/// Subscribes the bridges' latched map origin.
+fn subscribe_map_origin(
+    node: &mut Node,
+    frames: &FrameNames,
+    tx: mpsc::UnboundedSender<Inbound>,
+) -> Result<(), CoordinatorError> {
+    let topic_text = format!("/{}map_origin", frames.prefix);
+    let name = Name::parse(&topic_text).map_err(|e| create_err(topic_text.clone(), e))?;
+    let topic = node
+        .create_topic(&name, NavSatFix::type_name(), &qos::latched())
+        .map_err(|e| create_err(topic_text.clone(), e))?;
+    let sub = node
+        .create_subscription::<NavSatFix>(&topic, Some(qos::latched()))
+        .map_err(|e| create_err(topic_text.clone(), e))?;
+    tokio::spawn(async move {
+        let stream = sub.async_stream();
+        pin_mut!(stream);
+        while let Some(r) = stream.next().await {
+            match r {
+                Ok((m, _)) => {
+                    if tx.send(Inbound::MapOrigin(m)).is_err() {
+                        return;
+                    }
+                }
+                Err(e) => warn!("bad sample on {topic_text}: {e:?}"),
+            }
+        }
+    });
+    Ok(())
 }
 
 /// How long a bridge's request reader must have been discovered before the
@@ -348,6 +412,18 @@ impl Coordinator {
             |r: TeamMemberRequest, tx| Op::Member(true, r.vehicle, tx),
         )?;
         let (inbound_tx, inbound) = mpsc::unbounded_channel();
+        tf::check_prefix(&opts.frame_prefix).map_err(|e| create_err("frame prefix", e))?;
+        let frames = FrameNames::new(&opts.frame_prefix);
+        subscribe_map_origin(&mut node, &frames, inbound_tx.clone())?;
+        let viz = Viz {
+            markers: publisher(&mut node, NAMESPACE, "markers", qos::latched())?,
+            tf_static: publisher(&mut node, "/", "tf_static", qos::tf_static())?,
+            view: MarkerView::new(&frames.formation(), opts.trail_s),
+            frames,
+            map_origin: None,
+            tf_sent: None,
+            last_markers: f64::NEG_INFINITY,
+        };
         let timing = LoopTiming::new(1.0 / opts.rate_hz);
         let mut c = Coordinator {
             node,
@@ -363,6 +439,7 @@ impl Coordinator {
             seen: std::cell::RefCell::new(HashMap::new()),
             timing,
             participant: context.domain_participant(),
+            viz,
         };
         if let Some(text) = c.opts.mission.clone() {
             let now = epoch_now();
@@ -385,7 +462,14 @@ impl Coordinator {
                 if let Err(e) = self.ensure_members() {
                     warn!("{e}");
                 }
-                for (v, p) in self.core.paths(now) {
+                self.viz.view.clear();
+                self.publish_viz(now, true);
+                for (v, mut p) in self.core.paths(now) {
+                    let frame = self.viz.frames.formation();
+                    p.header.frame_id.clone_from(&frame);
+                    for pose in &mut p.poses {
+                        pose.header.frame_id.clone_from(&frame);
+                    }
                     if let Some(io) = self.members.get(&v)
                         && let Err(e) = io.path.publish(p)
                     {
@@ -554,7 +638,31 @@ impl Coordinator {
 
     fn handle_inbound(&mut self, m: Inbound, now: f64) {
         match m {
-            Inbound::Estimated(v, es) => self.core.on_estimated_state(&v, &es, now),
+            Inbound::Estimated(v, es) => {
+                self.viz.view.on_estimated_state(&v, &es, now);
+                self.core.on_estimated_state(&v, &es, now)
+            }
+            Inbound::MapOrigin(fix) => {
+                match Wgs84::try_from_degrees(fix.latitude, fix.longitude, fix.altitude) {
+                    Ok(o) => match self.viz.map_origin {
+                        None => {
+                            info!(
+                                "map origin {:.7}, {:.7} (from /map_origin)",
+                                fix.latitude, fix.longitude
+                            );
+                            self.viz.map_origin = Some(o);
+                            self.publish_viz(now, true);
+                        }
+                        Some(known) if known != o => warn!(
+                            "another bridge process announces a different map origin ({:.7}, {:.7}): \
+                             give every bridge of the team the same odom_origin; keeping the first",
+                            fix.latitude, fix.longitude
+                        ),
+                        Some(_) => {}
+                    },
+                    Err(e) => warn!("bad map origin: {e}"),
+                }
+            }
             Inbound::Vehicle(v, vs) => self.core.on_vehicle_state(&v, &vs, now),
             Inbound::PlanState(v, pcs) => self.core.on_plan_control_state(&v, &pcs, now),
             Inbound::Reply(v, pc) => self.core.on_plan_control_reply(&v, &pc, now),
@@ -615,11 +723,48 @@ impl Coordinator {
         r
     }
 
+    /// Publishes `map -> formation` when it changed and the markers when due
+    /// (or `force`d).
+    fn publish_viz(&mut self, now: f64, force: bool) {
+        let formation_origin = self.core.controller().and_then(|c| {
+            c.team_plan()
+                .members
+                .get(c.master())
+                .and_then(|m| m.path.waypoints().first().copied())
+                .map(|a| Wgs84 { height: 0.0, ..a })
+        });
+        if let (Some(map), Some(a)) = (self.viz.map_origin, formation_origin)
+            && self.viz.tf_sent != Some((map, a))
+        {
+            let t = tf::static_transform(
+                crate::ros::std_types::Time::from_secs_f64(now),
+                &self.viz.frames.map(),
+                map,
+                &self.viz.frames.formation(),
+                a,
+            );
+            match self.viz.tf_static.publish(TFMessage {
+                transforms: vec![t],
+            }) {
+                Ok(()) => self.viz.tf_sent = Some((map, a)),
+                Err(e) => warn!("cannot publish /tf_static: {e:?}"),
+            }
+        }
+        if force || now - self.viz.last_markers >= MARKERS_PERIOD_S {
+            self.viz.last_markers = now;
+            let array = self.viz.view.build(self.core.controller());
+            if let Err(e) = self.viz.markers.publish(array) {
+                warn!("cannot publish the markers: {e:?}");
+            }
+        }
+    }
+
     fn tick(&mut self, now: f64) -> Option<Outcome> {
         let status = self.core.tick(now);
         if let Err(e) = self.status.publish(status) {
             warn!("cannot publish the status: {e:?}");
         }
+        self.publish_viz(now, false);
         let mut finished = None;
         if let Some(auto) = self.auto.as_mut()
             && let Some(phase) = self.core.phase()
