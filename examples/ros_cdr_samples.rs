@@ -10,6 +10,7 @@ use anyhow::{Context, bail};
 use imc_ros2::ros::cdr::{from_cdr_bytes, to_cdr_bytes};
 use imc_ros2::ros::msg::*;
 use imc_ros2::ros::std_types::*;
+use imc_ros2::ros::viz_types::*;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
@@ -453,6 +454,110 @@ fn samples() -> anyhow::Result<Vec<String>> {
                 }],
             },
         )?,
+        line(
+            "tf2_msgs/msg/TFMessage",
+            &TFMessage {
+                transforms: vec![
+                    TransformStamped {
+                        header: header(1_765_500_012, "map"),
+                        child_frame_id: "lauv_1/odom".into(),
+                        transform: Transform {
+                            translation: Vector3 {
+                                x: 12.5,
+                                y: -3.25,
+                                z: 0.125,
+                            },
+                            rotation: Quaternion {
+                                x: 0.0,
+                                y: 0.0,
+                                z: 0.6,
+                                w: 0.8,
+                            },
+                        },
+                    },
+                    TransformStamped {
+                        header: header(1_765_500_013, "lauv_1/odom"),
+                        child_frame_id: "lauv_1/base_link".into(),
+                        transform: Transform::default(),
+                    },
+                ],
+            },
+        )?,
+        line(
+            "visualization_msgs/msg/MarkerArray",
+            &MarkerArray {
+                markers: vec![
+                    Marker {
+                        header: header(0, "formation"),
+                        action: Marker::DELETEALL,
+                        ..Default::default()
+                    },
+                    Marker {
+                        header: header(1_765_500_014, "formation"),
+                        ns: "paths".into(),
+                        id: 2,
+                        r#type: Marker::LINE_STRIP,
+                        action: Marker::ADD,
+                        pose: Pose {
+                            position: Point {
+                                x: 1.0,
+                                y: 2.0,
+                                z: 3.0,
+                            },
+                            orientation: Quaternion::default(),
+                        },
+                        scale: Vector3 {
+                            x: 0.5,
+                            y: 0.25,
+                            z: 4.0,
+                        },
+                        color: ColorRGBA {
+                            r: 0.1,
+                            g: 0.8,
+                            b: 0.2,
+                            a: 0.6,
+                        },
+                        lifetime: Duration {
+                            sec: 3,
+                            nanosec: 500,
+                        },
+                        frame_locked: true,
+                        points: vec![
+                            Point {
+                                x: -1.5,
+                                y: 0.5,
+                                z: 0.0,
+                            },
+                            Point {
+                                x: 10.0,
+                                y: 20.0,
+                                z: -2.0,
+                            },
+                        ],
+                        colors: vec![ColorRGBA {
+                            r: 1.0,
+                            g: 0.5,
+                            b: 0.0,
+                            a: 1.0,
+                        }],
+                        texture_resource: "file:///t.png".into(),
+                        texture: CompressedImage {
+                            header: header(5, "cam"),
+                            format: "png".into(),
+                            data: vec![1, 2, 3],
+                        },
+                        uv_coordinates: vec![UVCoordinate { u: 0.25, v: 0.75 }],
+                        text: "lauv_2 (waiting)".into(),
+                        mesh_resource: "package://m/x.dae".into(),
+                        mesh_file: MeshFile {
+                            filename: "x.stl".into(),
+                            data: vec![9, 8],
+                        },
+                        mesh_use_embedded_materials: true,
+                    },
+                ],
+            },
+        )?,
         line("std_srvs/srv/Trigger_Request", &TriggerRequest::default())?,
         line(
             "std_srvs/srv/Trigger_Response",
@@ -497,6 +602,8 @@ fn decode_any(ros_type: &str, bytes: &[u8]) -> anyhow::Result<String> {
         "nav_msgs/msg/Odometry" => decode::<Odometry>(bytes),
         "nav_msgs/msg/Path" => decode::<Path>(bytes),
         "diagnostic_msgs/msg/DiagnosticArray" => decode::<DiagnosticArray>(bytes),
+        "tf2_msgs/msg/TFMessage" => decode::<TFMessage>(bytes),
+        "visualization_msgs/msg/MarkerArray" => decode::<MarkerArray>(bytes),
         "std_srvs/srv/Trigger_Request" => decode::<TriggerRequest>(bytes),
         "std_srvs/srv/Trigger_Response" => decode::<TriggerResponse>(bytes),
         other => bail!("unknown type {other}"),

@@ -15,7 +15,7 @@ ROOT=$(pwd)
 export VENV=${VENV:-$ROOT/.venv-ros}
 
 # Rebuild the interface package whenever msg/ changed since the last build.
-HASH=$(find msg -type f | LC_ALL=C sort | xargs cat | sha256sum | cut -d' ' -f1)
+HASH=$(find msg launch_scripts/rclpy_deps launch_scripts/setup_rclpy.sh -type f | LC_ALL=C sort | xargs cat | sha256sum | cut -d' ' -f1)
 if [ ! -f "$VENV/.imc_ros_msgs.hash" ] || [ "$(cat "$VENV/.imc_ros_msgs.hash")" != "$HASH" ] ||
   ! "$VENV/bin/python" -c 'import rclpy, imc_ros_msgs.msg' >/dev/null 2>&1; then
   launch_scripts/setup_rclpy.sh

@@ -70,7 +70,47 @@ fn every_packet_round_trips_byte_identically() {
         .map(|(_, n)| n)
         .sum();
     assert_eq!(typed, known);
-    assert_eq!(typed, 4038);
+    // 4038 before GpsFix (46) and NavigationUncertainty (900) had definitions.
+    assert_eq!(typed, 4038 + 46 + 900);
+}
+
+/// DUNE's simulated GPS and navigation filter, as they are in the log: our
+/// GpsFix (253) and NavigationUncertainty (354) layouts read sane values.
+#[test]
+fn gps_fix_and_navigation_uncertainty_content() {
+    let data = log_bytes();
+    let mut dec = StreamDecoder::new();
+    dec.push(&data);
+    let (mut fixes, mut uncertainties) = (Vec::new(), Vec::new());
+    while let Some(frame) = dec.next_frame() {
+        let p = frame.decode().unwrap();
+        match p.message {
+            Message::GpsFix(g) => fixes.push((p.header, g)),
+            Message::NavigationUncertainty(u) => uncertainties.push((p.header, u)),
+            _ => {}
+        }
+    }
+    assert_eq!((fixes.len(), uncertainties.len()), (46, 900));
+    // The first is the MANUAL_INPUT start position, the others the receiver's.
+    assert_eq!(fixes[0].1.r#type, GpsFixType::MANUAL_INPUT);
+    for (h, g) in &fixes[1..] {
+        assert_eq!(h.src_ent, 59);
+        assert_eq!(g.r#type, GpsFixType::STANDALONE);
+        assert_eq!(g.validity.bits(), 0x01FF);
+        assert!(g.validity.contains(GpsFixValidity::VALID_POS));
+        assert_eq!(g.satellites, 8);
+        assert!((g.hdop - 0.9).abs() < 1e-6 && (g.hacc - 2.0).abs() < 1e-6);
+        assert!((g.lat.to_degrees() - 41.18).abs() < 0.01, "{}", g.lat);
+        assert!((g.lon.to_degrees() + 8.70).abs() < 0.01, "{}", g.lon);
+        assert!((0.0..86_400.0).contains(&g.utc_time));
+    }
+    for (h, u) in &uncertainties {
+        assert_eq!(h.src_ent, 49, "the navigation entity, as EstimatedState");
+        for v in [u.x, u.y, u.psi, u.r, u.u, u.v] {
+            assert!(v.is_finite() && (0.0..1.0).contains(&v), "{u:?}");
+        }
+        assert!(u.x > 0.0 && u.y > 0.0, "{u:?}");
+    }
 }
 
 #[test]

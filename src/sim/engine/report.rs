@@ -3,8 +3,9 @@
 
 use crate::imc::{
     Announce, CLoopsMask, EntityList, EntityListOp, EntityState, EntityStateState, EstimatedState,
-    Header, Heartbeat, Message, Plaintext, PlanControlState, PlanDB, PlanDBOp, PlanDBType,
-    SystemType, VehicleState, VehicleStateFlags, VehicleStateOpMode, addr,
+    GpsFix, GpsFixType, GpsFixValidity, Header, Heartbeat, Message, Plaintext, PlanControlState,
+    PlanDB, PlanDBOp, PlanDBType, SystemType, VehicleState, VehicleStateFlags, VehicleStateOpMode,
+    addr,
 };
 
 use super::super::engine::OutputRates;
@@ -25,6 +26,9 @@ pub mod entity {
     pub const VEHICLE_SUPERVISOR: u8 = 71;
     /// Service announcer (Announce).
     pub const SERVICE_ANNOUNCER: u8 = 72;
+    /// The GPS receiver (GpsFix), as in DUNE's lauv-simulator-1 logs (not in
+    /// the daemon's EntityList REPORT of this simulator).
+    pub const GPS: u8 = 59;
     /// DUNE sends Heartbeat with the "any" entity.
     pub const HEARTBEAT: u8 = 0xFF;
     /// `Label=id;...` as in an EntityList REPORT.
@@ -87,6 +91,7 @@ pub(super) struct Reporter {
     heartbeat: Ticker,
     entity_state: Ticker,
     announce: Ticker,
+    gps_fix: Ticker,
     last_vstate: Option<VehicleState>,
     last_pcs: Option<PlanControlState>,
     done_flag: bool,
@@ -107,6 +112,8 @@ impl Reporter {
             // DUNE's daemon reports every entity once a second.
             entity_state: Ticker::new(1.0),
             announce: Ticker::new(announce_hz),
+            // DUNE's simulated GPS: one fix a second.
+            gps_fix: Ticker::new(1.0),
             last_vstate: None,
             last_pcs: None,
             done_flag: false,
@@ -121,6 +128,7 @@ impl Reporter {
             &mut self.heartbeat,
             &mut self.entity_state,
             &mut self.announce,
+            &mut self.gps_fix,
         ] {
             if t.period.is_finite() {
                 t.next = now;
@@ -181,6 +189,35 @@ impl SimVehicle {
             // No altimeter reading on the surface: invalid.
             alt: -1.0,
             ..Default::default()
+        }
+    }
+
+    /// The simulated receiver's fix at the current position: always valid (the
+    /// model stays at the surface), with the constants of DUNE's simulated GPS
+    /// in its logs (all validity bits, STANDALONE, 8 satellites, HDOP 0.9,
+    /// horizontal accuracy 2 m).
+    fn gps_fix(&self, now: f64) -> GpsFix {
+        let s = self.model.state();
+        let secs = now.max(0.0);
+        let days = (secs / 86_400.0).floor();
+        let (year, month, day) = civil_from_days(days as i64);
+        GpsFix {
+            validity: GpsFixValidity(0x01FF),
+            r#type: GpsFixType::STANDALONE,
+            utc_year: u16::try_from(year).unwrap_or(0),
+            utc_month: month,
+            utc_day: day,
+            utc_time: (secs - days * 86_400.0) as f32,
+            lat: s.position.lat,
+            lon: s.position.lon,
+            height: s.position.height as f32,
+            satellites: 8,
+            cog: s.vy_mps.atan2(s.vx_mps) as f32,
+            sog: s.speed_over_ground_mps as f32,
+            hdop: 0.9,
+            vdop: 0.0,
+            hacc: 2.0,
+            vacc: 0.0,
         }
     }
 
@@ -308,6 +345,11 @@ impl SimVehicle {
         if self.report.vstate.due(now) {
             self.send_vehicle_state(now);
         }
+        if self.report.gps_fix.due(now) {
+            let h = self.header(entity::GPS, now);
+            let fix = self.gps_fix(now);
+            self.push(h, Message::GpsFix(fix));
+        }
         if self.report.pcs.due(now) {
             self.send_plan_control_state(now);
         }
@@ -376,5 +418,33 @@ impl SimVehicle {
         if changed {
             self.send_plan_control_state(now);
         }
+    }
+}
+
+/// (year, month 1-12, day 1-31) of a day count since 1970-01-01 (proleptic
+/// Gregorian calendar, the usual era-based conversion).
+fn civil_from_days(z: i64) -> (i64, u8, u8) {
+    let z = z + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    (year, month as u8, day as u8)
+}
+
+#[cfg(test)]
+mod gps_tests {
+    use super::civil_from_days;
+
+    #[test]
+    fn days_to_dates() {
+        assert_eq!(civil_from_days(0), (1970, 1, 1));
+        assert_eq!(civil_from_days(11_016), (2000, 2, 29));
+        // 1797033305 s since the epoch: 2026-12-11 (a DUNE simulator log).
+        assert_eq!(civil_from_days(1_797_033_305 / 86_400), (2026, 12, 11));
     }
 }
