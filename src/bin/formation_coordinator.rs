@@ -176,11 +176,25 @@ async fn run(args: Args) -> anyhow::Result<ExitCode> {
 const DEFAULT_LOG: &str = "info,rustdds=off,ros2_client=error";
 
 fn main() -> ExitCode {
-    let args = Args::parse();
+    // --ros-args: -p NAME:=VALUE for any flag (rate, reply_timeout, ...),
+    // --params-file, --log-level; the node name is the team's interface.
+    let (args, ros) = match imc_ros2::ros::args::parse_fixed::<Args>(
+        "/formation",
+        "formation_coordinator",
+        "the bridges and tools address the team at /formation",
+    ) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("formation_coordinator: {e}");
+            return ExitCode::from(2);
+        }
+    };
     tracing_subscriber::fmt()
         .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(DEFAULT_LOG)),
+            ros.log_filter()
+                .map(tracing_subscriber::EnvFilter::new)
+                .or_else(|| tracing_subscriber::EnvFilter::try_from_default_env().ok())
+                .unwrap_or_else(|| tracing_subscriber::EnvFilter::new(DEFAULT_LOG)),
         )
         .init();
     let rt = match tokio::runtime::Runtime::new() {

@@ -9,7 +9,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory as _, Parser, Subcommand};
 use imc_ros2::bag::record::{Progress, RecordOptions, record};
 use imc_ros2::bag::topics::{Selection, absolute_topic};
 use imc_ros2::bag::{BagReader, SchemaRegistry};
@@ -151,8 +151,30 @@ fn run_record(
     Ok(())
 }
 
+/// The `--ros-args` hook: `imc_bag record` takes `-p NAME:=VALUE` for its
+/// flags (`topic:=[/a, /b]`, `duration:=60`), `--params-file`, `--log-level`.
+fn ros_cli() -> anyhow::Result<Cli> {
+    let cmd = Cli::command();
+    let record = cmd
+        .find_subcommand("record")
+        .context("imc_bag has no record subcommand")?;
+    let args = imc_ros2::ros::args::NodeArgs::from_env(record, |_| "/".into(), "imc_bag")?;
+    if !args.ros.is_empty() {
+        anyhow::ensure!(
+            args.argv.get(1).is_some_and(|a| a == "record"),
+            "--ros-args is for `imc_bag record` (the ROS graph recorder)"
+        );
+    }
+    args.require_plain(
+        "/",
+        "imc_bag",
+        "imc_bag record reads the graph through DDS, without a node to rename",
+    )?;
+    Ok(Cli::parse_from(args.argv))
+}
+
 fn main() -> anyhow::Result<()> {
-    let cli = Cli::parse();
+    let cli = ros_cli()?;
     match cli.command {
         Command::Record {
             output,

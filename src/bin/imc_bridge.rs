@@ -6,8 +6,9 @@
 use std::path::PathBuf;
 
 use anyhow::{Context as _, bail};
-use clap::Parser;
+use clap::{CommandFactory as _, Parser};
 use imc_ros2::link;
+use imc_ros2::ros::args::{NodeArgs, ParamAssign};
 use imc_ros2::ros::bridge::config::{BridgeDefaults, BridgeFile, VehicleConfig};
 use imc_ros2::ros::bridge::{BridgeNode, NodeSettings};
 use imc_ros2::ros::participant::{DdsSettings, DiscoveryRange, RosEnv, create_context};
@@ -19,6 +20,13 @@ use imc_ros2::ros::participant::{DdsSettings, DiscoveryRange, RosEnv, create_con
 /// Examples:
 ///   imc_bridge --name lauv_1 --link tcp://127.0.0.1:6006 --imc-id 0x4001
 ///   imc_bridge --vehicles config/vehicles.yaml
+///
+/// ROS arguments (after --ros-args, up to --): -r __ns:=/lauv_1 (the vehicle
+/// name), -r __node:=NAME, -p NAME:=VALUE (any flag below, e.g. link, imc_id, or
+/// a key of the `bridge:` section, nested keys dotted: watchdog.timeout_s),
+/// --params-file FILE (ROS format: `/lauv_1/imc_bridge: ros__parameters: ...`,
+/// `/**` for every node), --log-level LEVEL. For example:
+///   imc_bridge --ros-args -r __ns:=/lauv_1 -p link:=tcp://127.0.0.1:6006
 ///
 /// Environment: ROS_DOMAIN_ID (domain), ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 /// (keep DDS on loopback), RUST_LOG (log filter, default info).
@@ -69,9 +77,13 @@ fn read_file(path: &PathBuf) -> anyhow::Result<BridgeFile> {
     BridgeFile::from_yaml(&text).with_context(|| format!("in {}", path.display()))
 }
 
-fn settings(cli: &Cli) -> anyhow::Result<(Vec<NodeSettings>, Option<u16>, bool)> {
+fn settings(
+    cli: &Cli,
+    params: &[ParamAssign],
+) -> anyhow::Result<(Vec<NodeSettings>, Option<u16>, bool)> {
     if let Some(path) = &cli.vehicles {
         let mut file = read_file(path)?;
+        file.bridge = file.bridge.with_parameters(params)?;
         if cli.raw {
             file.bridge.publish_raw = true;
         }
@@ -85,13 +97,14 @@ fn settings(cli: &Cli) -> anyhow::Result<(Vec<NodeSettings>, Option<u16>, bool)>
     let (Some(name), Some(url)) = (&cli.name, &cli.link) else {
         bail!("give --vehicles FILE, or --name and --link (see --help)");
     };
-    let (mut defaults, dds) = match &cli.config {
+    let (defaults, dds) = match &cli.config {
         Some(path) => {
             let f = read_file(path)?;
             (f.bridge, f.dds)
         }
         None => (BridgeDefaults::default(), Default::default()),
     };
+    let mut defaults = defaults.with_parameters(params)?;
     defaults.publish_raw |= cli.raw;
     let v = VehicleConfig {
         name: name.clone(),
@@ -108,15 +121,45 @@ fn settings(cli: &Cli) -> anyhow::Result<(Vec<NodeSettings>, Option<u16>, bool)>
     ))
 }
 
+/// The `--ros-args` hook: `__ns` names the single vehicle, `__node` renames
+/// every bridge node, parameters become flags or `bridge:` settings.
+fn ros_cli() -> anyhow::Result<(Cli, NodeArgs)> {
+    let name_ns = |own: &[std::ffi::OsString]| match imc_ros2::ros::args::flag_value(own, "name") {
+        Some(n) => format!("/{n}"),
+        None => "/".into(),
+    };
+    let mut ros = NodeArgs::from_env(&Cli::command(), name_ns, "imc_bridge")?;
+    ros.require_no_topic_remaps()?;
+    let given = imc_ros2::ros::args::flag_value(&ros.argv, "name");
+    if ros.namespace != "/" && given.is_none() {
+        let name = ros.namespace.trim_start_matches('/');
+        anyhow::ensure!(
+            !name.contains('/'),
+            "-r __ns:={}: the bridge's namespace is the vehicle name, one token (e.g. /lauv_1)",
+            ros.namespace
+        );
+        ros.argv.push(format!("--name={name}").into());
+    } else if given.is_some_and(|n| format!("/{n}") != ros.namespace) {
+        bail!("--name and -r __ns:= disagree: give one of them");
+    }
+    Ok((Cli::parse_from(ros.argv.clone()), ros))
+}
+
 fn main() -> anyhow::Result<()> {
+    let (cli, ros) = ros_cli()?;
     tracing_subscriber::fmt()
         .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info,rustdds=error")),
+            ros.ros
+                .log_filter()
+                .map(tracing_subscriber::EnvFilter::new)
+                .or_else(|| tracing_subscriber::EnvFilter::try_from_default_env().ok())
+                .unwrap_or_else(|| tracing_subscriber::EnvFilter::new("info,rustdds=error")),
         )
         .init();
-    let cli = Cli::parse();
-    let (nodes, domain_id, localhost) = settings(&cli)?;
+    let (mut nodes, domain_id, localhost) = settings(&cli, &ros.extra)?;
+    for n in &mut nodes {
+        n.node_name = ros.node.clone();
+    }
     let dds = DdsSettings::resolve(&RosEnv::from_process(), domain_id, localhost)?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()

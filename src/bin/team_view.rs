@@ -109,13 +109,27 @@ async fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
+    // --ros-args: -p NAME:=VALUE for any flag, --params-file, --log-level.
+    let (args, ros) = match imc_ros2::ros::args::parse_fixed::<Args>(
+        "/",
+        "team_view",
+        "team_view does not take a node name in this version",
+    ) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("team_view: {e}");
+            return ExitCode::from(2);
+        }
+    };
     tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
         .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
-                tracing_subscriber::EnvFilter::new("warn,rustdds=off,ros2_client=off")
-            }),
+            ros.log_filter()
+                .map(tracing_subscriber::EnvFilter::new)
+                .or_else(|| tracing_subscriber::EnvFilter::try_from_default_env().ok())
+                .unwrap_or_else(|| {
+                    tracing_subscriber::EnvFilter::new("warn,rustdds=off,ros2_client=off")
+                }),
         )
         .init();
     let rt = match tokio::runtime::Runtime::new() {

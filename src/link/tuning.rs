@@ -10,7 +10,7 @@ use crate::link::config::LinkConfig;
 use crate::link::error::LinkError;
 
 /// Optional overrides of [`LinkConfig`]'s timing and buffer fields.
-#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct LinkTuning {
     /// [`LinkConfig::own_entity`].

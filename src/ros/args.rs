@@ -641,29 +641,30 @@ pub fn last_wins(params: Vec<ParamAssign>) -> Vec<ParamAssign> {
     out
 }
 
-/// A parameter value as a command-line flag value (`--name=VALUE`): scalars
-/// as written, lists comma-separated. `None` for `false` booleans (a switch that
-/// is off is simply not given).
-pub fn flag_text(v: &ParameterValue) -> Option<String> {
-    fn list<T: ToString>(xs: &[T]) -> String {
-        xs.iter().map(T::to_string).collect::<Vec<_>>().join(",")
+/// A parameter value as command-line flag values (`--name=VALUE`): a scalar
+/// as written, a list one value per element (the flag repeated). Empty for a
+/// `false` boolean (a switch that is off is simply not given).
+pub fn flag_texts(v: &ParameterValue) -> Vec<String> {
+    fn each<T: ToString>(xs: &[T]) -> Vec<String> {
+        xs.iter().map(T::to_string).collect()
     }
-    Some(match v {
-        ParameterValue::Boolean(true) => String::new(),
-        ParameterValue::Boolean(false) | ParameterValue::NotSet => return None,
-        ParameterValue::Integer(i) => i.to_string(),
-        ParameterValue::Double(d) => d.to_string(),
-        ParameterValue::String(s) => s.clone(),
-        ParameterValue::ByteArray(b) => list(b),
-        ParameterValue::BooleanArray(b) => list(b),
-        ParameterValue::IntegerArray(b) => list(b),
-        ParameterValue::DoubleArray(b) => list(b),
-        ParameterValue::StringArray(b) => list(b),
-    })
+    match v {
+        ParameterValue::Boolean(true) => vec![String::new()],
+        ParameterValue::Boolean(false) | ParameterValue::NotSet => vec![],
+        ParameterValue::Integer(i) => vec![i.to_string()],
+        ParameterValue::Double(d) => vec![d.to_string()],
+        ParameterValue::String(s) => vec![s.clone()],
+        ParameterValue::ByteArray(b) => each(b),
+        ParameterValue::BooleanArray(b) => each(b),
+        ParameterValue::IntegerArray(b) => each(b),
+        ParameterValue::DoubleArray(b) => each(b),
+        ParameterValue::StringArray(b) => each(b),
+    }
 }
 
 /// Turns parameters into the executable's own long flags and appends them to
-/// `own` (`imc_id` -> `--imc-id=VALUE`, a `true` switch -> `--raw`). `flags`
+/// `own` (`imc_id` -> `--imc-id=VALUE`, a `true` switch -> `--raw`, a list -> the
+/// flag once per element). `flags`
 /// lists the long flags (without `--`) and whether each is a switch (takes no
 /// value). Parameters that are no flag are returned for the caller to apply
 /// (or to reject). A switch parameter must be a boolean.
@@ -683,13 +684,12 @@ pub fn append_flags(
                         reason: "expected true or false".into(),
                     });
                 }
-                match flag_text(&p.value) {
-                    Some(t) if *switch => {
-                        debug_assert!(t.is_empty());
+                for t in flag_texts(&p.value) {
+                    if *switch {
                         own.push(format!("--{flag}").into());
+                    } else {
+                        own.push(format!("--{flag}={t}").into());
                     }
-                    Some(t) => own.push(format!("--{flag}={t}").into()),
-                    None => {}
                 }
             }
             None => rest.push(p),
@@ -779,6 +779,135 @@ fn to_yaml(v: &ParameterValue) -> serde_yaml::Value {
         ParameterValue::DoubleArray(b) => seq(b.iter().map(|x| Y::Number((*x).into())).collect()),
         ParameterValue::StringArray(b) => seq(b.iter().map(|x| Y::String(x.clone())).collect()),
     }
+}
+
+/// An executable's command line after its `--ros-args` hook: the arguments for
+/// clap (ROS parameters that are flags of the executable appended as
+/// `--flag=value`), the final node name, and the parameters that are no flag.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NodeArgs {
+    /// The executable's own arguments, for clap's `parse_from`.
+    pub argv: Vec<OsString>,
+    /// The ROS arguments as given.
+    pub ros: RosArgs,
+    /// The node's namespace after `__ns`.
+    pub namespace: String,
+    /// The node's name after `__node`.
+    pub node: String,
+    /// Parameters that are no flag of the executable (last value of each name),
+    /// for the executable to apply to its configuration or reject.
+    pub extra: Vec<ParamAssign>,
+}
+
+impl NodeArgs {
+    /// The hook: splits `argv`, resolves the node name from `default_ns` (given
+    /// the own arguments, e.g. from `--name`) and `default_node`, collects the
+    /// node's parameters (files read with `read`) and turns those named like a
+    /// long flag of `cmd` into that flag. A flag given both ways is an error.
+    pub fn resolve<I>(
+        argv: I,
+        cmd: &clap::Command,
+        default_ns: impl FnOnce(&[OsString]) -> String,
+        default_node: &str,
+        read: impl Fn(&Path) -> std::io::Result<String>,
+    ) -> Result<NodeArgs, RosArgsError>
+    where
+        I: IntoIterator<Item = OsString>,
+    {
+        let (mut own, ros) = split(argv)?;
+        let (namespace, node) = ros.node_name(&default_ns(&own), default_node);
+        let params = ros.parameters(&join(&namespace, &node), read)?;
+        let flags = clap_flags(cmd);
+        for p in &params {
+            let flag = p.name.replace('_', "-");
+            let given = own.iter().skip(1).any(|a| {
+                a.to_str().is_some_and(|a| {
+                    a == format!("--{flag}") || a.starts_with(&format!("--{flag}="))
+                })
+            });
+            if given && flags.iter().any(|(f, _)| *f == flag) {
+                return Err(RosArgsError::Param {
+                    rule: p.name.clone(),
+                    reason: format!("given both as a ROS parameter and as --{flag}"),
+                });
+            }
+        }
+        let extra = append_flags(&mut own, params, &flags)?;
+        Ok(NodeArgs {
+            argv: own,
+            ros,
+            namespace,
+            node,
+            extra,
+        })
+    }
+
+    /// [`NodeArgs::resolve`] on this process's command line, files read from disk.
+    pub fn from_env(
+        cmd: &clap::Command,
+        default_ns: impl FnOnce(&[OsString]) -> String,
+        default_node: &str,
+    ) -> Result<NodeArgs, RosArgsError> {
+        NodeArgs::resolve(
+            std::env::args_os(),
+            cmd,
+            default_ns,
+            default_node,
+            |p: &Path| std::fs::read_to_string(p),
+        )
+    }
+
+    /// Refuses what an executable with a fixed node name and fixed topic names
+    /// cannot honour: `__ns` / `__node` changing the name, topic remaps, and
+    /// parameters that are no flag. `why` says why the name is fixed.
+    pub fn require_plain(&self, ns: &str, node: &str, why: &str) -> Result<(), RosArgsError> {
+        if self.namespace != ns || self.node != node {
+            return Err(RosArgsError::Remap {
+                rule: format!(
+                    "{} -> {}",
+                    join(ns, node),
+                    join(&self.namespace, &self.node)
+                ),
+                reason: format!("this node's name is fixed: {why}"),
+            });
+        }
+        self.require_no_topic_remaps()?;
+        match self.extra.first() {
+            Some(p) => Err(RosArgsError::Param {
+                rule: p.name.clone(),
+                reason: format!("not a parameter of {} (see --help)", join(ns, node)),
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// Refuses topic remaps (`-r from:=to`), which this executable does not apply.
+    pub fn require_no_topic_remaps(&self) -> Result<(), RosArgsError> {
+        let rule = self.ros.remaps.iter().find_map(|r| match &r.kind {
+            RemapKind::Name { from, to } => Some(format!("{from}:={to}")),
+            _ => None,
+        });
+        match rule {
+            Some(rule) => Err(RosArgsError::Remap {
+                rule,
+                reason: "topic remapping is not supported by this executable".into(),
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The whole hook of an executable whose node name and topic names are fixed
+/// (`ns`/`node`; `why` says why): parameters may only set its flags. Returns
+/// its parsed arguments (clap exits on its own errors) and the ROS arguments.
+pub fn parse_fixed<C: clap::Parser>(
+    ns: &str,
+    node: &str,
+    why: &str,
+) -> Result<(C, RosArgs), RosArgsError> {
+    let args = NodeArgs::from_env(&C::command(), |_| ns.to_string(), node)?;
+    args.require_plain(ns, node, why)?;
+    Ok((C::parse_from(args.argv), args.ros))
 }
 
 #[cfg(test)]

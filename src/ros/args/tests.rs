@@ -421,6 +421,7 @@ fn parameters_become_long_flags() {
         ("raw".to_string(), true),
         ("rate".to_string(), false),
         ("localhost".to_string(), true),
+        ("topic".to_string(), false),
     ];
     let mut own = argv(&["exe"]);
     let rest = append_flags(
@@ -432,11 +433,22 @@ fn parameters_become_long_flags() {
             p("rate", V::Double(5.0)),
             p("rate", V::Double(2.5)),
             p("watchdog.timeout_s", V::Double(3.0)),
+            p("topic", V::StringArray(vec!["/a".into(), "/b".into()])),
         ],
         &flags,
     )
     .expect("valid");
-    assert_eq!(own, argv(&["exe", "--imc-id=16386", "--raw", "--rate=2.5"]));
+    assert_eq!(
+        own,
+        argv(&[
+            "exe",
+            "--imc-id=16386",
+            "--raw",
+            "--rate=2.5",
+            "--topic=/a",
+            "--topic=/b"
+        ])
+    );
     assert_eq!(rest, vec![p("watchdog.timeout_s", V::Double(3.0))]);
     let bad = append_flags(&mut own, vec![p("raw", V::Integer(1))], &flags);
     assert!(matches!(bad, Err(RosArgsError::Param { .. })));

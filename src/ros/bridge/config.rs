@@ -6,7 +6,7 @@
 
 use std::collections::HashSet;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::geo::Wgs84;
 use crate::link::{LinkConfig, LinkTuning, LinkUrl};
@@ -57,7 +57,7 @@ pub struct DdsConfig {
 }
 
 /// Request limits: anything outside them is rejected before it reaches a vehicle.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Limits {
     /// Largest speed in m/s (SPEED_UNITS_METERS_PS).
@@ -94,7 +94,7 @@ impl Default for Limits {
 }
 
 /// What the coordinator watchdog does with the vehicle.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ParkAction {
     /// StationKeeping at the vehicle's current position (surface).
@@ -105,7 +105,7 @@ pub enum ParkAction {
 }
 
 /// The coordinator watchdog (see `watchdog.rs` for the rule).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WatchdogConfig {
     /// On/off.
@@ -136,7 +136,7 @@ impl Default for WatchdogConfig {
 }
 
 /// A WGS-84 point in degrees (config form).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct GeoPoint {
     /// deg.
@@ -149,7 +149,7 @@ pub struct GeoPoint {
 }
 
 /// Settings shared by every bridge node (each vehicle may override some).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BridgeDefaults {
     /// The bridge's IMC system name prefix (`<prefix>-<vehicle>` on each link).
@@ -209,6 +209,8 @@ pub struct VehicleConfig {
 pub struct NodeSettings {
     /// ROS vehicle name.
     pub name: String,
+    /// ROS node name (`imc_bridge` unless remapped with `-r __node:=`).
+    pub node_name: String,
     /// Link configuration.
     pub link: LinkConfig,
     /// Limits.
@@ -316,6 +318,26 @@ impl Limits {
 }
 
 impl BridgeDefaults {
+    /// These defaults with ROS parameters applied (`-p` / `--params-file`
+    /// names are the YAML keys of `bridge:`, nested keys dotted:
+    /// `watchdog.timeout_s`). An unknown name, a wrong type or a value the
+    /// checks refuse is an error and changes nothing.
+    pub fn with_parameters(
+        &self,
+        params: &[crate::ros::args::ParamAssign],
+    ) -> Result<BridgeDefaults, ConfigError> {
+        if params.is_empty() {
+            return Ok(self.clone());
+        }
+        let base = serde_yaml::to_value(self)?;
+        let merged = crate::ros::args::overlay(base, params)
+            .map_err(|e| invalid("parameters", e.to_string()))?;
+        let out: BridgeDefaults =
+            serde_yaml::from_value(merged).map_err(|e| invalid("ROS parameters", e.to_string()))?;
+        out.check()?;
+        Ok(out)
+    }
+
     fn check(&self) -> Result<(), ConfigError> {
         self.limits.check().map_err(|e| prefix(e, "bridge."))?;
         if !(self.request_timeout_s.is_finite() && self.request_timeout_s > 0.0) {
@@ -382,6 +404,7 @@ impl BridgeDefaults {
         limits.check()?;
         Ok(NodeSettings {
             name: v.name.clone(),
+            node_name: "imc_bridge".into(),
             link,
             limits,
             watchdog: self.watchdog.clone(),

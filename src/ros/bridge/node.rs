@@ -161,7 +161,7 @@ impl BridgeNode {
     ) -> Result<BridgeNode, BridgeError> {
         let vname = settings.name.clone();
         let ns = format!("/{vname}");
-        let node_name = NodeName::new(&ns, "imc_bridge").map_err(|e| BridgeError::Name {
+        let node_name = NodeName::new(&ns, &settings.node_name).map_err(|e| BridgeError::Name {
             name: ns.clone(),
             reason: format!("{e:?}"),
         })?;
