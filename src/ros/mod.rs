@@ -10,6 +10,8 @@ pub mod cdr;
 pub mod convert;
 pub mod coordinator;
 pub mod msg;
+pub mod param_services;
+pub mod params;
 pub mod participant;
 pub mod qos;
 pub mod soak;

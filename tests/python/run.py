@@ -8,7 +8,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from harness import run_modules  # noqa: E402
 
-DEFAULT = ["test_cdr", "test_bridge", "test_coordinator"]
+DEFAULT = ["test_cdr", "test_bridge", "test_params", "test_coordinator"]
 
 if __name__ == "__main__":
     mods = sys.argv[1:] or [m for m in DEFAULT

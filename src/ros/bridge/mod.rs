@@ -15,6 +15,7 @@
 pub mod config;
 pub mod freshness;
 pub mod node;
+pub mod params;
 pub mod status;
 pub mod translate;
 pub mod validate;

@@ -17,6 +17,7 @@ use crate::link::{self, LinkError, LinkHandle, RequestOutcome};
 use crate::ros::RosType;
 use crate::ros::convert::RequestError;
 use crate::ros::msg;
+use crate::ros::param_services::{self, ApplyHook};
 use crate::ros::qos;
 use crate::ros::std_types::{
     DiagnosticArray, Header, NavSatFix, Odometry, Time, TriggerRequest, TriggerResponse,
@@ -24,6 +25,7 @@ use crate::ros::std_types::{
 
 use super::config::{NodeSettings, ParkAction};
 use super::freshness::{CoordinatorClock, JUDGE_WAIT, Verdict};
+use super::params::{self, Live};
 use super::status::{self, BridgeFacts};
 use super::translate::{Output, Translator};
 use super::validate;
@@ -116,6 +118,8 @@ struct Shared {
     watchdog: Watchdog,
     clock: CoordinatorClock,
     facts: BridgeFacts,
+    /// The settings `set_parameters` may change while the node runs.
+    live: Live,
 }
 
 struct Inner {
@@ -167,7 +171,13 @@ impl BridgeNode {
         })?;
         let mut node = create(
             "node",
-            context.new_node(node_name, NodeOptions::new().enable_rosout(true)),
+            context.new_node(
+                node_name,
+                // Our own parameter services (descriptions, ranges, refusals).
+                NodeOptions::new()
+                    .enable_rosout(true)
+                    .start_parameter_services(false),
+            ),
         )?;
         let spinner = create("spinner", node.spinner())?;
 
@@ -262,6 +272,7 @@ impl BridgeNode {
 
         let timeout = Duration::try_from_secs_f64(settings.watchdog.timeout_s)
             .unwrap_or(Duration::from_secs(5));
+        let table = Arc::new(Mutex::new(params::table(&settings)));
         let inner = Arc::new(Inner {
             name: vname.clone(),
             logger: node.logging_handle(),
@@ -270,6 +281,7 @@ impl BridgeNode {
                 watchdog: Watchdog::new(vname.clone(), timeout),
                 clock: CoordinatorClock::default(),
                 facts: BridgeFacts::default(),
+                live: Live::from_settings(&settings),
             }),
             settings,
             link,
@@ -281,6 +293,15 @@ impl BridgeNode {
                 tracing::warn!("spinner ended: {e:?}");
             }
         })];
+        let hook_inner = inner.clone();
+        let apply: ApplyHook =
+            Arc::new(move |name, value| apply_parameter(&hook_inner, name, value));
+        tasks.extend(param_services::spawn(&mut node, table, apply).map_err(|e| {
+            BridgeError::Create {
+                what: "parameter services".into(),
+                reason: e,
+            }
+        })?);
         tasks.push(tokio::spawn(telemetry_loop(inner.clone())));
         tasks.push(tokio::spawn(link_loop(inner.clone())));
         tasks.push(tokio::spawn(coordinator_loop(inner.clone(), requests)));
@@ -311,6 +332,32 @@ impl BridgeNode {
 }
 
 // ---------------------------------------------------------------- telemetry
+
+/// Makes an accepted `set_parameters` value take effect (the table checked its
+/// type and range); refuses a change that breaks a cross-check.
+fn apply_parameter(
+    inner: &Inner,
+    name: &str,
+    value: &ros2_client::ParameterValue,
+) -> Result<(), String> {
+    let mut sh = inner.shared();
+    let mut live = sh.live.clone();
+    if !live.apply(name, value) {
+        return Err(format!("{name} cannot change while the bridge runs"));
+    }
+    if live.limits.max_speed_mps < inner.settings.watchdog.speed_mps {
+        return Err(format!(
+            "limits.max_speed_mps {} would be below watchdog.speed_mps {}",
+            live.limits.max_speed_mps, inner.settings.watchdog.speed_mps
+        ));
+    }
+    let timeout = Duration::try_from_secs_f64(live.watchdog_timeout_s)
+        .map_err(|e| format!("watchdog.timeout_s: {e}"))?;
+    sh.watchdog.set_timeout(timeout);
+    sh.live = live;
+    tracing::info!("{}: parameter {name} set to {value:?}", inner.name);
+    Ok(())
+}
 
 async fn telemetry_loop(inner: Arc<Inner>) {
     let mut rx = inner.link.subscribe();
@@ -388,7 +435,7 @@ async fn link_loop(inner: Arc<Inner>) {
             _ = watchdog_tick.tick() => {
                 let trip = {
                     let mut sh = inner.shared();
-                    if inner.settings.watchdog.enabled { sh.watchdog.poll(Instant::now()) } else { None }
+                    if sh.live.watchdog_enabled { sh.watchdog.poll(Instant::now()) } else { None }
                 };
                 if let Some(trip) = trip {
                     park(&inner, trip.silent_for_s);
@@ -506,7 +553,8 @@ fn bridge_failure(req: &msg::PlanControl, request_id: u16, info: String) -> msg:
 }
 
 fn checked(inner: &Inner, pc: &msg::PlanControl) -> Result<imc::PlanControl, RequestError> {
-    validate::check_plan_control(pc, &inner.settings.limits)
+    let limits = inner.shared().live.limits.clone();
+    validate::check_plan_control(pc, &limits)
         .and_then(|()| imc::PlanControl::try_from(pc))
         .inspect_err(|e| {
             inner.shared().facts.rejected_requests += 1;
@@ -698,7 +746,7 @@ async fn plan_control_call(
     let wait = if req.timeout > 0.0 {
         req.timeout
     } else {
-        inner.settings.request_timeout_s
+        inner.shared().live.request_timeout_s
     };
     let wait = Duration::try_from_secs_f64(wait).unwrap_or(Duration::from_secs(15));
     outcome_response(inner, &pc, wait, inner.link.plan_control(imc_pc)).await
@@ -819,8 +867,8 @@ async fn stop_call(inner: &Inner) -> TriggerResponse {
         op: imc::PlanControlOp::STOP,
         ..Default::default()
     };
-    let wait = Duration::try_from_secs_f64(inner.settings.request_timeout_s)
-        .unwrap_or(Duration::from_secs(15));
+    let timeout_s = inner.shared().live.request_timeout_s;
+    let wait = Duration::try_from_secs_f64(timeout_s).unwrap_or(Duration::from_secs(15));
     let r = outcome_response(inner, &pc, wait, inner.link.plan_control(imc_pc)).await;
     TriggerResponse {
         success: r.success,

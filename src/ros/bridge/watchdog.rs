@@ -55,6 +55,12 @@ impl Watchdog {
         }
     }
 
+    /// Changes the timeout (a `set_parameters` of `watchdog.timeout_s`); the
+    /// next poll judges the silence against it.
+    pub fn set_timeout(&mut self, timeout: Duration) {
+        self.timeout = timeout;
+    }
+
     /// A request arrived on `imc/plan_control`.
     pub fn on_coordinator_request(&mut self, now: Instant) {
         self.request_seen = true;
