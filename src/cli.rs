@@ -90,12 +90,20 @@ fn names_crate(filter: &str, krate: &str) -> bool {
 /// [`log_filter`]`(RUST_LOG, default)`. A filter that does not parse is
 /// reported once and replaced by `default` (with the same DDS rule).
 pub fn init_logging(default: &str) {
-    let rust_log = std::env::var("RUST_LOG").ok();
+    init_logging_with(None, default);
+}
+
+/// [`init_logging`], where a filter from the command line (`--ros-args
+/// --log-level ...`) takes the place of `RUST_LOG` when given.
+pub fn init_logging_with(cli_filter: Option<&str>, default: &str) {
+    let rust_log = cli_filter
+        .map(str::to_owned)
+        .or_else(|| std::env::var("RUST_LOG").ok());
     let wanted = log_filter(rust_log.as_deref(), default);
     let filter = match tracing_subscriber::EnvFilter::try_new(&wanted) {
         Ok(filter) => filter,
         Err(e) => {
-            eprintln!("RUST_LOG={wanted:?} is not a log filter ({e}); using {default:?}");
+            eprintln!("log filter {wanted:?} does not parse ({e}); using {default:?}");
             tracing_subscriber::EnvFilter::new(log_filter(None, default))
         }
     };

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use anyhow::Context as _;
 use clap::Parser;
-use imc_ros2::cli::{DdsArgs, init_logging};
+use imc_ros2::cli::{DdsArgs, init_logging_with};
 use imc_ros2::ros::coordinator::{
     AutostartOptions, Coordinator, CoordinatorOptions, CoreOptions, Outcome, SimulatedTeam,
     parse_mission_file,
@@ -185,8 +185,20 @@ async fn run(args: Args) -> anyhow::Result<ExitCode> {
 const DEFAULT_LOG: &str = "info,rustdds=off,ros2_client=error";
 
 fn main() -> ExitCode {
-    let args = Args::parse();
-    init_logging(DEFAULT_LOG);
+    // --ros-args: -p NAME:=VALUE for any flag (rate, reply_timeout, ...),
+    // --params-file, --log-level; the node name is the team's interface.
+    let (args, ros) = match imc_ros2::ros::args::parse_fixed::<Args>(
+        "/formation",
+        "formation_coordinator",
+        "the bridges and tools address the team at /formation",
+    ) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("formation_coordinator: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    init_logging_with(ros.log_filter().as_deref(), DEFAULT_LOG);
     let rt = match tokio::runtime::Runtime::new() {
         Ok(rt) => rt,
         Err(e) => {

@@ -6,9 +6,10 @@
 use std::path::PathBuf;
 
 use anyhow::{Context as _, bail};
-use clap::Parser;
-use imc_ros2::cli::{DdsArgs, init_logging};
+use clap::{CommandFactory as _, Parser};
+use imc_ros2::cli::{DdsArgs, init_logging_with};
 use imc_ros2::link;
+use imc_ros2::ros::args::{NodeArgs, ParamAssign};
 use imc_ros2::ros::bridge::config::{BridgeDefaults, BridgeFile, VehicleConfig};
 use imc_ros2::ros::bridge::{BridgeNode, NodeSettings};
 use imc_ros2::ros::participant::{DiscoveryRange, create_context};
@@ -20,6 +21,13 @@ use imc_ros2::ros::participant::{DiscoveryRange, create_context};
 /// Examples:
 ///   imc_bridge --name lauv_1 --link tcp://127.0.0.1:6006 --imc-id 0x4001
 ///   imc_bridge --vehicles config/vehicles.yaml
+///
+/// ROS arguments (after --ros-args, up to --): -r __ns:=/lauv_1 (the vehicle
+/// name), -r __node:=NAME, -p NAME:=VALUE (any flag below, e.g. link, imc_id, or
+/// a key of the `bridge:` section, nested keys dotted: watchdog.timeout_s),
+/// --params-file FILE (ROS format: `/lauv_1/imc_bridge: ros__parameters: ...`,
+/// `/**` for every node), --log-level LEVEL. For example:
+///   imc_bridge --ros-args -r __ns:=/lauv_1 -p link:=tcp://127.0.0.1:6006
 ///
 /// Environment: ROS_DOMAIN_ID (domain), ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 /// or ROS_LOCALHOST_ONLY=1 (keep DDS on loopback), RUST_LOG (log filter, default
@@ -68,10 +76,15 @@ fn read_file(path: &PathBuf) -> anyhow::Result<BridgeFile> {
     BridgeFile::from_yaml(&text).with_context(|| format!("in {}", path.display()))
 }
 
-/// The nodes to run, and the `dds:` section of the file (domain id, loopback).
-fn settings(cli: &Cli) -> anyhow::Result<(Vec<NodeSettings>, Option<u16>, bool)> {
+/// The nodes to run, and the `dds:` section of the file (domain id, loopback);
+/// `params` are the `--ros-args` parameters.
+fn settings(
+    cli: &Cli,
+    params: &[ParamAssign],
+) -> anyhow::Result<(Vec<NodeSettings>, Option<u16>, bool)> {
     if let Some(path) = &cli.vehicles {
         let mut file = read_file(path)?;
+        file.bridge = file.bridge.with_parameters(params)?;
         if cli.raw {
             file.bridge.publish_raw = true;
         }
@@ -81,13 +94,14 @@ fn settings(cli: &Cli) -> anyhow::Result<(Vec<NodeSettings>, Option<u16>, bool)>
     let (Some(name), Some(url)) = (&cli.name, &cli.link) else {
         bail!("give --vehicles FILE, or --name and --link (see --help)");
     };
-    let (mut defaults, dds) = match &cli.config {
+    let (defaults, dds) = match &cli.config {
         Some(path) => {
             let f = read_file(path)?;
             (f.bridge, f.dds)
         }
         None => (BridgeDefaults::default(), Default::default()),
     };
+    let mut defaults = defaults.with_parameters(params)?;
     defaults.publish_raw |= cli.raw;
     let v = VehicleConfig {
         name: name.clone(),
@@ -104,10 +118,37 @@ fn settings(cli: &Cli) -> anyhow::Result<(Vec<NodeSettings>, Option<u16>, bool)>
     ))
 }
 
+/// The `--ros-args` hook: `__ns` names the single vehicle, `__node` renames
+/// every bridge node, parameters become flags or `bridge:` settings.
+fn ros_cli() -> anyhow::Result<(Cli, NodeArgs)> {
+    let name_ns = |own: &[std::ffi::OsString]| match imc_ros2::ros::args::flag_value(own, "name") {
+        Some(n) => format!("/{n}"),
+        None => "/".into(),
+    };
+    let mut ros = NodeArgs::from_env(&Cli::command(), name_ns, "imc_bridge")?;
+    ros.require_no_topic_remaps()?;
+    let given = imc_ros2::ros::args::flag_value(&ros.argv, "name");
+    if ros.namespace != "/" && given.is_none() {
+        let name = ros.namespace.trim_start_matches('/');
+        anyhow::ensure!(
+            !name.contains('/'),
+            "-r __ns:={}: the bridge's namespace is the vehicle name, one token (e.g. /lauv_1)",
+            ros.namespace
+        );
+        ros.argv.push(format!("--name={name}").into());
+    } else if given.is_some_and(|n| format!("/{n}") != ros.namespace) {
+        bail!("--name and -r __ns:= disagree: give one of them");
+    }
+    Ok((Cli::parse_from(ros.argv.clone()), ros))
+}
+
 fn main() -> anyhow::Result<()> {
-    init_logging("info");
-    let cli = Cli::parse();
-    let (nodes, domain_id, localhost) = settings(&cli)?;
+    let (cli, ros) = ros_cli()?;
+    init_logging_with(ros.ros.log_filter().as_deref(), "info");
+    let (mut nodes, domain_id, localhost) = settings(&cli, &ros.extra)?;
+    for n in &mut nodes {
+        n.node_name = ros.node.clone();
+    }
     let dds = cli.dds.settings(domain_id, localhost)?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use clap::Parser;
-use imc_ros2::cli::{DdsArgs, init_logging};
+use imc_ros2::cli::{DdsArgs, init_logging_with};
 use imc_ros2::ros::participant::create_context;
 use imc_ros2::ros::view::{ViewNode, render};
 
@@ -108,9 +108,20 @@ async fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
+    // --ros-args: -p NAME:=VALUE for any flag, --params-file, --log-level.
+    let (args, ros) = match imc_ros2::ros::args::parse_fixed::<Args>(
+        "/",
+        "team_view",
+        "team_view does not take a node name in this version",
+    ) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("team_view: {e}");
+            return ExitCode::from(2);
+        }
+    };
     // The view owns the terminal: by default even the DDS stack's warnings are off.
-    init_logging("warn,rustdds=off,ros2_client=off");
+    init_logging_with(ros.log_filter().as_deref(), "warn,rustdds=off,ros2_client=off");
     let rt = match tokio::runtime::Runtime::new() {
         Ok(rt) => rt,
         Err(e) => {

@@ -4,11 +4,14 @@
 //!
 //! Built on `ros2-client`/`rustdds`: no ROS installation is needed.
 
+pub mod args;
 pub mod bridge;
 pub mod cdr;
 pub mod convert;
 pub mod coordinator;
 pub mod msg;
+pub mod param_services;
+pub mod params;
 pub mod participant;
 pub mod qos;
 pub mod soak;

@@ -17,6 +17,7 @@ use crate::link::{self, LinkError, LinkHandle, RequestOutcome};
 use crate::ros::RosType;
 use crate::ros::convert::RequestError;
 use crate::ros::msg;
+use crate::ros::param_services::{self, ApplyHook};
 use crate::ros::qos;
 use crate::ros::std_types::{
     DiagnosticArray, Header, NavSatFix, NavSatStatus, Odometry, Time, TriggerRequest,
@@ -27,6 +28,7 @@ use crate::ros::viz_types::TFMessage;
 
 use super::config::{NodeSettings, ParkAction};
 use super::freshness::{CoordinatorClock, JUDGE_WAIT, Verdict};
+use super::params::{self, Live};
 use super::status::{self, BridgeFacts};
 use super::translate::{Output, Translator};
 use super::validate;
@@ -133,6 +135,8 @@ struct Shared {
     facts: BridgeFacts,
     /// The static transform and the origin were published.
     static_sent: bool,
+    /// The settings `set_parameters` may change while the node runs.
+    live: Live,
 }
 
 struct Inner {
@@ -178,13 +182,19 @@ impl BridgeNode {
     ) -> Result<BridgeNode, BridgeError> {
         let vname = settings.name.clone();
         let ns = format!("/{vname}");
-        let node_name = NodeName::new(&ns, "imc_bridge").map_err(|e| BridgeError::Name {
+        let node_name = NodeName::new(&ns, &settings.node_name).map_err(|e| BridgeError::Name {
             name: ns.clone(),
             reason: format!("{e:?}"),
         })?;
         let mut node = create(
             "node",
-            context.new_node(node_name, NodeOptions::new().enable_rosout(true)),
+            context.new_node(
+                node_name,
+                // Our own parameter services (descriptions, ranges, refusals).
+                NodeOptions::new()
+                    .enable_rosout(true)
+                    .start_parameter_services(false),
+            ),
         )?;
         let spinner = create("spinner", node.spinner())?;
 
@@ -293,6 +303,7 @@ impl BridgeNode {
 
         let timeout = Duration::try_from_secs_f64(settings.watchdog.timeout_s)
             .unwrap_or(Duration::from_secs(5));
+        let table = Arc::new(Mutex::new(params::table(&settings)));
         let inner = Arc::new(Inner {
             name: vname.clone(),
             logger: node.logging_handle(),
@@ -307,6 +318,7 @@ impl BridgeNode {
                 clock: CoordinatorClock::default(),
                 facts: BridgeFacts::default(),
                 static_sent: false,
+                live: Live::from_settings(&settings),
             }),
             settings,
             link,
@@ -318,6 +330,15 @@ impl BridgeNode {
                 tracing::warn!("spinner ended: {e:?}");
             }
         })];
+        let hook_inner = inner.clone();
+        let apply: ApplyHook =
+            Arc::new(move |name, value| apply_parameter(&hook_inner, name, value));
+        tasks.extend(param_services::spawn(&mut node, table, apply).map_err(|e| {
+            BridgeError::Create {
+                what: "parameter services".into(),
+                reason: e,
+            }
+        })?);
         tasks.push(tokio::spawn(telemetry_loop(inner.clone())));
         tasks.push(tokio::spawn(link_loop(inner.clone())));
         tasks.push(tokio::spawn(coordinator_loop(inner.clone(), requests)));
@@ -348,6 +369,32 @@ impl BridgeNode {
 }
 
 // ---------------------------------------------------------------- telemetry
+
+/// Makes an accepted `set_parameters` value take effect (the table checked its
+/// type and range); refuses a change that breaks a cross-check.
+fn apply_parameter(
+    inner: &Inner,
+    name: &str,
+    value: &ros2_client::ParameterValue,
+) -> Result<(), String> {
+    let mut sh = inner.shared();
+    let mut live = sh.live.clone();
+    if !live.apply(name, value) {
+        return Err(format!("{name} cannot change while the bridge runs"));
+    }
+    if live.limits.max_speed_mps < inner.settings.watchdog.speed_mps {
+        return Err(format!(
+            "limits.max_speed_mps {} would be below watchdog.speed_mps {}",
+            live.limits.max_speed_mps, inner.settings.watchdog.speed_mps
+        ));
+    }
+    let timeout = Duration::try_from_secs_f64(live.watchdog_timeout_s)
+        .map_err(|e| format!("watchdog.timeout_s: {e}"))?;
+    sh.watchdog.set_timeout(timeout);
+    sh.live = live;
+    tracing::info!("{}: parameter {name} set to {value:?}", inner.name);
+    Ok(())
+}
 
 async fn telemetry_loop(inner: Arc<Inner>) {
     let mut rx = inner.link.subscribe();
@@ -488,7 +535,7 @@ async fn link_loop(inner: Arc<Inner>) {
             _ = watchdog_tick.tick() => {
                 let trip = {
                     let mut sh = inner.shared();
-                    if inner.settings.watchdog.enabled { sh.watchdog.poll(Instant::now()) } else { None }
+                    if sh.live.watchdog_enabled { sh.watchdog.poll(Instant::now()) } else { None }
                 };
                 if let Some(trip) = trip {
                     park(&inner, trip.silent_for_s);
@@ -606,7 +653,8 @@ fn bridge_failure(req: &msg::PlanControl, request_id: u16, info: String) -> msg:
 }
 
 fn checked(inner: &Inner, pc: &msg::PlanControl) -> Result<imc::PlanControl, RequestError> {
-    validate::check_plan_control(pc, &inner.settings.limits)
+    let limits = inner.shared().live.limits.clone();
+    validate::check_plan_control(pc, &limits)
         .and_then(|()| imc::PlanControl::try_from(pc))
         .inspect_err(|e| {
             inner.shared().facts.rejected_requests += 1;
@@ -798,7 +846,7 @@ async fn plan_control_call(
     let wait = if req.timeout > 0.0 {
         req.timeout
     } else {
-        inner.settings.request_timeout_s
+        inner.shared().live.request_timeout_s
     };
     let wait = Duration::try_from_secs_f64(wait).unwrap_or(Duration::from_secs(15));
     outcome_response(inner, &pc, wait, inner.link.plan_control(imc_pc)).await
@@ -919,8 +967,8 @@ async fn stop_call(inner: &Inner) -> TriggerResponse {
         op: imc::PlanControlOp::STOP,
         ..Default::default()
     };
-    let wait = Duration::try_from_secs_f64(inner.settings.request_timeout_s)
-        .unwrap_or(Duration::from_secs(15));
+    let timeout_s = inner.shared().live.request_timeout_s;
+    let wait = Duration::try_from_secs_f64(timeout_s).unwrap_or(Duration::from_secs(15));
     let r = outcome_response(inner, &pc, wait, inner.link.plan_control(imc_pc)).await;
     TriggerResponse {
         success: r.success,
