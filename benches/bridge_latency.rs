@@ -212,6 +212,7 @@ fn run_team(rt: &tokio::runtime::Runtime, n: usize, domain: u16, window: Duratio
                     vehicle_imc_id: None,
                     limits: None,
                     publish_raw: None,
+                    fence: None,
                 })
                 .unwrap();
             let l = link::try_spawn(settings.link.clone()).unwrap();

@@ -10,6 +10,11 @@ bridge:
   limits:
     max_speed_mps: 3.0
     max_depth_m: 100.0
+    z_units: [none, depth, altitude]
+  # No operating area by default; see config/vehicles.yaml for every key.
+  fence:
+    area: null
+    max_first_waypoint_distance_m: null
   watchdog:
     enabled: true
     timeout_s: 5.0

@@ -35,6 +35,32 @@ bridge:
     max_radius_m: 10000.0     # Loiter / StationKeeping radius (and Loiter length)
     max_maneuvers: 500        # maneuvers in one PlanSpecification
     max_text_len: 1024        # bytes in any id or text field
+    # z references a maneuver may use: none | depth | altitude | height.
+    # height (above the ellipsoid) is off by default: no depth limit applies to it.
+    z_units: [none, depth, altitude]
+  # Geofence and envelope (docs/security.md). A vehicle's own `fence:` replaces
+  # this section whole. Checked on every plan request (topic and service) after
+  # the limits above; a violation is rejected with the offending maneuver or
+  # leg named and nothing is sent.
+  fence:
+    # Operating area: exactly one of `circle` or `polygon`, or null for none.
+    # Every maneuver (a Loiter/StationKeeping with its whole circle) and every
+    # leg between two maneuvers of a plan must stay inside. At most 100 km across
+    # from its centre / first vertex.
+    area:
+      circle: { lat_deg: 41.1850, lon_deg: -8.7060, radius_m: 2000.0 }
+      # polygon:                 # [lat_deg, lon_deg] vertices, 3..1000, simple
+      #   - [41.180, -8.712]
+      #   - [41.180, -8.700]
+      #   - [41.190, -8.700]
+    # A plan's first maneuver at most this far from the vehicle's last position
+    # (null: no check). Without a position yet, such a plan is rejected.
+    max_first_waypoint_distance_m: 1000.0
+    # Seen more than breach_margin_m outside the area while executing a plan,
+    # the vehicle is parked like the watchdog does (watchdog.action, a
+    # GEOFENCE_BREACH event on /formation/events, a warning), once per excursion.
+    park_on_breach: true
+    breach_margin_m: 10.0
   # Coordinator watchdog: once a request arrived on imc/plan_control and the
   # coordinator's status says PHASE_RUNNING with this vehicle as a member, a
   # silence of the status longer than timeout_s parks the vehicle (once) and
@@ -58,7 +84,8 @@ vehicles:
   # bridge_imc_id: the bridge's own IMC address on this link (CCU range
   #   0x4000-0x5FFF, one per vehicle; avoid 0x4000, Neptus' default).
   # vehicle_imc_id: optional; learnt from the vehicle's packets when absent.
-  # limits / publish_raw: optional per-vehicle overrides of the bridge section.
+  # limits / publish_raw / fence: optional per-vehicle overrides of the bridge
+  #   section (each replaces that section whole).
   - name: lauv_1
     link: tcp://127.0.0.1:6006
     bridge_imc_id: 0x4001
@@ -78,7 +105,17 @@ vehicles:
       max_radius_m: 1000.0
       max_maneuvers: 100
       max_text_len: 512
+      z_units: [depth]
     publish_raw: true
+    # lauv_2 works a smaller box (a polygon) and has no first-waypoint check.
+    fence:
+      area:
+        polygon:
+          - [41.1830, -8.7090]
+          - [41.1830, -8.7030]
+          - [41.1880, -8.7030]
+          - [41.1880, -8.7090]
+      max_first_waypoint_distance_m: null
   - name: lauv_3
     link: tcp://127.0.0.1:6008
     bridge_imc_id: 0x4003

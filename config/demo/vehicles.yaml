@@ -17,6 +17,12 @@ bridge:
     lat_deg: 41.18518
     lon_deg: -8.7062
     height_m: 0.0
+  # The demo's operating area: 400 m around the track (config/missions/demo.yaml
+  # spans about 70 m x 100 m); a plan's first maneuver within 1 km of the vehicle.
+  fence:
+    area:
+      circle: { lat_deg: 41.1855, lon_deg: -8.7060, radius_m: 400.0 }
+    max_first_waypoint_distance_m: 1000.0
 
 vehicles:
   - name: lauv_1

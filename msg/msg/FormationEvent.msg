@@ -16,6 +16,7 @@ uint8 INFEASIBLE=10           # the mission is infeasible
 uint8 LAGGING=11              # a slave is left behind
 uint8 COORDINATOR_LOST=12     # a bridge parked its vehicle: coordinator status stopped
 uint8 INFO=13                 # anything else
+uint8 GEOFENCE_BREACH=14      # a bridge parked its vehicle: seen outside its operating area
 uint8 kind
 
 string[] vehicles  # vehicles concerned (ROS names)

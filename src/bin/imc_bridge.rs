@@ -100,6 +100,7 @@ fn settings(cli: &Cli) -> anyhow::Result<(Vec<NodeSettings>, Option<u16>, bool)>
         vehicle_imc_id: cli.vehicle_imc_id,
         limits: None,
         publish_raw: None,
+        fence: None,
     };
     Ok((
         vec![defaults.node_settings(&v)?],

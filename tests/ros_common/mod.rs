@@ -90,6 +90,7 @@ pub fn bridge_settings(
         vehicle_imc_id: None,
         limits: None,
         publish_raw: None,
+        fence: None,
     })
     .unwrap()
 }

@@ -11,6 +11,8 @@ use serde::Deserialize;
 use crate::geo::Wgs84;
 use crate::link::{LinkConfig, LinkTuning, LinkUrl};
 
+use super::fence::{Fence, FenceConfig};
+
 /// Errors of the bridge configuration.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
@@ -76,6 +78,45 @@ pub struct Limits {
     pub max_maneuvers: usize,
     /// Longest id or text field, bytes.
     pub max_text_len: usize,
+    /// The z references a maneuver may use. `height` (above the ellipsoid) is
+    /// not in the default: no depth limit applies to it.
+    pub z_units: Vec<ZUnitsName>,
+}
+
+/// A maneuver z reference (IMC `Z_UNITS_*`), by name in the config.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ZUnitsName {
+    /// Z_UNITS_NONE: z is not used.
+    None,
+    /// Z_UNITS_DEPTH, checked against `max_depth_m`.
+    Depth,
+    /// Z_UNITS_ALTITUDE, checked against `max_altitude_m`.
+    Altitude,
+    /// Z_UNITS_HEIGHT (above the WGS-84 ellipsoid), unchecked.
+    Height,
+}
+
+impl ZUnitsName {
+    /// The IMC enumeration value.
+    pub fn imc_value(self) -> u8 {
+        match self {
+            ZUnitsName::None => 0,
+            ZUnitsName::Depth => 1,
+            ZUnitsName::Altitude => 2,
+            ZUnitsName::Height => 3,
+        }
+    }
+
+    /// The config name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ZUnitsName::None => "none",
+            ZUnitsName::Depth => "depth",
+            ZUnitsName::Altitude => "altitude",
+            ZUnitsName::Height => "height",
+        }
+    }
 }
 
 impl Default for Limits {
@@ -89,6 +130,7 @@ impl Default for Limits {
             max_radius_m: 10_000.0,
             max_maneuvers: 500,
             max_text_len: 1024,
+            z_units: vec![ZUnitsName::None, ZUnitsName::Depth, ZUnitsName::Altitude],
         }
     }
 }
@@ -167,6 +209,8 @@ pub struct BridgeDefaults {
     pub watchdog: WatchdogConfig,
     /// Link timing overrides.
     pub link: LinkTuning,
+    /// Geofence and envelope (operating area, first-waypoint distance).
+    pub fence: FenceConfig,
 }
 
 impl Default for BridgeDefaults {
@@ -179,6 +223,7 @@ impl Default for BridgeDefaults {
             limits: Limits::default(),
             watchdog: WatchdogConfig::default(),
             link: LinkTuning::default(),
+            fence: FenceConfig::default(),
         }
     }
 }
@@ -202,6 +247,9 @@ pub struct VehicleConfig {
     /// Publish `imc/raw` (default: `bridge.publish_raw`).
     #[serde(default)]
     pub publish_raw: Option<bool>,
+    /// Geofence for this vehicle (default: `bridge.fence`; replaces it whole).
+    #[serde(default)]
+    pub fence: Option<FenceConfig>,
 }
 
 /// Everything one bridge node needs, resolved from the file or the CLI.
@@ -221,6 +269,8 @@ pub struct NodeSettings {
     pub publish_raw: bool,
     /// Fixed odom origin, if configured.
     pub odom_origin: Option<Wgs84>,
+    /// Geofence and envelope.
+    pub fence: Fence,
 }
 
 /// Checks a ROS-safe vehicle name (also a valid namespace and frame prefix).
@@ -311,6 +361,12 @@ impl Limits {
         if self.max_maneuvers == 0 {
             return Err(invalid("limits.max_maneuvers", "must be >= 1"));
         }
+        if self.z_units.is_empty() {
+            return Err(invalid(
+                "limits.z_units",
+                "must allow at least one z reference",
+            ));
+        }
         Ok(())
     }
 }
@@ -347,6 +403,9 @@ impl BridgeDefaults {
                 "must be an absolute topic name",
             ));
         }
+        self.fence
+            .resolve()
+            .map_err(|e| invalid(format!("bridge.fence.{}", e.field), e.reason))?;
         if let Some(o) = self.odom_origin {
             Wgs84::try_from_degrees(o.lat_deg, o.lon_deg, o.height_m)
                 .map_err(|e| invalid("bridge.odom_origin", e.to_string()))?;
@@ -380,7 +439,17 @@ impl BridgeDefaults {
             .map_err(|e| invalid("bridge_imc_id", e.to_string()))?;
         let limits = v.limits.clone().unwrap_or_else(|| self.limits.clone());
         limits.check()?;
+        let fence = match &v.fence {
+            Some(f) => f
+                .resolve()
+                .map_err(|e| invalid(format!("fence.{}", e.field), e.reason))?,
+            None => self
+                .fence
+                .resolve()
+                .map_err(|e| invalid(format!("bridge.fence.{}", e.field), e.reason))?,
+        };
         Ok(NodeSettings {
+            fence,
             name: v.name.clone(),
             link,
             limits,
@@ -418,6 +487,19 @@ mod tests {
         assert!(BridgeFile::from_yaml(&format!("{ONE}    colour: red\n")).is_err());
         assert!(BridgeFile::from_yaml("bridge:\n  limits:\n    max_speed_mps: -1\n").is_err());
         assert!(BridgeFile::from_yaml("bridge:\n  watchdog:\n    timeout_s: 0\n").is_err());
+        assert!(BridgeFile::from_yaml("bridge:\n  limits:\n    z_units: []\n").is_err());
+        assert!(BridgeFile::from_yaml("bridge:\n  limits:\n    z_units: [up]\n").is_err());
+        let e = BridgeFile::from_yaml("bridge:\n  fence:\n    area: {}\n").unwrap_err();
+        assert!(e.to_string().contains("bridge.fence.area"), "{e}");
+        let own = format!("{ONE}    fence:\n      breach_margin_m: -1\n");
+        let e = BridgeFile::from_yaml(&own)
+            .unwrap()
+            .node_settings()
+            .unwrap_err();
+        assert!(
+            e.to_string().contains("vehicles[0].fence.breach_margin_m"),
+            "{e}"
+        );
         let bad_name = ONE.replace("lauv_1", "1auv");
         assert!(
             BridgeFile::from_yaml(&bad_name)
@@ -482,6 +564,18 @@ mod example_files {
         assert_eq!(nodes[1].limits.max_speed_mps, 2.0);
         assert!(nodes[1].publish_raw && !nodes[0].publish_raw);
         assert_eq!(nodes[0].watchdog, WatchdogConfig::default());
+        // The team fence, and lauv_2's own polygon without a distance check.
+        use crate::ros::bridge::fence::Area;
+        assert!(
+            matches!(nodes[0].fence.area, Some(Area::Circle { radius_m, .. }) if radius_m == 2000.0)
+        );
+        assert_eq!(nodes[0].fence.max_first_waypoint_distance_m, Some(1000.0));
+        assert!(
+            matches!(&nodes[1].fence.area, Some(Area::Polygon { vertices, .. }) if vertices.len() == 4)
+        );
+        assert_eq!(nodes[1].fence.max_first_waypoint_distance_m, None);
+        assert_eq!(nodes[2].fence, nodes[0].fence);
+        assert_eq!(nodes[1].limits.z_units, vec![ZUnitsName::Depth]);
     }
 
     #[test]
@@ -489,5 +583,7 @@ mod example_files {
         let f = BridgeFile::from_yaml(include_str!("../../../config/bridge.yaml")).unwrap();
         assert!(f.vehicles.is_empty());
         assert_eq!(f.bridge.limits.max_depth_m, 100.0);
+        assert_eq!(f.bridge.limits, Limits::default());
+        assert_eq!(f.bridge.fence, FenceConfig::default());
     }
 }

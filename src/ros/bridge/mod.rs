@@ -5,6 +5,8 @@
 //!
 //! * [`config`]: YAML configuration and CLI-resolved node settings.
 //! * [`validate`]: pure request validation.
+//! * [`fence`]: the geofence and envelope (operating area, first-waypoint
+//!   distance, breach monitor), pure.
 //! * [`watchdog`]: the coordinator watchdog state machine.
 //! * [`freshness`]: stale coordinator requests (replayed by DDS to a restarted
 //!   bridge) judged on the coordinator's clock.
@@ -13,6 +15,7 @@
 //! * [`node`]: the async node (publishers, services, loops).
 
 pub mod config;
+pub mod fence;
 pub mod freshness;
 pub mod node;
 pub mod status;

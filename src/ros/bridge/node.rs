@@ -23,6 +23,7 @@ use crate::ros::std_types::{
 };
 
 use super::config::{NodeSettings, ParkAction};
+use super::fence::{self, BreachMonitor};
 use super::freshness::{CoordinatorClock, JUDGE_WAIT, Verdict};
 use super::status::{self, BridgeFacts};
 use super::translate::{Output, Translator};
@@ -114,6 +115,9 @@ struct Pubs {
 struct Shared {
     translator: Translator,
     watchdog: Watchdog,
+    breach: BreachMonitor,
+    /// The vehicle's last PlanControlState: executing, plan id.
+    plan_state: (bool, String),
     clock: CoordinatorClock,
     facts: BridgeFacts,
 }
@@ -268,6 +272,8 @@ impl BridgeNode {
             shared: Mutex::new(Shared {
                 translator: Translator::new(&vname, settings.odom_origin, settings.publish_raw),
                 watchdog: Watchdog::new(vname.clone(), timeout),
+                breach: BreachMonitor::default(),
+                plan_state: (false, String::new()),
                 clock: CoordinatorClock::default(),
                 facts: BridgeFacts::default(),
             }),
@@ -333,11 +339,20 @@ fn on_packet(inner: &Inner, pkt: &imc::Packet) {
     let p = &inner.pubs;
     for o in outputs {
         match o {
-            Output::EstimatedState(m) => publish(&p.estimated_state, "estimated_state", m),
+            Output::EstimatedState(m) => {
+                publish(&p.estimated_state, "estimated_state", m);
+                fence_check(inner);
+            }
             Output::Fix(m) => publish(&p.fix, "fix", m),
             Output::Odom(m) => publish(&p.odom, "odom", *m),
             Output::VehicleState(m) => publish(&p.vehicle_state, "vehicle_state", m),
-            Output::PlanControlState(m) => publish(&p.plan_control_state, "plan_control_state", m),
+            Output::PlanControlState(m) => {
+                inner.shared().plan_state = (
+                    m.state == msg::PlanControlState::STATE_EXECUTING,
+                    m.plan_id.clone(),
+                );
+                publish(&p.plan_control_state, "plan_control_state", m);
+            }
             Output::PlanControlReply(m) => publish(&p.plan_control_reply, "plan_control_reply", m),
             Output::Raw(m) => {
                 if let Some(raw) = &p.raw {
@@ -391,7 +406,7 @@ async fn link_loop(inner: Arc<Inner>) {
                     if inner.settings.watchdog.enabled { sh.watchdog.poll(Instant::now()) } else { None }
                 };
                 if let Some(trip) = trip {
-                    park(&inner, trip.silent_for_s);
+                    park_watchdog(&inner, trip.silent_for_s);
                 }
             }
         }
@@ -403,8 +418,40 @@ fn publish_link(inner: &Inner, s: &link::LinkState) {
     publish(&inner.pubs.link, "link", m);
 }
 
+/// The vehicle's new position against its operating area: park it once per
+/// excursion outside while it executes a plan (not the bridge's park plan).
+fn fence_check(inner: &Inner) {
+    let breach = {
+        let mut sh = inner.shared();
+        let Some(p) = sh.translator.position() else {
+            return;
+        };
+        let (executing, plan_id) = sh.plan_state.clone();
+        sh.breach
+            .on_position(&inner.settings.fence, p, executing, &plan_id, PARK_PLAN_ID)
+    };
+    if let Some(b) = breach {
+        let text = format!(
+            "vehicle at {:.6}, {:.6} is {:.0} m outside its operating area while executing",
+            b.position.lat_deg(),
+            b.position.lon_deg(),
+            b.outside_by_m
+        );
+        park(inner, text, msg::FormationEvent::GEOFENCE_BREACH);
+    }
+}
+
 /// The watchdog fired: park the vehicle and say so.
-fn park(inner: &Arc<Inner>, silent_for_s: f64) {
+fn park_watchdog(inner: &Inner, silent_for_s: f64) {
+    let text = format!(
+        "coordinator status {} silent for {silent_for_s:.1} s during its mission",
+        inner.settings.watchdog.status_topic
+    );
+    park(inner, text, msg::FormationEvent::COORDINATOR_LOST);
+}
+
+/// Parks the vehicle (the watchdog's action) and says why: log, rosout, event.
+fn park(inner: &Inner, why: String, kind: u8) {
     let w = &inner.settings.watchdog;
     let position = inner.shared().translator.position();
     let (request, what) = match (w.action, position) {
@@ -439,10 +486,7 @@ fn park(inner: &Arc<Inner>, silent_for_s: f64) {
             "plan stopped".to_string(),
         ),
     };
-    let text = format!(
-        "coordinator status {} silent for {silent_for_s:.1} s during its mission: {what}",
-        w.status_topic
-    );
+    let text = format!("{why}: {what}");
     tracing::warn!("{}: {text}", inner.name);
     ros2_client::rosout!(inner.logger, ros2_client::ros2::LogLevel::Warn, "{text}");
     inner.shared().facts.parked = Some(text.clone());
@@ -451,20 +495,19 @@ fn park(inner: &Arc<Inner>, silent_for_s: f64) {
         "/formation/events",
         msg::FormationEvent {
             header: now_header(""),
-            kind: msg::FormationEvent::COORDINATOR_LOST,
+            kind,
             vehicles: vec![inner.name.clone()],
             text,
         },
     );
-    let inner = inner.clone();
+    let (link, name) = (inner.link.clone(), inner.name.clone());
     tokio::spawn(async move {
-        match inner.link.plan_control(request).await {
+        match link.plan_control(request).await {
             Ok(o) => tracing::warn!(
-                "{}: park request answered: {}",
-                inner.name,
+                "{name}: park request answered: {}",
                 o.final_reply.info.to_string_lossy()
             ),
-            Err(e) => tracing::error!("{}: park request failed: {e}", inner.name),
+            Err(e) => tracing::error!("{name}: park request failed: {e}"),
         }
     });
 }
@@ -507,6 +550,10 @@ fn bridge_failure(req: &msg::PlanControl, request_id: u16, info: String) -> msg:
 
 fn checked(inner: &Inner, pc: &msg::PlanControl) -> Result<imc::PlanControl, RequestError> {
     validate::check_plan_control(pc, &inner.settings.limits)
+        .and_then(|()| {
+            let position = inner.shared().translator.position();
+            fence::check_plan_fence(pc, &inner.settings.fence, position)
+        })
         .and_then(|()| imc::PlanControl::try_from(pc))
         .inspect_err(|e| {
             inner.shared().facts.rejected_requests += 1;

@@ -59,6 +59,16 @@ fn z_ref(field: &str, z: f32, z_units: u8, limits: &Limits) -> R {
     if !z.is_finite() {
         return bad(&format!("{field}z"), "not finite");
     }
+    if z_units <= Goto::Z_UNITS_HEIGHT && !limits.z_units.iter().any(|u| u.imc_value() == z_units) {
+        let allowed: Vec<&str> = limits.z_units.iter().map(|u| u.name()).collect();
+        return bad(
+            &format!("{field}z_units"),
+            format!(
+                "{z_units} is not allowed for this vehicle (allowed: {})",
+                allowed.join(", ")
+            ),
+        );
+    }
     match z_units {
         Goto::Z_UNITS_NONE => Ok(()),
         Goto::Z_UNITS_DEPTH if (0.0..=limits.max_depth_m).contains(&z) => Ok(()),
@@ -378,6 +388,11 @@ mod tests {
         assert_eq!(with(&|g| g.z = 60.0), format!("{g}z"));
         assert_eq!(with(&|g| g.z = -1.0), format!("{g}z"));
         assert_eq!(with(&|g| g.z_units = 9), format!("{g}z_units"));
+        // Height above the ellipsoid escapes the depth limit: not allowed by default.
+        assert_eq!(
+            with(&|g| g.z_units = Goto::Z_UNITS_HEIGHT),
+            format!("{g}z_units")
+        );
         assert_eq!(with(&|g| g.lat = 41.0), format!("{g}lat"));
         assert_eq!(with(&|g| g.lon = f64::INFINITY), format!("{g}lon"));
         assert_eq!(with(&|g| g.yaw = 7.0), format!("{g}yaw"));

@@ -124,4 +124,6 @@ impl FormationEvent {
     pub const COORDINATOR_LOST: u8 = 12;
     /// Anything else.
     pub const INFO: u8 = 13;
+    /// A bridge parked its vehicle: seen outside its operating area while executing.
+    pub const GEOFENCE_BREACH: u8 = 14;
 }

@@ -97,6 +97,7 @@ pub fn event_kind_name(kind: u8) -> &'static str {
         FormationEvent::LAGGING => "LAGGING",
         FormationEvent::COORDINATOR_LOST => "COORD_LOST",
         FormationEvent::INFO => "INFO",
+        FormationEvent::GEOFENCE_BREACH => "FENCE",
         _ => "?",
     }
 }
