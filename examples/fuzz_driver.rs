@@ -58,6 +58,19 @@ fn missions() -> Vec<Vec<u8>> {
     out
 }
 
+fn fences() -> Vec<Vec<u8>> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/fuzz/fence_config");
+    let mut out = Vec::new();
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            if let Ok(b) = std::fs::read(e.path()) {
+                out.push(b);
+            }
+        }
+    }
+    out
+}
+
 fn ros_requests() -> Vec<Vec<u8>> {
     let pc = imc_ros2::ros::msg::PlanControl::default();
     imc_ros2::ros::cdr::to_cdr_bytes(&pc).into_iter().collect()
@@ -103,11 +116,12 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().collect();
     let seconds: f64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(10.0);
     let seed: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
-    let targets: [(&str, Target, Vec<Vec<u8>>); 4] = [
+    let targets: [(&str, Target, Vec<Vec<u8>>); 5] = [
         ("stream_decoder", fuzzing::stream_decoder, frames()),
         ("json_line", fuzzing::json_line, json_lines()),
         ("mission_yaml", fuzzing::mission_yaml, missions()),
         ("ros_request", fuzzing::ros_request, ros_requests()),
+        ("fence_config", fuzzing::fence_config, fences()),
     ];
     // Panics are reported by us, with the input saved; the default hook's message stays.
     let crash_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fuzz-crashes");

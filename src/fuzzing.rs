@@ -65,6 +65,51 @@ pub fn mission_yaml(data: &[u8]) {
     }
 }
 
+/// Bytes (as UTF-8, lossily) as a bridge `fence:` section: parse, resolve, then
+/// the geometry on the area's own points. Oracle: a resolved area contains its
+/// own vertices (polygon) or centre (circle), and a one-Goto plan at that point
+/// passes the fence check.
+pub fn fence_config(data: &[u8]) {
+    use crate::ros::bridge::fence::{Area, FenceConfig, check_plan_fence};
+    let text = String::from_utf8_lossy(data);
+    let Ok(config) = serde_yaml::from_str::<FenceConfig>(&text) else {
+        return;
+    };
+    let Ok(fence) = config.resolve() else {
+        return;
+    };
+    let Some(area) = &fence.area else {
+        return;
+    };
+    let own: Vec<crate::geo::Wgs84> = match area {
+        Area::Circle { centre, .. } => vec![*centre],
+        Area::Polygon { origin, vertices } => vertices
+            .iter()
+            .map(|v| crate::geo::displace(*origin, crate::geo::Ned::new(v[0], v[1], 0.0)))
+            .collect(),
+    };
+    for (i, p) in own.iter().enumerate() {
+        let _ = area.leg_inside(own[0], *p);
+        let _ = area.depth_inside(crate::geo::Wgs84::new(-p.lat, p.lon, 0.0));
+        if i == 0 {
+            assert!(area.contains(*p), "an area contains its first point");
+            let goto = crate::ros::msg::Maneuver::goto(crate::ros::msg::Goto {
+                lat: p.lat,
+                lon: p.lon,
+                ..Default::default()
+            });
+            let pc = PlanControl {
+                op: PlanControl::OP_START,
+                plan_id: "f".into(),
+                maneuver: vec![goto],
+                ..Default::default()
+            };
+            let r = check_plan_fence(&pc, &fence, Some(*p));
+            assert!(r.is_ok(), "a plan at the area's own point passes: {r:?}");
+        }
+    }
+}
+
 /// Bytes as the CDR of a ROS `PlanControl` request, then the bridge's validation.
 pub fn ros_request(data: &[u8]) {
     if let Ok(request) = from_cdr_bytes::<PlanControl>(data) {

@@ -39,6 +39,11 @@ fn mission_yaml_inputs() {
 }
 
 #[test]
+fn fence_config_inputs() {
+    run_all("fence_config", fuzzing::fence_config);
+}
+
+#[test]
 fn ros_request_inputs() {
     run_all("ros_request", fuzzing::ros_request);
 }

@@ -6,9 +6,10 @@ use std::process::ExitCode;
 
 use anyhow::Context as _;
 use clap::Parser;
+use imc_ros2::ros::bridge::BridgeFile;
 use imc_ros2::ros::coordinator::{
-    AutostartOptions, Coordinator, CoordinatorOptions, CoreOptions, Outcome, SimulatedTeam,
-    parse_mission_file,
+    AutostartOptions, Coordinator, CoordinatorOptions, CoreOptions, Envelopes, Outcome,
+    SimulatedTeam, envelopes_of, parse_mission_file,
 };
 use imc_ros2::ros::participant::{DdsSettings, RosEnv, create_context};
 
@@ -70,6 +71,11 @@ struct Args {
     /// mission file's `faults:` are applied to the sims after START.
     #[arg(long, requires = "mission")]
     simulate: bool,
+    /// The bridges' team file (as given to `imc_bridge --vehicles`): a mission
+    /// whose speed, depth or tracks exceed a member's bridge limits or
+    /// operating area is refused at load.
+    #[arg(long, value_name = "FILE")]
+    bridges: Option<PathBuf>,
     /// --simulate: the bridges park their vehicle after this long without
     /// /formation/status during a mission, s.
     #[arg(long, value_name = "S", default_value_t = 5.0)]
@@ -123,7 +129,20 @@ async fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         None
     };
+    let envelopes = match &args.bridges {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read the bridges' file {}", p.display()))?;
+            let file =
+                BridgeFile::from_yaml(&text).with_context(|| format!("in {}", p.display()))?;
+            envelopes_of(&file)
+                .map_err(|e| anyhow::anyhow!("{e}"))
+                .with_context(|| format!("in {}", p.display()))?
+        }
+        None => Envelopes::new(),
+    };
     let opts = CoordinatorOptions {
+        envelopes,
         rate_hz: args.rate,
         core: CoreOptions {
             reply_timeout: positive("reply-timeout", args.reply_timeout)?,

@@ -26,6 +26,7 @@ use crate::ros::msg::{
 use crate::ros::std_types::Path;
 
 use super::convert;
+use super::envelope::{self, Envelopes};
 use super::journal::{Journal, Outcome, Summary};
 use super::scenario::{ScenarioFault, check_mission_file, parse_mission_syntax};
 
@@ -113,6 +114,8 @@ struct Loaded {
 #[derive(Debug, Default)]
 pub struct Core {
     opts: CoreOptions,
+    /// The bridges' limits and fences (empty: unknown, not checked).
+    envelopes: Envelopes,
     loaded: Option<Loaded>,
     events: Vec<FormationEvent>,
     notes: Vec<Note>,
@@ -128,6 +131,12 @@ impl Core {
             opts,
             ..Core::default()
         }
+    }
+
+    /// The bridges' envelopes every later mission is checked against at load
+    /// (see [`envelope`]).
+    pub fn set_envelopes(&mut self, envelopes: Envelopes) {
+        self.envelopes = envelopes;
     }
 
     /// Loads a mission file's text at `now`: every check of the file, the
@@ -156,6 +165,21 @@ impl Core {
         }
         let controller =
             Controller::new(file.mission.clone(), now).map_err(|e| vec![e.to_string()])?;
+        // Each member's whole track, lead-in first, against its bridge's envelope.
+        let tracks: Vec<(String, crate::geo::Path)> = controller
+            .team_plan()
+            .members
+            .iter()
+            .map(|m| {
+                let mut wps = vec![m.lead_in];
+                wps.extend_from_slice(m.path.waypoints());
+                (m.name.clone(), crate::geo::Path::new(wps))
+            })
+            .collect();
+        let errors = envelope::check_mission(&file.mission, &tracks, &self.envelopes);
+        if !errors.is_empty() {
+            return Err(errors);
+        }
         Ok(self.install(controller, file.mission, file.faults, now))
     }
 

@@ -9,6 +9,7 @@
 //!   link supervision, journal); time is an argument.
 //! * [`convert`]: domain types <-> ROS messages, and the operator's event texts.
 //! * [`journal`]: the headless summary (JSON).
+//! * [`envelope`]: missions checked against the bridges' limits and fences.
 //! * [`autostart`]: the headless driver (prepare, start, end).
 //! * [`scenario`]: mission files with an optional `faults:` section.
 //! * [`timing`]: control-loop tick durations for the summary.
@@ -23,6 +24,7 @@
 pub mod autostart;
 pub mod convert;
 pub mod core;
+pub mod envelope;
 pub mod journal;
 pub mod node;
 pub mod scenario;
@@ -31,6 +33,7 @@ pub mod timing;
 
 pub use self::core::{Core, CoreOptions};
 pub use autostart::{AutoAction, Autostart, AutostartOptions};
+pub use envelope::{Envelope, Envelopes, envelopes_of};
 pub use journal::{Outcome, Summary};
 pub use node::{Coordinator, CoordinatorError, CoordinatorOptions, RunResult};
 pub use scenario::{

@@ -89,6 +89,9 @@ pub struct CoordinatorOptions {
     /// After a headless run ends, keep publishing status this long so the last
     /// requests (STOPs) and events reach their subscribers, s.
     pub linger_s: f64,
+    /// The bridges' limits and fences; missions exceeding them are refused at
+    /// load (empty: not checked).
+    pub envelopes: super::Envelopes,
 }
 
 impl Default for CoordinatorOptions {
@@ -99,6 +102,7 @@ impl Default for CoordinatorOptions {
             mission: None,
             autostart: None,
             linger_s: 1.0,
+            envelopes: super::Envelopes::new(),
         }
     }
 }
@@ -351,7 +355,11 @@ impl Coordinator {
         let timing = LoopTiming::new(1.0 / opts.rate_hz);
         let mut c = Coordinator {
             node,
-            core: Core::new(opts.core),
+            core: {
+                let mut core = Core::new(opts.core);
+                core.set_envelopes(opts.envelopes.clone());
+                core
+            },
             opts,
             status,
             events,
