@@ -11,6 +11,7 @@ pub mod coordinator;
 pub mod msg;
 pub mod participant;
 pub mod qos;
+pub mod security;
 pub mod soak;
 pub mod std_types;
 pub mod view;

@@ -13,6 +13,8 @@
 use std::net::{IpAddr, Ipv4Addr};
 
 use ros2_client::Context;
+
+use crate::ros::security::{self, SecurityEnv, SecurityPlan};
 use rustdds::DomainParticipantBuilder;
 
 /// Largest domain id ROS 2 allows (the RTPS port formula overflows beyond it).
@@ -32,6 +34,9 @@ pub enum ParticipantError {
     /// RustDDS could not create the participant or the ROS context.
     #[error("cannot create the DDS participant: {0}")]
     Create(String),
+    /// DDS Security asked for (SROS2 variables) and not possible.
+    #[error("DDS Security: {0}")]
+    Security(#[from] crate::ros::security::SecurityError),
 }
 
 /// Where DDS may talk.
@@ -129,12 +134,49 @@ fn check_domain(d: u16, text: &str) -> Result<u16, ParticipantError> {
     Ok(d)
 }
 
-/// Creates the DDS participant for `settings` and wraps it in a ROS context.
-/// One context serves every node of the process.
+/// Creates the ROS context (one DDS participant) for `settings`, secured as the
+/// SROS2 variables of this process say ([`crate::ros::security`]): with
+/// `ROS_SECURITY_ENABLE=true` the participant uses its enclave's certificates,
+/// governance and permissions; `Enforce` without a usable enclave is an error.
 pub fn create_context(settings: DdsSettings) -> Result<Context, ParticipantError> {
+    create_context_with(settings, &SecurityEnv::from_process())
+}
+
+/// [`create_context`] with the SROS2 variables given.
+pub fn create_context_with(
+    settings: DdsSettings,
+    security: &SecurityEnv,
+) -> Result<Context, ParticipantError> {
     let mut builder = DomainParticipantBuilder::new(settings.domain_id);
     if settings.range == DiscoveryRange::Localhost {
         builder = builder.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
+    }
+    match security::resolve(
+        security,
+        cfg!(feature = "security"),
+        security::missing_files,
+    )? {
+        SecurityPlan::Off => {}
+        SecurityPlan::Unsecured { why } => {
+            tracing::warn!("DDS Security not used (ROS_SECURITY_STRATEGY=Permissive): {why}");
+        }
+        SecurityPlan::Enclave { dir } => {
+            #[cfg(feature = "security")]
+            {
+                tracing::info!("DDS Security: enclave {}", dir.display());
+                builder = builder.builtin_security(
+                    rustdds::DomainParticipantSecurityConfigFiles::with_ros_default_names(
+                        &dir,
+                        String::new(),
+                    ),
+                );
+            }
+            #[cfg(not(feature = "security"))]
+            {
+                // resolve() refuses an enclave to a binary without the feature.
+                let _ = dir;
+            }
+        }
     }
     let participant = builder
         .build()

@@ -77,6 +77,16 @@ pub enum Command {
     /// announce the relay's address. Counters on standard error every --stats-every
     /// seconds and a summary at exit.
     Relay(crate::relay::RelayArgs),
+    /// A team's DDS Security keystore (SROS2 layout) made with the openssl CLI.
+    ///
+    /// `create DIR`: the CA and the signed governance (only authenticated
+    /// participants, everything encrypted). `enclave DIR /ENCLAVE --role R`:
+    /// a node's key, certificate and signed permissions, R one of coordinator,
+    /// operator (both may command the vehicles), bridge (serves its vehicle)
+    /// and viewer (reads only). Run a node in it with ROS_SECURITY_ENABLE=true
+    /// ROS_SECURITY_STRATEGY=Enforce ROS_SECURITY_KEYSTORE=DIR
+    /// ROS_SECURITY_ENCLAVE_OVERRIDE=/ENCLAVE (docs/security.md).
+    Keystore(crate::keystore::KeystoreArgs),
 }
 
 /// Where definitions for messages without a compiled definition come from.

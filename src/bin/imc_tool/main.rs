@@ -6,6 +6,7 @@ mod dump;
 mod encode;
 mod frames;
 mod input;
+mod keystore;
 mod lsf2bag;
 mod output;
 mod relay;
@@ -26,6 +27,7 @@ fn main() -> ExitCode {
         Command::Stats(args) => stats::run(args),
         Command::Lsf2bag(args) => lsf2bag::run(args),
         Command::Relay(args) => relay::run(args),
+        Command::Keystore(args) => keystore::run(args),
     };
     match result {
         Ok(code) => code,
