@@ -110,6 +110,7 @@ fn settings(
         vehicle_imc_id: cli.vehicle_imc_id,
         limits: None,
         publish_raw: None,
+        fence: None,
     };
     Ok((
         vec![defaults.node_settings(&v)?],

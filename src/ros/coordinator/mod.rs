@@ -10,6 +10,7 @@
 //! * [`convert`]: domain types <-> ROS messages, and the operator's event texts.
 //! * [`journal`]: the headless summary (JSON).
 //! * [`markers`]: `/formation/markers` for RViz / Foxglove.
+//! * [`envelope`]: missions checked against the bridges' limits and fences.
 //! * [`autostart`]: the headless driver (prepare, start, end).
 //! * [`scenario`]: mission files with an optional `faults:` section.
 //! * [`timing`]: control-loop tick durations for the summary.
@@ -24,6 +25,7 @@
 pub mod autostart;
 pub mod convert;
 pub mod core;
+pub mod envelope;
 pub mod journal;
 pub mod markers;
 pub mod node;
@@ -33,6 +35,7 @@ pub mod timing;
 
 pub use self::core::{Core, CoreOptions};
 pub use autostart::{AutoAction, Autostart, AutostartOptions};
+pub use envelope::{Envelope, Envelopes, envelopes_of};
 pub use journal::{Outcome, Summary};
 pub use node::{Coordinator, CoordinatorError, CoordinatorOptions, RunResult};
 pub use scenario::{

@@ -101,6 +101,9 @@ pub struct CoordinatorOptions {
     pub frame_prefix: String,
     /// Length of the vehicles' trails on `/formation/markers`, s.
     pub trail_s: f64,
+    /// The bridges' limits and fences; missions exceeding them are refused at
+    /// load (empty: not checked).
+    pub envelopes: super::Envelopes,
 }
 
 impl Default for CoordinatorOptions {
@@ -113,6 +116,7 @@ impl Default for CoordinatorOptions {
             linger_s: 1.0,
             frame_prefix: String::new(),
             trail_s: 600.0,
+            envelopes: super::Envelopes::new(),
         }
     }
 }
@@ -427,7 +431,11 @@ impl Coordinator {
         let timing = LoopTiming::new(1.0 / opts.rate_hz);
         let mut c = Coordinator {
             node,
-            core: Core::new(opts.core),
+            core: {
+                let mut core = Core::new(opts.core);
+                core.set_envelopes(opts.envelopes.clone());
+                core
+            },
             opts,
             status,
             events,
