@@ -14,6 +14,7 @@
 //! * [`fuzzing`]: fuzz entry points (arbitrary bytes into each input-facing function).
 
 pub mod bag;
+pub mod console;
 pub mod formation;
 pub mod fuzzing;
 pub mod geo;

@@ -65,14 +65,28 @@ pub fn displaced_waypoints(
 /// Plan the team of a mission that passed [`Mission::validate`]: paths, lead-in
 /// points, epsilons, the collision check and the estimated duration.
 pub fn plan_team(mission: &Mission) -> Result<TeamPlan, FormationError> {
+    let members = plan_members(mission);
+    check_path_collisions(&members, mission.constraints.d_min)?;
+    let master = mission.master_index().unwrap_or(0);
+    let length = members.get(master).map_or(0.0, |m| m.path.length());
+    Ok(TeamPlan {
+        members,
+        master,
+        estimated_duration: length / mission.speed,
+    })
+}
+
+/// Each member's path, lead-in point and epsilon, without the collision check
+/// (what [`plan_team`] builds before checking; the operator console draws it
+/// while a mission is still being edited).
+pub fn plan_members(mission: &Mission) -> Vec<MemberPlan> {
     let master_wps: Vec<Wgs84> = mission
         .waypoints
         .iter()
         .map(|w| Wgs84::from_degrees(w.lat, w.lon, 0.0))
         .collect();
-    let master = mission.master_index().unwrap_or(0);
     let lead = mission.method.lead_in;
-    let members: Vec<MemberPlan> = mission
+    mission
         .team
         .iter()
         .map(|m| {
@@ -101,14 +115,7 @@ pub fn plan_team(mission: &Mission) -> Result<TeamPlan, FormationError> {
                 path: Path::new(wps),
             }
         })
-        .collect();
-    check_path_collisions(&members, mission.constraints.d_min)?;
-    let length = members.get(master).map_or(0.0, |m| m.path.length());
-    Ok(TeamPlan {
-        members,
-        master,
-        estimated_duration: length / mission.speed,
-    })
+        .collect()
 }
 
 /// The path collision check: every leg `P(t) = A + t (B - A)` of every member is

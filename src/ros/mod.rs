@@ -6,6 +6,7 @@
 
 pub mod bridge;
 pub mod cdr;
+pub mod console;
 pub mod convert;
 pub mod coordinator;
 pub mod msg;
