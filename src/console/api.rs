@@ -227,8 +227,8 @@ mod tests {
             st.on_estimated_state(
                 v,
                 &EstimatedState {
-                    lat: 41.185,
-                    lon: -8.7062,
+                    latitude: 41.185,
+                    longitude: -8.7062,
                     ..EstimatedState::default()
                 },
                 T0,

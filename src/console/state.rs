@@ -357,23 +357,25 @@ impl ConsoleState {
             .plan_state = Some(s.clone());
     }
 
-    /// A bridge's `imc/estimated_state` (absolute latitude/longitude in degrees).
+    /// A bridge's `imc/estimated_state` (its absolute `latitude`/`longitude`
+    /// in degrees, which the bridge computes with DUNE's displace).
     /// Positions that are not finite or out of range are ignored.
     pub fn on_estimated_state(&mut self, vehicle: &str, es: &EstimatedState, now: f64) {
-        if !(es.lat.is_finite()
-            && es.lon.is_finite()
-            && (-90.0..=90.0).contains(&es.lat)
-            && (-180.0..=180.0).contains(&es.lon))
+        let (lat, lon) = (es.latitude, es.longitude);
+        if !(lat.is_finite()
+            && lon.is_finite()
+            && (-90.0..=90.0).contains(&lat)
+            && (-180.0..=180.0).contains(&lon))
         {
             return;
         }
         if !self.origin_fixed {
-            self.origin = Projection::at(es.lat, es.lon);
+            self.origin = Projection::at(lat, lon);
             self.origin_fixed = true;
         }
-        let p = self.origin.to_local(es.lat, es.lon);
+        let p = self.origin.to_local(lat, lon);
         let v = self.vehicles.entry(vehicle.to_owned()).or_default();
-        v.position = Some((es.lat, es.lon));
+        v.position = Some((lat, lon));
         v.heading_deg = f64::from(es.psi).to_degrees().rem_euclid(360.0);
         v.depth = f64::from(es.depth);
         v.telemetry_at = Some(now);
@@ -695,8 +697,8 @@ mod tests {
 
     fn es(lat: f64, lon: f64) -> EstimatedState {
         EstimatedState {
-            lat,
-            lon,
+            latitude: lat,
+            longitude: lon,
             ..EstimatedState::default()
         }
     }
