@@ -16,6 +16,7 @@
 
 pub mod bag;
 pub mod cli;
+pub mod console;
 pub mod formation;
 pub mod fuzzing;
 pub mod geo;

@@ -7,6 +7,7 @@
 pub mod args;
 pub mod bridge;
 pub mod cdr;
+pub mod console;
 pub mod convert;
 pub mod coordinator;
 pub mod msg;
