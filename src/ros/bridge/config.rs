@@ -86,7 +86,7 @@ pub struct Limits {
 }
 
 /// A maneuver z reference (IMC `Z_UNITS_*`), by name in the config.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ZUnitsName {
     /// Z_UNITS_NONE: z is not used.
@@ -193,7 +193,7 @@ pub struct GeoPoint {
 }
 
 /// TF output (see `crate::ros::tf` for the tree).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TfConfig {
     /// Publish `map -> <v>/odom` on `/tf_static` and `<v>/odom -> <v>/base_link`

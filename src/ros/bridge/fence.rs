@@ -44,7 +44,7 @@ pub const MAX_VERTICES: usize = 1000;
 const BOUNDARY_TOL_M: f64 = 0.05;
 
 /// A circular operating area (config form).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CircleConfig {
     /// Centre latitude, deg.
@@ -56,7 +56,7 @@ pub struct CircleConfig {
 }
 
 /// An operating area (config form): exactly one of `circle` and `polygon`.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AreaConfig {
     /// A circle.
@@ -66,7 +66,7 @@ pub struct AreaConfig {
 }
 
 /// The geofence and envelope section of a bridge (team default or per vehicle).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FenceConfig {
     /// The operating area (none: no area check).

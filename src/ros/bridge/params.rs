@@ -320,6 +320,7 @@ mod tests {
                 vehicle_imc_id: None,
                 limits: None,
                 publish_raw: None,
+                fence: None,
             })
             .unwrap()
     }
