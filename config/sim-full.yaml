@@ -9,7 +9,8 @@ vehicles:
     bind: 127.0.0.1            # address of every socket; keep loopback for tests
     tcp_port: 6006             # TCP server (DUNE BackSeat); 0 = any free port
     udp_port: 6002             # UDP transport; 0 = any free port; null = no UDP
-    discovery_port: null       # null = first free of 30100-30104; 0 = any free port
+    discovery_port: null       # null = first free of discovery_ports; 0 = any free port
+    discovery_ports: [30100, 30101, 30102, 30103, 30104]  # tried in order; none free: no discovery listener (a warning; TCP, UDP, Announces still work)
     announce_ports: [30100, 30101, 30102, 30103, 30104]   # our Announce goes to 127.0.0.1:these
     udp_contact_refresh_s: 5.0 # how often UDP peers are activated (DUNE: 5 s)
     boot_time_s: 2.0           # seconds in BOOT before SERVICE

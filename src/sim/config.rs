@@ -138,10 +138,16 @@ pub struct VehicleConfig {
     /// UDP transport port (DUNE: 6002; 0 = any free port; null = no UDP).
     #[serde(default = "default_udp_port")]
     pub udp_port: Option<u16>,
-    /// Discovery port where peers Announce themselves (default: first free of
-    /// 30100-30104; 0 = any free port).
+    /// Discovery port where peers Announce themselves (default: the first free
+    /// of `discovery_ports`; 0 = any free port). A port given here must be free.
     #[serde(default)]
     pub discovery_port: Option<u16>,
+    /// Ports tried in order for discovery when `discovery_port` is unset
+    /// (default 30100-30104). When none is free the vehicle runs without a
+    /// discovery listener, as DUNE does: a warning, and TCP, the UDP transport
+    /// and its own Announces still work.
+    #[serde(default = "default_announce_ports")]
+    pub discovery_ports: Vec<u16>,
     /// Ports on 127.0.0.1 the vehicle sends its Announce to (default 30100-30104).
     #[serde(default = "default_announce_ports")]
     pub announce_ports: Vec<u16>,
@@ -175,6 +181,7 @@ impl VehicleConfig {
             tcp_port: default_tcp_port(),
             udp_port: default_udp_port(),
             discovery_port: None,
+            discovery_ports: default_announce_ports(),
             announce_ports: default_announce_ports(),
             udp_contact_refresh_s: default_contact_refresh(),
             boot_time_s: default_boot_time(),

@@ -17,7 +17,7 @@ use tokio::task::JoinHandle;
 use crate::imc::lsf::LsfWriter;
 use crate::imc::{PlanControlStateLastOutcome, PlanControlStateState, VehicleStateOpMode};
 
-use super::config::{ConfigError, DISCOVERY_PORTS, TeamConfig, VehicleConfig};
+use super::config::{ConfigError, TeamConfig, VehicleConfig};
 use super::engine::SimVehicle;
 use super::faults::{Fault, FaultError, TimedFault};
 use super::model::ModelState;
@@ -40,9 +40,6 @@ pub enum SimError {
         /// Cause.
         source: std::io::Error,
     },
-    /// None of the discovery ports 30100-30104 is free.
-    #[error("no free discovery port in 30100-30104 on {0}")]
-    NoDiscoveryPort(IpAddr),
     /// The log could not be created.
     #[error("cannot create log {path}: {source}")]
     Log {
@@ -87,6 +84,7 @@ pub struct SimHandle {
     tcp_addr: SocketAddr,
     udp_addr: Option<SocketAddr>,
     discovery_addr: Option<SocketAddr>,
+    discovery_unavailable: Option<Vec<u16>>,
     commands: mpsc::Sender<Command>,
     shutdown: watch::Sender<bool>,
     task: JoinHandle<()>,
@@ -105,17 +103,39 @@ async fn bind_udp(what: &'static str, addr: SocketAddr) -> Result<UdpSocket, Sim
         .map_err(|source| SimError::Bind { what, addr, source })
 }
 
-async fn bind_discovery(bind: IpAddr, port: Option<u16>) -> Result<UdpSocket, SimError> {
-    match port {
-        Some(p) => bind_udp("discovery", SocketAddr::new(bind, p)).await,
-        None => {
-            for p in DISCOVERY_PORTS {
-                if let Ok(s) = UdpSocket::bind(SocketAddr::new(bind, p)).await {
-                    return Ok(s);
-                }
-            }
-            Err(SimError::NoDiscoveryPort(bind))
+/// The discovery socket: the configured port (which must be free), else the
+/// first free of `candidates`, else none (DUNE: "no available ports", and it
+/// keeps running).
+async fn bind_discovery(
+    bind: IpAddr,
+    port: Option<u16>,
+    candidates: &[u16],
+) -> Result<Option<UdpSocket>, SimError> {
+    if let Some(p) = port {
+        return bind_udp("discovery", SocketAddr::new(bind, p))
+            .await
+            .map(Some);
+    }
+    for &p in candidates {
+        if let Ok(s) = UdpSocket::bind(SocketAddr::new(bind, p)).await {
+            return Ok(Some(s));
         }
+    }
+    Ok(None)
+}
+
+/// `30100-30104` for a run of consecutive ports, else `a,b,c`.
+pub fn port_list(ports: &[u16]) -> String {
+    let consecutive = ports
+        .windows(2)
+        .all(|w| matches!(w, [a, b] if a.checked_add(1) == Some(*b)));
+    match (ports.first(), ports.last()) {
+        (Some(first), Some(last)) if consecutive && ports.len() > 1 => format!("{first}-{last}"),
+        _ => ports
+            .iter()
+            .map(u16::to_string)
+            .collect::<Vec<_>>()
+            .join(","),
     }
 }
 
@@ -161,10 +181,23 @@ impl SimHandle {
         };
         let udp_addr = udp_socket.as_ref().and_then(|s| s.local_addr().ok());
         let discovery = match udp_socket {
-            Some(_) => Some(bind_discovery(cfg.bind, cfg.discovery_port).await?),
+            Some(_) => bind_discovery(cfg.bind, cfg.discovery_port, &cfg.discovery_ports).await?,
             None => None,
         };
         let discovery_addr = discovery.as_ref().and_then(|s| s.local_addr().ok());
+        let discovery_unavailable =
+            (udp_socket.is_some() && discovery.is_none()).then(|| cfg.discovery_ports.clone());
+        if discovery_unavailable.is_some() {
+            // Once per vehicle, at start: nothing retries the ports later (DUNE neither).
+            tracing::warn!(
+                "{}: no free discovery port in {} on {}: running without a discovery \
+                 listener (TCP, the UDP transport and Announces still work; peers that \
+                 only announce to those ports are not heard)",
+                cfg.name,
+                port_list(&cfg.discovery_ports),
+                cfg.bind
+            );
+        }
         let log = match log_dir {
             Some(dir) => {
                 let folder = dir.join(&cfg.name);
@@ -188,16 +221,18 @@ impl SimHandle {
             inbound_tx.clone(),
             shutdown_rx.clone(),
         ));
-        if let (Some(sock), Some(disc)) = (udp_socket, discovery) {
+        if let Some(sock) = udp_socket {
             let peers = Arc::new(Mutex::new(PeerTable::default()));
             let refresh = Duration::from_secs_f64(cfg.udp_contact_refresh_s.max(0.01));
-            tokio::spawn(udp::discovery(
-                disc,
-                cfg.imc_id,
-                peers.clone(),
-                inbound_tx.clone(),
-                shutdown_rx.clone(),
-            ));
+            if let Some(disc) = discovery {
+                tokio::spawn(udp::discovery(
+                    disc,
+                    cfg.imc_id,
+                    peers.clone(),
+                    inbound_tx.clone(),
+                    shutdown_rx.clone(),
+                ));
+            }
             tokio::spawn(udp::transport(
                 sock,
                 peers,
@@ -238,6 +273,7 @@ impl SimHandle {
             tcp_addr,
             udp_addr,
             discovery_addr,
+            discovery_unavailable,
             commands: cmd_tx,
             shutdown: shutdown_tx,
             task,
@@ -264,9 +300,15 @@ impl SimHandle {
         self.udp_addr
     }
 
-    /// Bound discovery address (None without UDP).
+    /// Bound discovery address (None without UDP, or when no port was free).
     pub fn discovery_addr(&self) -> Option<SocketAddr> {
         self.discovery_addr
+    }
+
+    /// The discovery ports that were all taken when the vehicle started (it runs
+    /// without a discovery listener), or None.
+    pub fn discovery_unavailable(&self) -> Option<&[u16]> {
+        self.discovery_unavailable.as_deref()
     }
 
     /// Applies a fault now.
