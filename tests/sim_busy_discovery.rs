@@ -195,3 +195,16 @@ fn seven_simulators_on_five_discovery_ports_all_serve_a_bridge() {
         );
     }
 }
+
+#[test]
+fn help_says_what_happens_without_a_free_discovery_port() {
+    let out = Command::new(env!("CARGO_BIN_EXE_lauv_sim"))
+        .arg("--help")
+        .output()
+        .unwrap();
+    let help = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        help.contains("discovery: off") && help.contains("--discovery-ports"),
+        "{help}"
+    );
+}
