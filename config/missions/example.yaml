@@ -3,8 +3,9 @@
 # Unknown keys are errors. Angles in degrees here; the method's document is
 # docs/formation-method.md.
 
-# Mission name: letters, digits and '_', starting with a letter. Every IMC plan id
-# sent to a vehicle starts with "<name>_<vehicle>".
+# Mission name: letters, digits, '_', '-' and '.' (what DUNE and Neptus take in plan
+# ids), starting with a letter or digit, at most 64; e.g. thesis-2018-U. Every IMC
+# plan id sent to a vehicle starts with "<name>_<vehicle>".
 name: example_survey
 
 # The team: exactly one master and one or more slaves. Slaves keep a fixed offset
