@@ -18,6 +18,11 @@ pub struct Metrics {
     pub mean_error: f64,
     /// Largest TC1 error, in units of epsilon.
     pub max_error: f64,
+    /// 95th percentile of the formation error samples, in units of epsilon.
+    pub p95_error: f64,
+    /// First to last active vehicle completing its mission plan, s (None if
+    /// fewer than two completed).
+    pub finish_spread: Option<f64>,
     /// Time with at least one active slave out of formation (error > epsilon), s.
     pub time_out: f64,
     /// Activations of CS1..CS5 (index 0..4).
@@ -50,6 +55,8 @@ pub(super) struct Accumulator {
     last_time: f64,
     min_sep: Option<f64>,
     min_at: (usize, usize, f64),
+    // Every error sample, for the percentile (bounded by the mission length).
+    samples: Vec<f64>,
 }
 
 impl Accumulator {
@@ -71,6 +78,9 @@ impl Accumulator {
             self.sum += e;
             self.n += 1;
             self.max = self.max.max(e);
+            if self.samples.len() < 1_000_000 {
+                self.samples.push(e);
+            }
             out |= e > 1.0;
         }
         if out {
@@ -104,6 +114,7 @@ impl Accumulator {
                 0.0
             },
             max_error: self.max,
+            p95_error: percentile(&self.samples, 0.95),
             time_out: self.time_out,
             min_separation: self.min_sep.unwrap_or(f64::NAN),
             min_separation_at: self.min_at,
@@ -134,4 +145,15 @@ impl Accumulator {
         }
         m
     }
+}
+
+/// The `q` quantile (nearest rank) of `xs`; 0 when empty.
+pub(super) fn percentile(xs: &[f64], q: f64) -> f64 {
+    if xs.is_empty() {
+        return 0.0;
+    }
+    let mut v = xs.to_vec();
+    v.sort_by(f64::total_cmp);
+    let k = ((q.clamp(0.0, 1.0) * v.len() as f64).ceil() as usize).clamp(1, v.len());
+    v[k - 1]
 }

@@ -9,7 +9,9 @@
 //! (This module depends on `sim` for the vehicles; the controller itself does not.)
 
 mod bridge;
+pub mod field;
 mod metrics;
+pub mod quality;
 pub mod report;
 pub mod scenarios;
 pub mod team;
@@ -27,6 +29,7 @@ use super::request::{Command, MemberId};
 use crate::geo::{Ned, Wgs84, bearing, displace};
 use crate::sim::engine::{SimVehicle, SimVehicleConfig};
 use crate::sim::faults::Fault as SimFault;
+use crate::sim::profile::VehicleProfile;
 
 /// Virtual epoch of every run (any value works; an epoch keeps headers realistic).
 pub const T0: f64 = 1_700_000_000.0;
@@ -115,6 +118,9 @@ pub enum Start {
     /// Spawned at each first waypoint A moved by an offset (metres north, east),
     /// started at once without prepare.
     Direct(Vec<Ned>),
+    /// Every vehicle spawned at this one point (like DUNE's simulators, which all
+    /// start at their default position), prepare `[X, A]`, start when ready.
+    PreparedAt(Wgs84),
 }
 
 /// A scenario.
@@ -214,8 +220,18 @@ impl Run {
     }
 }
 
-/// Run one scenario with one variant.
+/// Run one scenario with one variant (every vehicle the ideal model).
 pub fn run(sc: &Scenario, variant: Variant) -> Result<Run, FormationError> {
+    run_with(sc, variant, &[])
+}
+
+/// Run one scenario with one variant, vehicle `i` flying `profiles[i]` (missing
+/// entries: the ideal model), e.g. the realistic preset of `sim::profile`.
+pub fn run_with(
+    sc: &Scenario,
+    variant: Variant,
+    profiles: &[VehicleProfile],
+) -> Result<Run, FormationError> {
     let mission = variant.apply(&sc.mission);
     mission.validate()?;
     let plan = super::plan::plan_team(&mission)?;
@@ -235,6 +251,7 @@ pub fn run(sc: &Scenario, variant: Variant) -> Result<Run, FormationError> {
             );
             let start: Wgs84 = match &sc.start {
                 Start::Prepared => mp.lead_in,
+                Start::PreparedAt(p) => *p,
                 Start::Direct(offsets) => displace(a, offsets.get(i).copied().unwrap_or_default()),
             };
             let mut cfg = SimVehicleConfig::new(
@@ -244,7 +261,8 @@ pub fn run(sc: &Scenario, variant: Variant) -> Result<Run, FormationError> {
                     height: 0.0,
                     ..start
                 },
-            );
+            )
+            .with_profile(profiles.get(i).unwrap_or(&VehicleProfile::Ideal));
             cfg.heading_rad = bearing(a, b);
             cfg.rates.estimated_state_hz = 5.0;
             SimVehicle::new(cfg)
@@ -273,12 +291,15 @@ pub fn run(sc: &Scenario, variant: Variant) -> Result<Run, FormationError> {
     let mut acc = metrics::Accumulator::default();
     let mut positions: Vec<Wgs84> = Vec::with_capacity(vehicles.len());
     match sc.start {
-        Start::Prepared => c.prepare(t)?,
+        Start::Prepared | Start::PreparedAt(_) => c.prepare(t)?,
         Start::Direct(_) => {
             c.start(t)?;
             out.start_time = Some(t);
         }
     }
+    // When each vehicle last completed a plan after START (its mission plan).
+    let mut finished_at: Vec<Option<f64>> = vec![None; vehicles.len()];
+    let mut was_ready = vec![false; vehicles.len()];
     let mut script: Vec<&Scripted> = sc.script.iter().collect();
     script.sort_by(|a, b| a.at.total_cmp(&b.at));
     let mut next_action = 0;
@@ -299,6 +320,12 @@ pub fn run(sc: &Scenario, variant: Variant) -> Result<Run, FormationError> {
         net.deliver_commands(&mut vehicles, t);
         for (i, v) in vehicles.iter_mut().enumerate() {
             v.step(T0 + t);
+            let ready = v.plan_state() == crate::imc::PlanControlStateState::READY
+                && v.last_outcome() == crate::imc::PlanControlStateLastOutcome::SUCCESS;
+            if out.start_time.is_some() && ready && !was_ready[i] {
+                finished_at[i] = Some(t);
+            }
+            was_ready[i] = ready;
             while let Some(pkt) = v.poll_output() {
                 net.observe(i, pkt, t, &k, &mut rng);
             }
@@ -345,6 +372,17 @@ pub fn run(sc: &Scenario, variant: Variant) -> Result<Run, FormationError> {
     }
     out.phase = c.phase();
     out.metrics = acc.finish(&out, c.phase());
+    let active: Vec<f64> = finished_at
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| c.status().members.get(*i).is_some_and(|m| m.active))
+        .filter_map(|(_, f)| *f)
+        .collect();
+    if active.len() >= 2 {
+        let lo = active.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = active.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        out.metrics.finish_spread = Some(hi - lo);
+    }
     Ok(out)
 }
 
