@@ -54,7 +54,11 @@ fn short_report_is_deterministic_and_sees_what_the_ideal_model_hides() {
         ideal.mean_error, ideal.max_error, realistic.mean_error, realistic.max_error
     );
     assert!(ideal.max_error < 0.05, "ideal {:.3} eps", ideal.max_error);
-    assert!(realistic.max_error > 0.2, "realistic {:.3} eps", realistic.max_error);
+    assert!(
+        realistic.max_error > 0.2,
+        "realistic {:.3} eps",
+        realistic.max_error
+    );
     for m in &a.runs {
         assert!(m.mission_time > 60.0, "mission time {}", m.mission_time);
         assert!(m.p95_error <= m.max_error + 1e-12);

@@ -52,6 +52,7 @@ fn summary_json() -> String {
                     distance_to_master: 50.0 + f64::from(i % 3),
                     desired_distance: 50.0,
                     epsilon: 7.5,
+                    error: f64::from(i % 3),
                 })
                 .collect(),
         }],

@@ -37,7 +37,8 @@ const COLOURS: [RGBColor; 10] = [
 pub enum Figure {
     /// Tracks over planned paths, with event markers.
     Trajectories,
-    /// Distance to master against the constraint band, one panel per slave.
+    /// Distance to master against the constraint band, with the times TC1 is
+    /// violated shaded, and the TC1 error against epsilon: two panels per slave.
     Distance,
     /// Speed per vehicle over time.
     Speed,
@@ -69,7 +70,7 @@ impl Figure {
             Figure::Trajectories => (1000, 900),
             Figure::Distance => {
                 let panels = u32::try_from(slaves(data).len().clamp(1, 12)).unwrap_or(1);
-                (1000, 60 + 280 * panels)
+                (1000, 60 + 460 * panels)
             }
             Figure::Speed | Figure::Progress => (1000, 500),
         }
@@ -317,11 +318,16 @@ fn distance<DB: DrawingBackend>(
     }
     let (title, body) = root.split_vertically(50);
     title
-        .titled("Distance to master and constraint band", (FONT, 24))
+        .titled(
+            "Distance to master and band; TC1 error / epsilon (what the coordinator checks)",
+            (FONT, 20),
+        )
         .map_err(draw_error)?;
     let panels = body.split_evenly((slaves.len(), 1));
     let t = time_span(data);
-    for (panel, member) in panels.iter().zip(slaves) {
+    for (whole, member) in panels.iter().zip(slaves) {
+        let (panel, lower) = whole.split_vertically(whole.dim_in_pixel().1 * 3 / 5);
+        let panel = &panel;
         let c = colour(data, &member.vehicle);
         let ok: Vec<_> = member
             .samples
@@ -390,6 +396,23 @@ fn distance<DB: DrawingBackend>(
                     PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(60, 120, 60))
                 });
         }
+        // The coordinator's TC1 verdict (error > epsilon), whatever the distance.
+        let violated = violations(&member.samples);
+        let (y0, y1) = (chart.y_range().start, chart.y_range().end);
+        if !violated.is_empty() {
+            chart
+                .draw_series(violated.iter().map(|&(a, b)| {
+                    Rectangle::new([(a, y0), (b, y1)], RGBColor(230, 60, 60).mix(0.18).filled())
+                }))
+                .map_err(draw_error)?
+                .label("TC1 violated (error > epsilon)")
+                .legend(|(x, y)| {
+                    Rectangle::new(
+                        [(x, y - 5), (x + 20, y + 5)],
+                        RGBColor(230, 60, 60).mix(0.18).filled(),
+                    )
+                });
+        }
         chart
             .draw_series(LineSeries::new(
                 ok.iter().map(|s| (s.t, s.distance_to_master)),
@@ -429,7 +452,97 @@ fn distance<DB: DrawingBackend>(
             .position(SeriesLabelPosition::UpperRight)
             .draw()
             .map_err(draw_error)?;
+        error_panel(&lower, member, t.clone(), &violated)?;
     }
+    Ok(())
+}
+
+/// Time intervals `[start, end)` where the member's TC1 error exceeds epsilon.
+fn violations(samples: &[super::model::StatusSample]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut open: Option<f64> = None;
+    for s in samples {
+        let bad = s.error.is_finite() && s.epsilon.is_finite() && s.error > s.epsilon;
+        match (bad, open) {
+            (true, None) => open = Some(s.t),
+            (false, Some(a)) => {
+                out.push((a, s.t));
+                open = None;
+            }
+            _ => {}
+        }
+    }
+    if let (Some(a), Some(last)) = (open, samples.last()) {
+        out.push((a, last.t));
+    }
+    out
+}
+
+/// TC1 error in units of epsilon over time, with the bound at 1.
+fn error_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    member: &super::model::MemberSeries,
+    t: Range<f64>,
+    violated: &[(f64, f64)],
+) -> Result<(), PlotError> {
+    let pts: Vec<(f64, f64)> = member
+        .samples
+        .iter()
+        .filter(|s| s.error.is_finite() && s.epsilon.is_finite() && s.epsilon > 0.0)
+        .map(|s| (s.t, s.error / s.epsilon))
+        .collect();
+    if pts.is_empty() {
+        return note(area, "no TC1 error in this run (older file)");
+    }
+    let top = pts.iter().map(|p| p.1).fold(1.2, f64::max) * 1.1;
+    let mut chart = ChartBuilder::on(area)
+        .caption(
+            format!("{}: TC1 error / epsilon", member.vehicle),
+            (FONT, 16),
+        )
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d(t.clone(), 0.0..top)
+        .map_err(draw_error)?;
+    chart
+        .configure_mesh()
+        .x_desc("Time [s]")
+        .y_desc("error / epsilon")
+        .label_style((FONT, 13))
+        .draw()
+        .map_err(draw_error)?;
+    chart
+        .draw_series(violated.iter().map(|&(a, b)| {
+            Rectangle::new(
+                [(a, 0.0), (b, top)],
+                RGBColor(230, 60, 60).mix(0.18).filled(),
+            )
+        }))
+        .map_err(draw_error)?;
+    chart
+        .draw_series(DashedLineSeries::new(
+            [(t.start, 1.0), (t.end, 1.0)],
+            6,
+            4,
+            RGBColor(200, 40, 40).stroke_width(1),
+        ))
+        .map_err(draw_error)?
+        .label("epsilon")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(200, 40, 40)));
+    chart
+        .draw_series(LineSeries::new(pts, BLACK.stroke_width(2)))
+        .map_err(draw_error)?
+        .label("TC1 error / epsilon")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, 12))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(draw_error)?;
     Ok(())
 }
 

@@ -151,6 +151,7 @@ pub fn run_data(messages: &[DecodedMessage]) -> RunData {
                         distance_to_master: f(member, "distance_to_master").unwrap_or(f64::NAN),
                         desired_distance: f(member, "desired_distance").unwrap_or(f64::NAN),
                         epsilon: f(member, "epsilon").unwrap_or(f64::NAN),
+                        error: f(member, "error").unwrap_or(f64::NAN),
                     });
                 }
             }

@@ -108,6 +108,16 @@ pub struct StatusSample {
     pub desired_distance: f64,
     /// m, allowed deviation.
     pub epsilon: f64,
+    /// m, the TC1 error the coordinator checks against `epsilon` (with
+    /// `tc1_check: position_error`, the distance to the slave's formation
+    /// position, which can exceed epsilon while the distance to the master is
+    /// inside its band); NaN when unknown (older files).
+    #[serde(default = "unknown")]
+    pub error: f64,
+}
+
+fn unknown() -> f64 {
+    f64::NAN
 }
 
 impl Event {
