@@ -121,6 +121,35 @@ fn the_real_log_becomes_the_bridge_topics() {
         fix.value.path("header.frame_id").unwrap().as_str(),
         Some("lauv_simulator_1/base_link")
     );
+    // Honest fix: DUNE sends NavigationUncertainty with every EstimatedState and
+    // a valid GpsFix each second at the surface, so the last fix has a known
+    // diagonal covariance (east = the IMC y variance) and claims a GNSS fix.
+    let last = msgs
+        .iter()
+        .rev()
+        .find(|m| m.topic == format!("{ns}/fix"))
+        .unwrap();
+    assert_eq!(
+        last.value
+            .path("position_covariance_type")
+            .and_then(|v| v.as_f64()),
+        Some(2.0),
+        "{:?}",
+        last.value
+    );
+    let east_var = last
+        .value
+        .path("position_covariance")
+        .and_then(|v| v.as_array())
+        .and_then(|a| a.first())
+        .and_then(|v| v.as_f64())
+        .unwrap();
+    assert!(east_var > 0.0 && east_var < 1.0, "{east_var}");
+    assert_eq!(
+        last.value.path("status.status").and_then(|v| v.as_f64()),
+        Some(0.0),
+        "STATUS_FIX"
+    );
     // Receive times never go backwards within a topic (the log is in order).
     let times: Vec<u64> = msgs
         .iter()
