@@ -258,6 +258,10 @@ def test_tf_tree_is_complete_and_consistent_with_the_fixes():
         return None
 
     for v in VEHICLES:
+        # lauv_sim stays at the surface and sends DUNE's simulated GpsFix (1 Hz,
+        # valid): once the bridge has one, the fix says STATUS_FIX.
+        assert wait_until(lambda v=v: CTX["fix"][v] and CTX["fix"][v][-1].status.status == 0, 30.0,
+                          spin=_spin), f"{v}: never a GNSS fix: {CTX['fix'][v][-1:]}"
         got = wait_until(lambda v=v: matched(v), 30.0, spin=_spin)
         assert got, f"{v}: no /tf transform with the stamp of an odom and a fix message"
         t, odom, fix = got
@@ -278,9 +282,8 @@ def test_tf_tree_is_complete_and_consistent_with_the_fixes():
         # height drifts ~0.33 m per 100 m north); the vehicles here are within
         # ~100 m of the origin.
         assert abs(in_map[2] - want[2]) < 0.5, (in_map, want)
-        # Honest fix: lauv_sim stays at the surface and sends DUNE's simulated
-        # GpsFix (1 Hz, valid): a GNSS fix. Its transports forward no
-        # NavigationUncertainty (as DUNE's BackSeat server): covariance unknown.
+        # Its transports forward no NavigationUncertainty (as DUNE's BackSeat
+        # server): covariance unknown, and said so.
         assert fix.status.status == 0, f"{v}: {fix.status}"
         if fix.position_covariance_type == 0:
             assert list(fix.position_covariance) == [0.0] * 9, fix
