@@ -504,6 +504,32 @@ mod tests {
     }
 
     #[test]
+    fn tf_prefix_and_one_origin_per_file() {
+        let bad = format!("bridge:\n  tf:\n    frame_prefix: team_a\n{ONE}");
+        assert!(BridgeFile::from_yaml(&bad).is_err(), "a prefix ends in '/'");
+        let two = format!(
+            "bridge:\n  tf:\n    frame_prefix: team_a/\n{ONE}  - name: lauv_2\n    link: tcp://127.0.0.1:6007\n    bridge_imc_id: 0x4002\n"
+        );
+        let n = BridgeFile::from_yaml(&two)
+            .unwrap()
+            .node_settings()
+            .unwrap();
+        assert_eq!(n[1].frames.map(), "team_a/map");
+        // Both nodes share the unset origin: the first to set it sets it for both.
+        assert_eq!(n[0].origin.get(), None);
+        let p = Wgs84::from_degrees(41.0, -8.0, 0.0);
+        n[0].origin.get_or_set(p);
+        assert_eq!(n[1].origin.get(), Some(p));
+        // A configured origin is fixed from the start.
+        let fixed = format!("bridge:\n  odom_origin: {{ lat_deg: 41.0, lon_deg: -8.0 }}\n{ONE}");
+        let n = BridgeFile::from_yaml(&fixed)
+            .unwrap()
+            .node_settings()
+            .unwrap();
+        assert_eq!(n[0].origin.get(), Some(p));
+    }
+
+    #[test]
     fn names() {
         for ok in ["lauv_1", "a", "Lauv2_x"] {
             assert!(check_vehicle_name(ok).is_ok(), "{ok}");
@@ -529,6 +555,7 @@ mod example_files {
         assert_eq!(nodes[1].limits.max_speed_mps, 2.0);
         assert!(nodes[1].publish_raw && !nodes[0].publish_raw);
         assert_eq!(nodes[0].watchdog, WatchdogConfig::default());
+        assert!(nodes[0].publish_tf && nodes[0].frames.prefix.is_empty());
     }
 
     #[test]
