@@ -135,6 +135,19 @@ fn cpa(c: &Controller, a: MemberId, b: MemberId, horizon: f64) -> (f64, f64) {
     ((r[0] + v[0] * t).hypot(r[1] + v[1] * t), t)
 }
 
+/// Rate of change of the pair's distance now, m/s (negative: closing).
+fn range_rate(c: &Controller, a: MemberId, b: MemberId) -> f64 {
+    let (ma, mb) = (&c.members[a], &c.members[b]);
+    let r = [mb.xy[0] - ma.xy[0], mb.xy[1] - ma.xy[1]];
+    let v = [mb.vxy[0] - ma.vxy[0], mb.vxy[1] - ma.vxy[1]];
+    let d = r[0].hypot(r[1]);
+    if d > 1e-6 {
+        (r[0] * v[0] + r[1] * v[1]) / d
+    } else {
+        0.0
+    }
+}
+
 /// Smallest predicted distance over [`LOOK_AHEAD`] if the yielder flies `m`
 /// (LAUV-class kinematics) while the holder keeps its velocity.
 fn predicted_min(c: &Controller, yielder: MemberId, holder: MemberId, m: Manoeuvre) -> f64 {
@@ -174,14 +187,19 @@ fn wrap(a: f64) -> f64 {
 }
 
 /// The best manoeuvre for the yielder and its predicted smallest distance.
-/// Ties go to the smaller change (braking first, then the smallest turn).
-fn choose(c: &Controller, yielder: MemberId, holder: MemberId) -> (Manoeuvre, f64) {
+/// Ties go to the smaller change (braking first, then the smallest turn);
+/// `brake: false` leaves braking out.
+fn choose(c: &Controller, yielder: MemberId, holder: MemberId, brake: bool) -> (Manoeuvre, f64) {
     let (y, h) = (&c.members[yielder], &c.members[holder]);
     let away = (y.xy[0] - h.xy[0]).atan2(y.xy[1] - h.xy[1]);
-    let mut best = (
-        Manoeuvre::Brake,
-        predicted_min(c, yielder, holder, Manoeuvre::Brake),
-    );
+    let mut best = if brake {
+        (
+            Manoeuvre::Brake,
+            predicted_min(c, yielder, holder, Manoeuvre::Brake),
+        )
+    } else {
+        (Manoeuvre::Escape(away), f64::NEG_INFINITY)
+    };
     for k in 0..12 {
         let course = wrap(away + f64::from(k) * std::f64::consts::PI / 6.0);
         let m = Manoeuvre::Escape(course);
@@ -325,9 +343,12 @@ pub(super) fn check(c: &mut Controller, now: Time) {
         // (or an escape Goto ended) and another one does clearly better.
         let current = predicted_min(c, id, other, running);
         let ended = matches!(running, Manoeuvre::Escape(_)) && c.members[id].plan_done;
-        if current < guard || ended {
-            let (m, d) = choose(c, id, other);
-            if ended || (m != running && d > current + 1.0) {
+        // Braking that does not open the distance (a current pushes the coasting
+        // vehicle on, which the ranking model cannot know) gives way to an escape.
+        let drifting_in = running == Manoeuvre::Brake && range_rate(c, id, other) < -0.05;
+        if current < guard || ended || drifting_in {
+            let (m, d) = choose(c, id, other, !drifting_in);
+            if ended || drifting_in || (m != running && d > current + 1.0) {
                 command(c, id, m, now);
             } else {
                 c.members[id].avoid = Some((running, now));
@@ -421,7 +442,7 @@ fn start_avoidance(
         other: holder,
         yielding: true,
     };
-    let (m, _) = choose(c, yielder, holder);
+    let (m, _) = choose(c, yielder, holder, true);
     let target = command(c, yielder, m, now);
     c.emit(
         now,

@@ -14,6 +14,8 @@ pub mod report;
 pub mod scenarios;
 pub mod team;
 
+use std::sync::Arc;
+
 use rand::SeedableRng;
 use rand::rngs::SmallRng;
 
@@ -134,6 +136,44 @@ pub struct Scenario {
     pub knobs: Knobs,
     /// Longest mission time simulated after START, s.
     pub max_time: f64,
+    /// Per-vehicle simulator set-up (a model preset); `None` = the ideal model.
+    pub setup: Option<VehicleSetup>,
+}
+
+/// Per-vehicle simulator set-up, e.g. a realistic model preset (speed bias,
+/// slow start, wide turns, nav drift): called for every member `i` with the run's
+/// seed on its [`SimVehicleConfig`] before the vehicle is created.
+#[derive(Clone)]
+pub struct VehicleSetup(pub Arc<SetupFn>);
+
+/// The function of a [`VehicleSetup`]: (member index, run seed, its config).
+pub type SetupFn = dyn Fn(usize, u64, &mut SimVehicleConfig) + Send + Sync;
+
+impl VehicleSetup {
+    /// Wrap a set-up function.
+    pub fn new(f: impl Fn(usize, u64, &mut SimVehicleConfig) + Send + Sync + 'static) -> Self {
+        Self(Arc::new(f))
+    }
+}
+
+impl std::fmt::Debug for VehicleSetup {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("VehicleSetup(..)")
+    }
+}
+
+impl PartialEq for VehicleSetup {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl Scenario {
+    /// The same scenario with every vehicle set up by `setup` (name kept).
+    pub fn with_setup(mut self, setup: VehicleSetup) -> Self {
+        self.setup = Some(setup);
+        self
+    }
 }
 
 /// The method settings compared by the report.
@@ -247,6 +287,9 @@ pub fn run(sc: &Scenario, variant: Variant) -> Result<Run, FormationError> {
             );
             cfg.heading_rad = bearing(a, b);
             cfg.rates.estimated_state_hz = 5.0;
+            if let Some(setup) = &sc.setup {
+                (setup.0)(i, k.seed, &mut cfg);
+            }
             SimVehicle::new(cfg)
         })
         .collect();

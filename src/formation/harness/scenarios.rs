@@ -55,6 +55,7 @@ fn base(name: &'static str, description: &'static str, m: Mission) -> Scenario {
         script: Vec::new(),
         knobs: Knobs::default(),
         max_time: 700.0,
+        setup: None,
     }
 }
 
