@@ -43,6 +43,10 @@ constraints:
   # Hysteresis: a waiting vehicle resumes when its error is back within
   # resume_fraction * epsilon. Default 0.5; 1.0 reproduces the thesis.
   resume_fraction: 0.5
+  # Debounce of TC1 itself: a violation counts as restored only once the error is
+  # back below restore_fraction * epsilon, so an error hovering at the bound is
+  # one violation (one event, one strategy), not dozens. Default 0.9; 1.0 = thesis.
+  restore_fraction: 0.9
   # Infeasibility: "mission infeasible" after more than this many TC1 violations
   # of one slave... Default 5.
   infeasible_violations: 5

@@ -129,6 +129,11 @@ pub struct Constraints {
     /// `resume_fraction * epsilon` (1.0 = seed, no hysteresis).
     #[serde(default = "defaults::resume_fraction")]
     pub resume_fraction: f64,
+    /// Debounce of TC1 itself: a violation (error above epsilon) counts as
+    /// restored only once the error is back below `restore_fraction * epsilon`, so
+    /// an error hovering at the bound is one violation, not dozens (1.0 = seed).
+    #[serde(default = "defaults::restore_fraction")]
+    pub restore_fraction: f64,
     /// Infeasibility: more than this many TC1 violations of one slave.
     #[serde(default = "defaults::infeasible_violations")]
     pub infeasible_violations: u32,
@@ -311,6 +316,10 @@ pub mod defaults {
     /// Hysteresis ([ours]; 1.0 reproduces the seed).
     pub fn resume_fraction() -> f64 {
         0.5
+    }
+    /// TC1 violation debounce ([ours]; 1.0 reproduces the seed).
+    pub fn restore_fraction() -> f64 {
+        0.9
     }
     /// Infeasibility after this many violations.
     pub fn infeasible_violations() -> u32 {

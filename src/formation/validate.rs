@@ -219,6 +219,9 @@ impl Mission {
             }
         }
         c.positive("constraints.master_wait_max", k.master_wait_max);
+        if c.positive("constraints.restore_fraction", k.restore_fraction) {
+            c.in_range("constraints.restore_fraction", k.restore_fraction, 0.0, 1.0);
+        }
         if c.positive("constraints.resume_fraction", k.resume_fraction) {
             c.in_range("constraints.resume_fraction", k.resume_fraction, 0.0, 1.0);
         }

@@ -16,7 +16,14 @@ fn track_violations(c: &mut Controller, now: Time) {
         {
             continue;
         }
-        let violated = m.error > m.plan.epsilon;
+        // Debounced: violated above epsilon, restored only below
+        // restore_fraction * epsilon.
+        let restore = c.mission.constraints.restore_fraction * m.plan.epsilon;
+        let violated = if m.violated {
+            m.error > restore
+        } else {
+            m.error > m.plan.epsilon
+        };
         if violated == m.violated {
             continue;
         }

@@ -180,7 +180,7 @@ impl Scenario {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Variant {
     /// The thesis: stop-and-wait, vehicle progress, STOP to wait, distance band,
-    /// no hysteresis (resume_fraction 1).
+    /// no hysteresis (resume_fraction 1), no violation debounce (restore_fraction 1).
     Seed,
     /// Stop-and-wait with our defaults: geometric progress, station keeping,
     /// position error, hysteresis 0.5.
@@ -222,6 +222,10 @@ impl Variant {
         m.constraints.resume_fraction = match self {
             Variant::Seed => 1.0,
             _ => super::mission::defaults::resume_fraction(),
+        };
+        m.constraints.restore_fraction = match self {
+            Variant::Seed => 1.0,
+            _ => super::mission::defaults::restore_fraction(),
         };
         m
     }

@@ -326,6 +326,7 @@ pub fn ten_vehicle_mission() -> Mission {
             master_wait_max: 30.0,
             master_waits_per_slave: 1,
             resume_fraction: 0.5,
+            restore_fraction: 0.9,
             infeasible_violations: 5,
             infeasible_duration: 60.0,
             link_timeout: 10.0,
