@@ -35,7 +35,14 @@ bridge:
     max_radius_m: 10000.0     # Loiter / StationKeeping radius (and Loiter length)
     max_maneuvers: 500        # maneuvers in one PlanSpecification
     max_text_len: 1024        # bytes in any id or text field
-  # Coordinator watchdog: once a request arrived on imc/plan_control and the
+  # Most PlanControl requests in flight to one vehicle, from all clients together
+  # (topic, services, watchdog); beyond it a request gets a FAILURE reply at once.
+  max_in_flight: 16
+  # JSON Lines audit journal: one line per command received (who, what, when, what
+  # the bridge did; format in docs/ros-interface.md, "Audit trail"), appended. null =
+  # published on /<vehicle>/imc/audit only.
+  audit_journal: null
+  # Coordinator watchdog: once a request arrived on imc/plan_control_request and the
   # coordinator's status says PHASE_RUNNING with this vehicle as a member, a
   # silence of the status longer than timeout_s parks the vehicle (once) and
   # publishes a COORDINATOR_LOST event on /formation/events.

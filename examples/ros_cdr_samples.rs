@@ -118,6 +118,8 @@ fn plan_control() -> PlanControl {
         maneuver: vec![Maneuver::goto(goto())],
         arg_name: "PlanStatistics".into(),
         info: "wp1: executing maneuver".into(),
+        client: "formation_coordinator".into(),
+        client_guid: "0110a1b2c3d4e5f60718293a00000103".into(),
     }
 }
 

@@ -157,6 +157,8 @@ fn reply(req: &PlanControl, t: u8) -> PlanControl {
         op: req.op,
         request_id: req.request_id,
         plan_id: req.plan_id.clone(),
+        // The bridge echoes the sender's client name (and GUID) in replies to it.
+        client: req.client.clone(),
         ..Default::default()
     }
 }
@@ -281,4 +283,39 @@ fn status_and_paths_of_a_loaded_mission() {
     assert!(core.abort(T0).is_ok());
     let e = core.start(T0 + 1.0).unwrap_err();
     assert!(e.contains("start"), "{e}");
+}
+
+#[test]
+fn a_foreign_reply_with_one_of_our_ids_is_not_taken_for_ours() {
+    let mut core = Core::new(CoreOptions::default());
+    core.set_request_writer("lauv_1", "01".repeat(16));
+    core.set_request_writer("lauv_2", "02".repeat(16));
+    core.load_mission(&base(), T0).unwrap();
+    let loads = core.poll_requests(T0, |_| true);
+    assert_eq!(loads.len(), 2);
+    let ours = |r: &imc_ros2::ros::coordinator::core::OutRequest, t: u8| {
+        let mut p = reply(&r.message, t);
+        p.client_guid = if r.vehicle == "lauv_1" { "01" } else { "02" }.repeat(16);
+        p
+    };
+    // Another client on lauv_1 used the same request id and name: its FAILURE (routed to
+    // it by the bridge, so carrying its GUID) must not fail our LOAD.
+    let mut foreign = reply(&loads[0].message, PlanControl::TYPE_FAILURE);
+    foreign.client_guid = "ff".repeat(16);
+    foreign.info = "someone else's plan failed".into();
+    core.on_plan_control_reply(&loads[0].vehicle, &foreign, T0 + 0.1);
+    // A reply to no ROS client (empty GUID, e.g. another IMC system's) neither.
+    let mut nobody = reply(&loads[0].message, PlanControl::TYPE_FAILURE);
+    nobody.client.clear();
+    core.on_plan_control_reply(&loads[0].vehicle, &nobody, T0 + 0.1);
+    let s = core.summary(Outcome::Running, T0 + 0.2).unwrap();
+    assert_eq!(s.requests.failed, 0, "{:?}", s.events);
+    assert_eq!(core.outstanding_requests(), 2);
+    // Our own replies are taken: the mission proceeds to PREPARED-able state.
+    for r in &loads {
+        core.on_plan_control_reply(&r.vehicle, &ours(r, PlanControl::TYPE_SUCCESS), T0 + 0.3);
+    }
+    assert_eq!(core.outstanding_requests(), 0);
+    let s = core.summary(Outcome::Running, T0 + 0.4).unwrap();
+    assert_eq!(s.requests.failed, 0);
 }

@@ -371,7 +371,8 @@ async fn invalid_requests_are_rejected_and_nothing_reaches_the_vehicle() {
     let mut peer = Peer::new(d);
     let pcs = peer.collect::<PlanControlState>("/lauv_3/imc/plan_control_state", qos::latched());
     let replies = peer.collect::<PlanControl>("/lauv_3/imc/plan_control_reply", qos::commands());
-    let requests = peer.publisher::<PlanControl>("/lauv_3/imc/plan_control", qos::commands());
+    let requests =
+        peer.publisher::<PlanControl>("/lauv_3/imc/plan_control_request", qos::commands());
     let client = pc_client(&mut peer, "lauv_3");
     pcs.wait_for("vehicle ready", WAIT, |s| {
         s.state == PlanControlState::STATE_READY
@@ -525,7 +526,8 @@ async fn the_coordinator_watchdog_parks_the_vehicle() {
     let mut peer = Peer::new(d);
     let pcs = peer.collect::<PlanControlState>("/lauv_5/imc/plan_control_state", qos::latched());
     let events = peer.collect::<FormationEvent>("/formation/events", qos::commands());
-    let requests = peer.publisher::<PlanControl>("/lauv_5/imc/plan_control", qos::commands());
+    let requests =
+        peer.publisher::<PlanControl>("/lauv_5/imc/plan_control_request", qos::commands());
     let status = peer.publisher::<FormationStatus>("/formation/status", qos::telemetry());
     pcs.wait_for("vehicle ready", WAIT, |s| {
         s.state == PlanControlState::STATE_READY

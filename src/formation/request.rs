@@ -87,7 +87,7 @@ pub enum CommandKind {
 }
 
 /// A command for the coordinator to send as an IMC `PlanControl` REQUEST on
-/// `/<vehicle>/imc/plan_control`, with this `request_id`.
+/// `/<vehicle>/imc/plan_control_request`, with this `request_id`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Command {
     /// Addressed member.

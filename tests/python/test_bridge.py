@@ -121,7 +121,7 @@ def test_graph_lists_the_bridge_with_the_right_types():
         f"{ns}/imc/vehicle_state": "imc_ros_msgs/msg/VehicleState",
         f"{ns}/imc/plan_control_state": "imc_ros_msgs/msg/PlanControlState",
         f"{ns}/imc/plan_control_reply": "imc_ros_msgs/msg/PlanControl",
-        f"{ns}/imc/plan_control": "imc_ros_msgs/msg/PlanControl",
+        f"{ns}/imc/plan_control_request": "imc_ros_msgs/msg/PlanControl",
         f"{ns}/fix": "sensor_msgs/msg/NavSatFix",
         f"{ns}/odom": "nav_msgs/msg/Odometry",
         f"{ns}/link": "imc_ros_msgs/msg/LinkState",

@@ -115,7 +115,7 @@ def setup_module():
     for v in VEHICLES:
         # The coordinator's requests to the bridge, and the replies: both topics are
         # in every bag, and an operator can watch them like this.
-        node.create_subscription(PlanControl, f"/{v}/imc/plan_control", CTX["requests"][v].append, 50)
+        node.create_subscription(PlanControl, f"/{v}/imc/plan_control_request", CTX["requests"][v].append, 50)
         node.create_subscription(PlanControl, f"/{v}/imc/plan_control_reply", CTX["replies"][v].append, 50)
         node.create_subscription(PlanControlState, f"/{v}/imc/plan_control_state", CTX["pcs"][v].append,
                                  _latched())

@@ -1,7 +1,7 @@
 //! The bridge model between the controller and the simulated vehicles: IMC
 //! packets both ways with a delay, random losses, link cuts, re-sends of
 //! unacknowledged requests and a FAILURE "never acknowledged" after the last
-//! attempt (what `imc_bridge` does on `/<vehicle>/imc/plan_control`).
+//! attempt (what `imc_bridge` does on `/<vehicle>/imc/plan_control_request`).
 
 use std::collections::VecDeque;
 

@@ -167,6 +167,12 @@ pub struct BridgeDefaults {
     pub watchdog: WatchdogConfig,
     /// Link timing overrides.
     pub link: LinkTuning,
+    /// Most PlanControl requests in flight per vehicle, from all clients together; beyond
+    /// it a request gets a FAILURE reply at once.
+    pub max_in_flight: usize,
+    /// JSON Lines audit journal of every command the bridge receives (appended; `None`:
+    /// the audit goes to `/<v>/imc/audit` only).
+    pub audit_journal: Option<std::path::PathBuf>,
 }
 
 impl Default for BridgeDefaults {
@@ -179,6 +185,8 @@ impl Default for BridgeDefaults {
             limits: Limits::default(),
             watchdog: WatchdogConfig::default(),
             link: LinkTuning::default(),
+            max_in_flight: super::requests::DEFAULT_MAX_IN_FLIGHT,
+            audit_journal: None,
         }
     }
 }
@@ -221,6 +229,10 @@ pub struct NodeSettings {
     pub publish_raw: bool,
     /// Fixed odom origin, if configured.
     pub odom_origin: Option<Wgs84>,
+    /// Most PlanControl requests in flight.
+    pub max_in_flight: usize,
+    /// Audit journal file (JSON Lines, appended), if any.
+    pub audit_journal: Option<std::path::PathBuf>,
 }
 
 /// Checks a ROS-safe vehicle name (also a valid namespace and frame prefix).
@@ -321,6 +333,9 @@ impl BridgeDefaults {
         if !(self.request_timeout_s.is_finite() && self.request_timeout_s > 0.0) {
             return Err(invalid("bridge.request_timeout_s", "must be > 0"));
         }
+        if !(1..=1024).contains(&self.max_in_flight) {
+            return Err(invalid("bridge.max_in_flight", "must be in [1, 1024]"));
+        }
         let w = &self.watchdog;
         if !(w.timeout_s.is_finite() && w.timeout_s > 0.0) {
             return Err(invalid("bridge.watchdog.timeout_s", "must be > 0"));
@@ -390,6 +405,8 @@ impl BridgeDefaults {
             odom_origin: self
                 .odom_origin
                 .map(|o| Wgs84::from_degrees(o.lat_deg, o.lon_deg, o.height_m)),
+            max_in_flight: self.max_in_flight,
+            audit_journal: self.audit_journal.clone(),
         })
     }
 }

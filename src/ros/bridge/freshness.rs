@@ -5,7 +5,7 @@
 //! RustDDS lets a newly matched reliable reader repair every sample still in a
 //! writer's history, Volatile durability or not. A bridge that restarts during
 //! a mission therefore receives the coordinator's *old* requests on
-//! `imc/plan_control` (the LOAD, the prepare plan, the mission START, ...) as
+//! `imc/plan_control_request` (the LOAD, the prepare plan, the mission START, ...) as
 //! soon as its new reader matches the coordinator's writer. Forwarded, they
 //! restart the vehicle's plan from its beginning: the slave falls behind and the
 //! mission fails.
@@ -16,10 +16,22 @@
 //! read from the stamps of `/formation/status` (both stamped by the
 //! coordinator, so the hosts' clocks need not agree): older than
 //! [`MAX_REQUEST_AGE_S`] on that clock is [`Verdict::Stale`] and is dropped. A
-//! request without a stamp (zero, e.g. published by hand) is always fresh;
-//! before any stamped status has arrived the verdict is [`Verdict::Unknown`]
-//! (the node then waits up to [`JUDGE_WAIT`] for one, and forwards if none
-//! comes: without a coordinator status nothing can be judged).
+//! request more than [`MAX_CLOCK_SKEW_S`] *ahead* of that clock is
+//! [`Verdict::Future`] and is dropped too. Before any stamped status has arrived
+//! the verdict is [`Verdict::Unknown`] (the node then waits up to [`JUDGE_WAIT`]
+//! for one, and forwards if none comes: without a coordinator status nothing can
+//! be judged).
+//!
+//! **Unstamped requests** (stamp zero, e.g. `ros2 topic pub` by hand) follow one
+//! rule: they are judged as if stamped at their arrival, i.e. always fresh. The
+//! coordinator stamps every request, so a replay of its history is never
+//! unstamped; a hand-made request is an operator's, validated like any other.
+//!
+//! **Bounded clock skew.** A status stamped more than [`MAX_CLOCK_SKEW_S`] ahead
+//! of this host's own clock is ignored (and logged): otherwise one status from
+//! the future (a wrong clock, or a spoofer) would make every live request look
+//! stale. The coordinator's and the bridge's hosts must agree within that bound
+//! (NTP does far better).
 //!
 //! The clock follows the *latest received* status, not the highest stamp: a
 //! replayed status (also repaired from the coordinator's history) is at most
@@ -34,6 +46,10 @@ use std::time::{Duration, Instant};
 /// bridge's restart.
 pub const MAX_REQUEST_AGE_S: f64 = 5.0;
 
+/// Most a coordinator's clock may be ahead of this host's, s (statuses further
+/// ahead are ignored, requests further ahead of the coordinator's clock dropped).
+pub const MAX_CLOCK_SKEW_S: f64 = 30.0;
+
 /// How long a request waits for a first coordinator status to be judged.
 pub const JUDGE_WAIT: Duration = Duration::from_secs(2);
 
@@ -46,6 +62,11 @@ pub enum Verdict {
     Stale {
         /// Age, s.
         age_s: f64,
+    },
+    /// Drop it: it is stamped this far ahead of the coordinator's clock, s.
+    Future {
+        /// s ahead.
+        ahead_s: f64,
     },
     /// No coordinator status seen yet: cannot tell.
     Unknown,
@@ -63,11 +84,18 @@ fn stamped(s: f64) -> bool {
 
 impl CoordinatorClock {
     /// A `/formation/status` stamped `stamp_s` (s since the epoch, the
-    /// coordinator's clock) arrived at `now`. Unstamped statuses are ignored.
-    pub fn on_status(&mut self, stamp_s: f64, now: Instant) {
+    /// coordinator's clock) arrived at `now`, when this host's clock read
+    /// `wall_now_s`. Unstamped statuses are ignored; one stamped more than
+    /// [`MAX_CLOCK_SKEW_S`] ahead of `wall_now_s` too: `Err(s ahead)`, for the log.
+    pub fn on_status(&mut self, stamp_s: f64, now: Instant, wall_now_s: f64) -> Result<(), f64> {
         if stamped(stamp_s) {
+            let ahead = stamp_s - wall_now_s;
+            if ahead > MAX_CLOCK_SKEW_S {
+                return Err(ahead);
+            }
             self.latest = Some((stamp_s, now));
         }
+        Ok(())
     }
 
     /// The coordinator's time at `now`, if a stamped status was seen.
@@ -84,6 +112,9 @@ impl CoordinatorClock {
         match self.coordinator_now(now) {
             None => Verdict::Unknown,
             Some(c) if c - stamp_s > MAX_REQUEST_AGE_S => Verdict::Stale { age_s: c - stamp_s },
+            Some(c) if stamp_s - c > MAX_CLOCK_SKEW_S => Verdict::Future {
+                ahead_s: stamp_s - c,
+            },
             Some(_) => Verdict::Fresh,
         }
     }
@@ -101,7 +132,7 @@ mod tests {
         let t0 = Instant::now();
         let mut c = CoordinatorClock::default();
         assert_eq!(c.judge(T, t0), Verdict::Unknown);
-        c.on_status(T + 20.0, t0);
+        c.on_status(T + 20.0, t0, T + 20.0).unwrap();
         // The LOAD and START of 20 and 12 s ago, replayed by DDS.
         assert_eq!(c.judge(T, t0), Verdict::Stale { age_s: 20.0 });
         assert!(matches!(c.judge(T + 8.0, t0), Verdict::Stale { .. }));
@@ -123,8 +154,8 @@ mod tests {
         // A request published by hand (zero stamp) is never judged.
         assert_eq!(c.judge(0.0, t0), Verdict::Fresh);
         assert_eq!(c.judge(f64::NAN, t0), Verdict::Fresh);
-        c.on_status(0.0, t0);
-        c.on_status(f64::INFINITY, t0);
+        c.on_status(0.0, t0, T).unwrap();
+        c.on_status(f64::INFINITY, t0, T).unwrap();
         assert_eq!(c.coordinator_now(t0), None);
         assert_eq!(c.judge(T, t0), Verdict::Unknown);
     }
@@ -134,11 +165,39 @@ mod tests {
         // A new coordinator on a host whose clock is an hour behind takes over.
         let t0 = Instant::now();
         let mut c = CoordinatorClock::default();
-        c.on_status(T + 3600.0, t0);
-        c.on_status(T, t0 + Duration::from_secs(1));
+        c.on_status(T + 3600.0, t0, T + 3600.0).unwrap();
+        c.on_status(T, t0 + Duration::from_secs(1), T + 3600.0)
+            .unwrap();
         assert_eq!(
             c.judge(T + 1.0, t0 + Duration::from_secs(1)),
             Verdict::Fresh
         );
+    }
+
+    #[test]
+    fn a_status_from_the_future_is_ignored_and_live_requests_stay_fresh() {
+        let t0 = Instant::now();
+        let mut c = CoordinatorClock::default();
+        c.on_status(T, t0, T).unwrap();
+        // A status an hour ahead of this host's clock (wrong clock or a spoofer): ignored,
+        // so the coordinator's live requests are not judged stale by it.
+        let ahead = c.on_status(T + 3600.0, t0, T).unwrap_err();
+        assert!((ahead - 3600.0).abs() < 1e-6);
+        assert_eq!(c.judge(T, t0), Verdict::Fresh);
+        // Within the bound it is the coordinator's clock.
+        c.on_status(T + MAX_CLOCK_SKEW_S - 1.0, t0, T).unwrap();
+        assert!((c.coordinator_now(t0).unwrap() - (T + MAX_CLOCK_SKEW_S - 1.0)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_request_from_the_future_is_dropped() {
+        let t0 = Instant::now();
+        let mut c = CoordinatorClock::default();
+        c.on_status(T, t0, T).unwrap();
+        assert!(matches!(
+            c.judge(T + 600.0, t0),
+            Verdict::Future { ahead_s } if (ahead_s - 600.0).abs() < 1e-6
+        ));
+        assert_eq!(c.judge(T + 1.0, t0), Verdict::Fresh);
     }
 }

@@ -8,6 +8,8 @@
 //! * [`watchdog`]: the coordinator watchdog state machine.
 //! * [`freshness`]: stale coordinator requests (replayed by DDS to a restarted
 //!   bridge) judged on the coordinator's clock.
+//! * [`requests`]: request identity - the vehicle's IMC request-id space, replies routed
+//!   to the client that sent the request, the in-flight limit.
 //! * [`status`]: LinkState / diagnostics messages from the link state.
 //! * [`translate`]: pure IMC packet -> published messages (also used offline).
 //! * [`node`]: the async node (publishers, services, loops).
@@ -15,6 +17,7 @@
 pub mod config;
 pub mod freshness;
 pub mod node;
+pub mod requests;
 pub mod status;
 pub mod translate;
 pub mod validate;

@@ -24,6 +24,7 @@ use crate::ros::std_types::{
 
 use super::config::{NodeSettings, ParkAction};
 use super::freshness::{CoordinatorClock, JUDGE_WAIT, Verdict};
+use super::requests::{Client, Refusal, RequestIds, Source, guid_hex};
 use super::status::{self, BridgeFacts};
 use super::translate::{Output, Translator};
 use super::validate;
@@ -116,6 +117,8 @@ struct Shared {
     watchdog: Watchdog,
     clock: CoordinatorClock,
     facts: BridgeFacts,
+    /// The vehicle's IMC request-id space (see [`super::requests`]).
+    ids: RequestIds,
 }
 
 struct Inner {
@@ -205,15 +208,15 @@ impl BridgeNode {
         };
 
         let request_topic = create(
-            "topic imc/plan_control",
+            "topic imc/plan_control_request",
             node.create_topic(
-                &name("imc", "plan_control")?,
+                &name("imc", "plan_control_request")?,
                 msg::PlanControl::type_name(),
                 &qos::commands(),
             ),
         )?;
         let requests = create(
-            "subscription imc/plan_control",
+            "subscription imc/plan_control_request",
             node.create_subscription::<msg::PlanControl>(&request_topic, Some(qos::commands())),
         )?;
         let status_name =
@@ -270,6 +273,7 @@ impl BridgeNode {
                 watchdog: Watchdog::new(vname.clone(), timeout),
                 clock: CoordinatorClock::default(),
                 facts: BridgeFacts::default(),
+                ids: RequestIds::new(settings.max_in_flight),
             }),
             settings,
             link,
@@ -338,7 +342,12 @@ fn on_packet(inner: &Inner, pkt: &imc::Packet) {
             Output::Odom(m) => publish(&p.odom, "odom", *m),
             Output::VehicleState(m) => publish(&p.vehicle_state, "vehicle_state", m),
             Output::PlanControlState(m) => publish(&p.plan_control_state, "plan_control_state", m),
-            Output::PlanControlReply(m) => publish(&p.plan_control_reply, "plan_control_reply", m),
+            Output::PlanControlReply(mut m) => {
+                // Rewritten for the client whose request it answers (request identity).
+                let to_us = addressed_to_bridge(inner, &pkt.header, vehicle);
+                inner.shared().ids.route(&mut m, to_us);
+                publish(&p.plan_control_reply, "plan_control_reply", m)
+            }
             Output::Raw(m) => {
                 if let Some(raw) = &p.raw {
                     publish(raw, "imc/raw", m);
@@ -346,6 +355,13 @@ fn on_packet(inner: &Inner, pkt: &imc::Packet) {
             }
         }
     }
+}
+
+/// The packet is addressed to the bridge, or to anyone from the vehicle itself (the
+/// link's rule for replies).
+fn addressed_to_bridge(inner: &Inner, h: &imc::Header, vehicle: Option<u16>) -> bool {
+    h.dst == inner.link.own_imc_id()
+        || ((h.dst == imc::addr::NULL || h.dst == imc::addr::BROADCAST) && vehicle == Some(h.src))
 }
 
 // ---------------------------------------------------------- link + diagnostics
@@ -409,31 +425,31 @@ fn park(inner: &Arc<Inner>, silent_for_s: f64) {
     let position = inner.shared().translator.position();
     let (request, what) = match (w.action, position) {
         (ParkAction::StationKeeping, Some(p)) => (
-            imc::PlanControl {
-                r#type: imc::PlanControlType::REQUEST,
-                op: imc::PlanControlOp::START,
+            msg::PlanControl {
+                r#type: msg::PlanControl::TYPE_REQUEST,
+                op: msg::PlanControl::OP_START,
                 plan_id: PARK_PLAN_ID.into(),
-                arg: Some(Box::new(imc::Message::StationKeeping(
-                    imc::StationKeeping {
-                        lat: p.lat,
-                        lon: p.lon,
-                        z: 0.0,
-                        z_units: imc::ZUnits::DEPTH,
-                        radius: w.radius_m,
-                        duration: 0,
-                        speed: w.speed_mps,
-                        speed_units: imc::SpeedUnits::METERS_PS,
-                        custom: imc::Plaintext::new(),
-                    },
-                ))),
+                maneuver: vec![msg::Maneuver::station_keeping(msg::StationKeeping {
+                    lat: p.lat,
+                    lon: p.lon,
+                    z: 0.0,
+                    z_units: msg::StationKeeping::Z_UNITS_DEPTH,
+                    radius: w.radius_m,
+                    duration: 0,
+                    speed: w.speed_mps,
+                    speed_units: msg::StationKeeping::SPEED_UNITS_METERS_PS,
+                    custom: String::new(),
+                })],
+                header: now_header(""),
                 ..Default::default()
             },
             format!("station keeping at {:.6}, {:.6}", p.lat_deg(), p.lon_deg()),
         ),
         _ => (
-            imc::PlanControl {
-                r#type: imc::PlanControlType::REQUEST,
-                op: imc::PlanControlOp::STOP,
+            msg::PlanControl {
+                r#type: msg::PlanControl::TYPE_REQUEST,
+                op: msg::PlanControl::OP_STOP,
+                header: now_header(""),
                 ..Default::default()
             },
             "plan stopped".to_string(),
@@ -458,50 +474,125 @@ fn park(inner: &Arc<Inner>, silent_for_s: f64) {
     );
     let inner = inner.clone();
     tokio::spawn(async move {
-        match inner.link.plan_control(request).await {
-            Ok(o) => tracing::warn!(
+        let client = Client::bridge(Source::Watchdog, "imc_bridge/watchdog");
+        let wait = service_wait(&inner, 0.0);
+        match submit(&inner, client, &request, wait).await {
+            Submitted::Replied(o) => tracing::warn!(
                 "{}: park request answered: {}",
                 inner.name,
                 o.final_reply.info.to_string_lossy()
             ),
-            Err(e) => tracing::error!("{}: park request failed: {e}", inner.name),
+            other => tracing::error!("{}: park request failed: {}", inner.name, other.info()),
         }
     });
 }
 
-// ------------------------------------------------- coordinator channel + status
+// ------------------------------------------------- the one command entry point
 
-async fn coordinator_loop(
-    inner: Arc<Inner>,
-    requests: ros2_client::Subscription<msg::PlanControl>,
-) {
-    loop {
-        match requests.async_take().await {
-            Ok((pc, _)) => {
-                let inner = inner.clone();
-                tokio::spawn(async move { coordinator_request(&inner, pc).await });
-            }
-            Err(e) => {
-                tracing::warn!("{}: imc/plan_control: {e:?}", inner.name);
-                tokio::time::sleep(Duration::from_millis(100)).await;
+/// How a [`submit`]ted request ended.
+enum Submitted {
+    /// The vehicle gave a final reply (SUCCESS or FAILURE).
+    Replied(RequestOutcome<imc::PlanControl>),
+    /// Not sent: invalid, over the in-flight limit, or a duplicate of the client's own id.
+    Rejected(String),
+    /// Sent under `request_id` (IMC), no final reply in time.
+    TimedOut {
+        /// IMC request id.
+        request_id: u16,
+        /// Transmissions.
+        attempts: u32,
+        /// Why.
+        info: String,
+    },
+    /// The link to the vehicle is down (not sent, or lost).
+    Link(String),
+}
+
+impl Submitted {
+    fn info(&self) -> String {
+        match self {
+            Submitted::Replied(o) => o.final_reply.info.to_string_lossy().into_owned(),
+            Submitted::Rejected(i) | Submitted::Link(i) | Submitted::TimedOut { info: i, .. } => {
+                i.clone()
             }
         }
     }
 }
 
-/// A FAILURE reply the bridge publishes itself for a request it could not deliver.
-fn bridge_failure(req: &msg::PlanControl, request_id: u16, info: String) -> msg::PlanControl {
-    msg::PlanControl {
-        header: now_header(""),
-        r#type: msg::PlanControl::TYPE_FAILURE,
-        op: req.op,
-        request_id,
-        plan_id: req.plan_id.clone(),
-        flags: req.flags,
-        plan_specification: Vec::new(),
-        maneuver: Vec::new(),
-        arg_name: String::new(),
-        info,
+/// Longest `client` name of a topic request, characters.
+pub const MAX_CLIENT_NAME: usize = 64;
+
+/// **The** way a PlanControl reaches this bridge's vehicle: submits `request` on behalf of
+/// `client` and waits at most `wait` for its final reply.
+///
+/// Every source goes through here - the `imc/plan_control_request` topic, the
+/// `plan_control` and `stop_plan` services, the watchdog, and any ROS action server added
+/// later (it must use this function, not the link). It validates the request (nothing
+/// invalid reaches the vehicle), allocates the IMC request id from the vehicle's id space
+/// (never the caller's id, see [`super::requests`]), binds it to `client` so the vehicle's
+/// replies published on `imc/plan_control_reply` carry the client's own id and identity,
+/// enforces the per-vehicle limit of requests in flight, and forwards the request with
+/// acknowledgement and retries. The caller turns the result into its interface's answer.
+async fn submit(
+    inner: &Inner,
+    client: Client,
+    request: &msg::PlanControl,
+    wait: Duration,
+) -> Submitted {
+    if client.name.chars().count() > MAX_CLIENT_NAME {
+        inner.shared().facts.rejected_requests += 1;
+        return Submitted::Rejected(format!(
+            "rejected by imc_bridge: client: longer than {MAX_CLIENT_NAME} characters"
+        ));
+    }
+    let mut imc_pc = match checked(inner, request) {
+        Ok(p) => p,
+        Err(e) => return Submitted::Rejected(format!("rejected by imc_bridge: {e}")),
+    };
+    if !inner.link.state().borrow().connected {
+        return Submitted::Link("imc_bridge: the link to the vehicle is not connected".into());
+    }
+    let imc_id = {
+        let mut sh = inner.shared();
+        match sh.ids.allocate(client, request.op, Instant::now()) {
+            Ok(id) => id,
+            Err(refusal) => {
+                sh.facts.rejected_requests += 1;
+                drop(sh);
+                let text = format!("rejected by imc_bridge: {refusal}");
+                if matches!(refusal, Refusal::TooMany { .. }) {
+                    ros2_client::rosout!(
+                        inner.logger,
+                        ros2_client::ros2::LogLevel::Warn,
+                        "request refused: {refusal}"
+                    );
+                }
+                return Submitted::Rejected(text);
+            }
+        }
+    };
+    imc_pc.request_id = imc_id;
+    let result = tokio::time::timeout(wait, inner.link.plan_control(imc_pc)).await;
+    inner.shared().ids.finish(imc_id, Instant::now());
+    match result {
+        Ok(Ok(outcome)) => Submitted::Replied(outcome),
+        Ok(Err(LinkError::Timeout {
+            request_id,
+            attempts,
+        })) => Submitted::TimedOut {
+            request_id,
+            attempts,
+            info: format!("imc_bridge: no reply from the vehicle after {attempts} attempts"),
+        },
+        Ok(Err(e)) => Submitted::Link(format!("imc_bridge: {e}")),
+        Err(_) => Submitted::TimedOut {
+            request_id: imc_id,
+            attempts: 0,
+            info: format!(
+                "imc_bridge: no final reply within {:.1} s",
+                wait.as_secs_f64()
+            ),
+        },
     }
 }
 
@@ -518,6 +609,121 @@ fn checked(inner: &Inner, pc: &msg::PlanControl) -> Result<imc::PlanControl, Req
         })
 }
 
+/// A DDS GUID as `client_guid` text.
+fn gid_hex(gid: ros2_client::Gid) -> String {
+    let bytes = gid.as_bytes();
+    guid_hex(&bytes[..bytes.len().min(16)])
+}
+
+// ------------------------------------------------- coordinator channel + status
+
+/// Most topic requests waiting (freshness judgement or reply) at once; beyond, a request
+/// is refused at once (bounded work for a flood).
+const MAX_TOPIC_PENDING: usize = 64;
+
+async fn coordinator_loop(
+    inner: Arc<Inner>,
+    requests: ros2_client::Subscription<msg::PlanControl>,
+) {
+    let pending = Arc::new(tokio::sync::Semaphore::new(MAX_TOPIC_PENDING));
+    let mut errors = ReceiveBackoff::default();
+    loop {
+        match requests.async_take().await {
+            Ok((pc, info)) => {
+                errors.reset();
+                let client = Client {
+                    source: Source::Topic,
+                    guid: gid_hex(info.publisher_gid()),
+                    name: pc.client.clone(),
+                    own_request_id: Some(pc.request_id),
+                };
+                let Ok(permit) = pending.clone().try_acquire_owned() else {
+                    let text = format!(
+                        "rejected by imc_bridge: {MAX_TOPIC_PENDING} topic requests already pending"
+                    );
+                    publish_failure(&inner, &pc, &client, text);
+                    continue;
+                };
+                let inner = inner.clone();
+                tokio::spawn(async move {
+                    coordinator_request(&inner, pc, client).await;
+                    drop(permit);
+                });
+            }
+            Err(e) => {
+                let delay = errors.next_delay();
+                tracing::warn!(
+                    "{}: imc/plan_control_request: {e:?} (retrying in {} ms)",
+                    inner.name,
+                    delay.as_millis()
+                );
+                tokio::time::sleep(delay).await;
+            }
+        }
+    }
+}
+
+/// Exponential back-off for a persistent DDS receive error: 100 ms doubling to 5 s, reset
+/// by the next successful take (a broken reader does not spin a core nor flood the log).
+#[derive(Debug, Default)]
+pub(crate) struct ReceiveBackoff {
+    failures: u32,
+}
+
+impl ReceiveBackoff {
+    /// Most time between two attempts.
+    pub const MAX: Duration = Duration::from_secs(5);
+
+    /// The delay before the next attempt, after one more failure.
+    pub fn next_delay(&mut self) -> Duration {
+        let d = Duration::from_millis(100)
+            .saturating_mul(1u32 << self.failures.min(6))
+            .min(Self::MAX);
+        self.failures = self.failures.saturating_add(1);
+        d
+    }
+
+    /// A take succeeded.
+    pub fn reset(&mut self) {
+        self.failures = 0;
+    }
+}
+
+/// A FAILURE reply the bridge publishes itself for a request it could not deliver,
+/// addressed to `client` (its own id and identity).
+fn bridge_failure(
+    req: &msg::PlanControl,
+    client: &Client,
+    request_id: u16,
+    info: String,
+) -> msg::PlanControl {
+    msg::PlanControl {
+        header: now_header(""),
+        r#type: msg::PlanControl::TYPE_FAILURE,
+        op: req.op,
+        request_id: client.own_request_id.unwrap_or(request_id),
+        plan_id: req.plan_id.clone(),
+        flags: req.flags,
+        plan_specification: Vec::new(),
+        maneuver: Vec::new(),
+        arg_name: String::new(),
+        info,
+        client: client.name.clone(),
+        client_guid: client.guid.clone(),
+    }
+}
+
+fn publish_failure(inner: &Inner, req: &msg::PlanControl, client: &Client, info: String) {
+    tracing::warn!(
+        "{}: imc/plan_control_request {} of {:?} failed: {info}",
+        inner.name,
+        req.request_id,
+        client.name
+    );
+    let reply = bridge_failure(req, client, 0, info);
+    publish(&inner.pubs.plan_control_reply, "plan_control_reply", reply);
+}
+
 /// false for a request replayed from the coordinator's DDS history to this
 /// (restarted) bridge: it is dropped without a reply (see [`super::freshness`]).
 async fn fresh(inner: &Inner, pc: &msg::PlanControl) -> bool {
@@ -525,75 +731,91 @@ async fn fresh(inner: &Inner, pc: &msg::PlanControl) -> bool {
     let arrived = Instant::now();
     loop {
         let verdict = inner.shared().clock.judge(stamp, arrived);
-        match verdict {
+        let text = match verdict {
             Verdict::Fresh => return true,
-            Verdict::Stale { age_s } => {
-                let text = format!(
-                    "imc/plan_control request {} dropped: {age_s:.1} s old on the coordinator's \
-                     clock (a replay of its history to this restarted bridge)",
-                    pc.request_id
-                );
-                tracing::warn!("{}: {text}", inner.name);
-                ros2_client::rosout!(inner.logger, ros2_client::ros2::LogLevel::Warn, "{text}");
-                return false;
-            }
+            Verdict::Stale { age_s } => format!(
+                "imc/plan_control_request {} dropped: {age_s:.1} s old on the coordinator's \
+                 clock (a replay of its history to this restarted bridge)",
+                pc.request_id
+            ),
+            Verdict::Future { ahead_s } => format!(
+                "imc/plan_control_request {} dropped: stamped {ahead_s:.1} s ahead of the \
+                 coordinator's clock",
+                pc.request_id
+            ),
             // No status to judge by (yet): wait a little for one, else forward.
             Verdict::Unknown if arrived.elapsed() >= JUDGE_WAIT => return true,
-            Verdict::Unknown => tokio::time::sleep(Duration::from_millis(50)).await,
-        }
+            Verdict::Unknown => {
+                tokio::time::sleep(Duration::from_millis(50)).await;
+                continue;
+            }
+        };
+        tracing::warn!("{}: {text}", inner.name);
+        ros2_client::rosout!(inner.logger, ros2_client::ros2::LogLevel::Warn, "{text}");
+        return false;
     }
 }
 
-async fn coordinator_request(inner: &Inner, pc: msg::PlanControl) {
+async fn coordinator_request(inner: &Inner, pc: msg::PlanControl, client: Client) {
     if !fresh(inner, &pc).await {
         return;
     }
-    let imc_pc = match checked(inner, &pc) {
-        Ok(p) => p,
-        Err(e) => {
-            tracing::warn!(
-                "{}: imc/plan_control request {} rejected: {e}",
-                inner.name,
-                pc.request_id
-            );
-            let reply = bridge_failure(&pc, pc.request_id, format!("rejected by imc_bridge: {e}"));
-            publish(&inner.pubs.plan_control_reply, "plan_control_reply", reply);
-            return;
-        }
-    };
-    {
+    if validate::check_plan_control(&pc, &inner.settings.limits).is_ok() {
+        // Only a valid request is the coordinator's (it arms the watchdog for its sender).
         let mut sh = inner.shared();
-        sh.watchdog.on_coordinator_request(Instant::now());
+        sh.watchdog
+            .on_coordinator_request(Instant::now(), &participant_of(&client.guid));
         sh.facts.parked = None;
     }
-    if let Err(e) = inner.link.plan_control(imc_pc).await {
-        // The vehicle's replies (if any) were published by the telemetry loop; a
-        // request that never got one is failed here, with the same request id.
-        let request_id = match &e {
-            LinkError::Timeout { request_id, .. } => *request_id,
-            _ => pc.request_id,
-        };
-        tracing::warn!(
-            "{}: imc/plan_control request {request_id} failed: {e}",
-            inner.name
-        );
-        let reply = bridge_failure(&pc, request_id, format!("imc_bridge: {e}"));
-        publish(&inner.pubs.plan_control_reply, "plan_control_reply", reply);
+    let wait = service_wait(inner, 0.0);
+    match submit(inner, client.clone(), &pc, wait).await {
+        // The vehicle's replies were published (routed to the client) by the telemetry loop.
+        Submitted::Replied(_) => {}
+        Submitted::TimedOut {
+            request_id, info, ..
+        } => {
+            let reply = bridge_failure(&pc, &client, request_id, info);
+            publish(&inner.pubs.plan_control_reply, "plan_control_reply", reply);
+        }
+        other => publish_failure(inner, &pc, &client, other.info()),
     }
 }
 
+/// The participant part (GUID prefix, 24 hex digits) of a `client_guid`.
+fn participant_of(guid: &str) -> String {
+    guid.get(..24).unwrap_or(guid).to_string()
+}
+
 async fn status_loop(inner: Arc<Inner>, statuses: ros2_client::Subscription<msg::FormationStatus>) {
+    let mut errors = ReceiveBackoff::default();
     loop {
         match statuses.async_take().await {
-            Ok((s, _)) => {
+            Ok((s, info)) => {
+                errors.reset();
                 let now = Instant::now();
+                let from = participant_of(&gid_hex(info.publisher_gid()));
+                let stamp = s.header.stamp.as_secs_f64();
                 let mut sh = inner.shared();
-                sh.clock.on_status(s.header.stamp.as_secs_f64(), now);
-                sh.watchdog.on_status(&s, now);
+                if let Err(ahead_s) = sh.clock.on_status(stamp, now, epoch_now()) {
+                    drop(sh);
+                    tracing::warn!(
+                        "{}: formation status ignored: stamped {ahead_s:.1} s in the future",
+                        inner.name
+                    );
+                    continue;
+                }
+                if !sh.watchdog.on_status(&s, now, &from) {
+                    tracing::debug!(
+                        "{}: formation status of participant {from} ignored by the watchdog \
+                         (not the coordinator of the mission)",
+                        inner.name
+                    );
+                }
             }
             Err(e) => {
+                let delay = errors.next_delay();
                 tracing::debug!("{}: formation status: {e:?}", inner.name);
-                tokio::time::sleep(Duration::from_millis(100)).await;
+                tokio::time::sleep(delay).await;
             }
         }
     }
@@ -606,20 +828,29 @@ type TriggerServer = ros2_client::Server<TriggerRequest, TriggerResponse>;
 
 async fn plan_control_service(inner: Arc<Inner>, server: PcServer) {
     let server = Arc::new(server);
+    let mut errors = ReceiveBackoff::default();
     loop {
         match server.async_receive_request().await {
             Ok((id, req)) => {
+                errors.reset();
                 let (inner, server) = (inner.clone(), server.clone());
+                let client = Client {
+                    source: Source::Service,
+                    guid: gid_hex(id.writer_gid),
+                    name: String::new(),
+                    own_request_id: None,
+                };
                 tokio::spawn(async move {
-                    let resp = plan_control_call(&inner, req).await;
+                    let resp = plan_control_call(&inner, req, client).await;
                     if let Err(e) = server.async_send_response(id, resp).await {
                         tracing::warn!("{}: plan_control response: {e:?}", inner.name);
                     }
                 });
             }
             Err(e) => {
+                let delay = errors.next_delay();
                 tracing::warn!("{}: plan_control request: {e:?}", inner.name);
-                tokio::time::sleep(Duration::from_millis(100)).await;
+                tokio::time::sleep(delay).await;
             }
         }
     }
@@ -662,10 +893,20 @@ fn response_from(outcome: RequestOutcome<imc::PlanControl>) -> msg::PlanControlR
     }
 }
 
+fn service_wait(inner: &Inner, timeout: f64) -> Duration {
+    let wait = if timeout > 0.0 {
+        timeout
+    } else {
+        inner.settings.request_timeout_s
+    };
+    Duration::try_from_secs_f64(wait).unwrap_or(Duration::from_secs(15))
+}
+
 /// Runs one `plan_control` service call; always returns (never hangs).
 async fn plan_control_call(
     inner: &Inner,
     req: msg::PlanControlRequest,
+    client: Client,
 ) -> msg::PlanControlResponse {
     let pc = msg::PlanControl {
         header: now_header(""),
@@ -678,6 +919,8 @@ async fn plan_control_call(
         maneuver: req.maneuver,
         arg_name: String::new(),
         info: String::new(),
+        client: String::new(),
+        client_guid: String::new(),
     };
     if !req.timeout.is_finite() || !(0.0..=3600.0).contains(&req.timeout) {
         inner.shared().facts.rejected_requests += 1;
@@ -687,44 +930,38 @@ async fn plan_control_call(
         );
         return response_failure(msg::PlanControlResponse::ERROR_REJECTED, info, 0, 0);
     }
-    let imc_pc = match checked(inner, &pc) {
-        Ok(p) => p,
-        Err(e) => {
-            tracing::warn!("{}: plan_control rejected: {e}", inner.name);
-            let info = format!("rejected by imc_bridge: {e}");
-            return response_failure(msg::PlanControlResponse::ERROR_REJECTED, info, 0, 0);
-        }
-    };
-    let wait = if req.timeout > 0.0 {
-        req.timeout
-    } else {
-        inner.settings.request_timeout_s
-    };
-    let wait = Duration::try_from_secs_f64(wait).unwrap_or(Duration::from_secs(15));
-    outcome_response(inner, &pc, wait, inner.link.plan_control(imc_pc)).await
+    let wait = service_wait(inner, req.timeout);
+    response_of(
+        inner,
+        &pc,
+        &client,
+        submit(inner, client.clone(), &pc, wait).await,
+    )
 }
 
-async fn outcome_response(
+/// The service answer for a submission (a timeout is also published on the reply topic,
+/// addressed to the caller, as before).
+fn response_of(
     inner: &Inner,
     pc: &msg::PlanControl,
-    wait: Duration,
-    call: impl Future<Output = Result<RequestOutcome<imc::PlanControl>, LinkError>>,
+    client: &Client,
+    s: Submitted,
 ) -> msg::PlanControlResponse {
-    if !inner.link.state().borrow().connected {
-        let info = "imc_bridge: the link to the vehicle is not connected".to_string();
-        return response_failure(msg::PlanControlResponse::ERROR_LINK, info, 0, 0);
-    }
-    match tokio::time::timeout(wait, call).await {
-        Ok(Ok(outcome)) => response_from(outcome),
-        Ok(Err(LinkError::Timeout {
+    match s {
+        Submitted::Replied(outcome) => response_from(outcome),
+        Submitted::Rejected(info) => {
+            tracing::warn!("{}: plan_control rejected: {info}", inner.name);
+            response_failure(msg::PlanControlResponse::ERROR_REJECTED, info, 0, 0)
+        }
+        Submitted::TimedOut {
             request_id,
             attempts,
-        })) => {
-            let info = format!("imc_bridge: no reply from the vehicle after {attempts} attempts");
+            info,
+        } => {
             publish(
                 &inner.pubs.plan_control_reply,
                 "plan_control_reply",
-                bridge_failure(pc, request_id, info.clone()),
+                bridge_failure(pc, client, request_id, info.clone()),
             );
             response_failure(
                 msg::PlanControlResponse::ERROR_TIMEOUT,
@@ -733,19 +970,7 @@ async fn outcome_response(
                 attempts,
             )
         }
-        Ok(Err(e)) => response_failure(
-            msg::PlanControlResponse::ERROR_LINK,
-            format!("imc_bridge: {e}"),
-            0,
-            0,
-        ),
-        Err(_) => {
-            let info = format!(
-                "imc_bridge: no final reply within {:.1} s",
-                wait.as_secs_f64()
-            );
-            response_failure(msg::PlanControlResponse::ERROR_TIMEOUT, info, 0, 0)
-        }
+        Submitted::Link(info) => response_failure(msg::PlanControlResponse::ERROR_LINK, info, 0, 0),
     }
 }
 
@@ -757,14 +982,17 @@ enum Trigger {
 
 async fn trigger_service(inner: Arc<Inner>, server: TriggerServer, kind: Trigger) {
     let server = Arc::new(server);
+    let mut errors = ReceiveBackoff::default();
     loop {
         match server.async_receive_request().await {
             Ok((id, _)) => {
+                errors.reset();
                 let (inner, server) = (inner.clone(), server.clone());
+                let guid = gid_hex(id.writer_gid);
                 tokio::spawn(async move {
                     let resp = match kind {
                         Trigger::Abort => abort_call(&inner),
-                        Trigger::StopPlan => stop_call(&inner).await,
+                        Trigger::StopPlan => stop_call(&inner, guid).await,
                     };
                     if let Err(e) = server.async_send_response(id, resp).await {
                         tracing::warn!("{}: trigger response: {e:?}", inner.name);
@@ -772,8 +1000,9 @@ async fn trigger_service(inner: Arc<Inner>, server: TriggerServer, kind: Trigger
                 });
             }
             Err(e) => {
+                let delay = errors.next_delay();
                 tracing::warn!("{}: trigger request: {e:?}", inner.name);
-                tokio::time::sleep(Duration::from_millis(100)).await;
+                tokio::time::sleep(delay).await;
             }
         }
     }
@@ -808,22 +1037,43 @@ fn abort_call(inner: &Inner) -> TriggerResponse {
     }
 }
 
-async fn stop_call(inner: &Inner) -> TriggerResponse {
+async fn stop_call(inner: &Inner, guid: String) -> TriggerResponse {
     let pc = msg::PlanControl {
         op: msg::PlanControl::OP_STOP,
         header: now_header(""),
         ..Default::default()
     };
-    let imc_pc = imc::PlanControl {
-        r#type: imc::PlanControlType::REQUEST,
-        op: imc::PlanControlOp::STOP,
-        ..Default::default()
+    let client = Client {
+        source: Source::StopPlan,
+        guid,
+        name: String::new(),
+        own_request_id: None,
     };
-    let wait = Duration::try_from_secs_f64(inner.settings.request_timeout_s)
-        .unwrap_or(Duration::from_secs(15));
-    let r = outcome_response(inner, &pc, wait, inner.link.plan_control(imc_pc)).await;
+    let wait = service_wait(inner, 0.0);
+    let s = submit(inner, client.clone(), &pc, wait).await;
+    let r = response_of(inner, &pc, &client, s);
     TriggerResponse {
         success: r.success,
         message: r.info,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn receive_errors_back_off_to_a_bound_and_reset() {
+        let mut b = ReceiveBackoff::default();
+        let delays: Vec<Duration> = (0..10).map(|_| b.next_delay()).collect();
+        assert_eq!(delays[0], Duration::from_millis(100));
+        assert_eq!(delays[1], Duration::from_millis(200));
+        assert!(delays.windows(2).all(|w| w[0] <= w[1]));
+        assert_eq!(
+            *delays.last().unwrap_or(&Duration::ZERO),
+            ReceiveBackoff::MAX
+        );
+        b.reset();
+        assert_eq!(b.next_delay(), Duration::from_millis(100));
     }
 }

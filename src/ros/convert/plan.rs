@@ -301,6 +301,9 @@ impl From<&imc::PlanControl> for msg::PlanControl {
                 })
                 .unwrap_or_default(),
             info: text(&m.info),
+            // Who asked is the bridge's knowledge, not the vehicle's (set by its routing).
+            client: String::new(),
+            client_guid: String::new(),
         }
     }
 }

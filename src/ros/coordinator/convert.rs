@@ -148,8 +148,15 @@ pub fn plan_control_request(cmd: &Command, now: f64) -> PlanControl {
             String::new()
         },
         info: command_purpose(cmd.kind),
+        client: CLIENT_NAME.into(),
+        // Ignored in requests: the bridge reads the writer GUID from DDS.
+        client_guid: String::new(),
     }
 }
+
+/// The coordinator's `client` name in its requests (replies to it echo it; it matches
+/// them on its publishers' GUIDs, see `core`).
+pub const CLIENT_NAME: &str = "formation_coordinator";
 
 /// Navigation input from the bridge's EstimatedState (absolute position from the
 /// degrees fields; speed over ground from vx/vy; heading psi). `None` when the

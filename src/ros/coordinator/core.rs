@@ -7,7 +7,7 @@
 //! * Nothing is queued for a vehicle unless the whole mission file passed every
 //!   check (a rejected `load_mission` changes nothing, the old mission stays).
 //! * A request is published only when the member's bridge is known to listen
-//!   (its `imc/plan_control` subscription discovered); one held longer than
+//!   (its `imc/plan_control_request` subscription discovered); one held longer than
 //!   `bridge_timeout`, or published and never answered within `reply_timeout`,
 //!   is failed here (fed to the controller as a FAILURE reply), so nothing hangs.
 //! * A member's link is up when its bridge reports the IMC link connected and its
@@ -53,7 +53,7 @@ impl Default for CoreOptions {
     }
 }
 
-/// A request ready to publish on `/<vehicle>/imc/plan_control`.
+/// A request ready to publish on `/<vehicle>/imc/plan_control_request`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutRequest {
     /// Member.
@@ -116,6 +116,8 @@ pub struct Core {
     loaded: Option<Loaded>,
     events: Vec<FormationEvent>,
     notes: Vec<Note>,
+    /// Per vehicle: the DDS GUID (`client_guid` form) of our request publisher.
+    request_writers: HashMap<String, String>,
 }
 
 /// Result of an operator action: a message for the service response.
@@ -393,9 +395,29 @@ impl Core {
         }
     }
 
+    /// Our requests to `vehicle` are published by the DDS writer `guid` (32 hex digits,
+    /// the `client_guid` form): its replies are those carrying it.
+    pub fn set_request_writer(&mut self, vehicle: &str, guid: String) {
+        self.request_writers.insert(vehicle.to_string(), guid);
+    }
+
+    /// Is `pc` a reply to one of our requests? The bridge routes replies by request
+    /// identity (`docs/ros-interface.md`): ours carry our request writer's GUID; without
+    /// a known writer (no DDS, e.g. tests), our client name. The request id alone is not
+    /// enough: other clients' ids may equal ours.
+    pub fn is_reply_to_us(&self, vehicle: &str, pc: &PlanControl) -> bool {
+        match self.request_writers.get(vehicle) {
+            Some(guid) => !guid.is_empty() && pc.client_guid == *guid,
+            None => pc.client == convert::CLIENT_NAME,
+        }
+    }
+
     /// `/<vehicle>/imc/plan_control_reply`: the vehicle's reply (or the bridge's
     /// own FAILURE) to one of our requests; replies to others are ignored.
     pub fn on_plan_control_reply(&mut self, vehicle: &str, pc: &PlanControl, now: f64) {
+        if !self.is_reply_to_us(vehicle, pc) {
+            return; // another client's (its id may equal one of ours)
+        }
         let Some(reply) = convert::reply_type(pc) else {
             return;
         };

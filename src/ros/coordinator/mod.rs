@@ -1,7 +1,7 @@
 //! The `formation_coordinator` node: the team in one ROS node, driven by
 //! services. It subscribes to every member's bridge topics, runs the formation
 //! controller ([`crate::formation::Controller`]) at a fixed rate, publishes its
-//! PlanControl requests back through the bridges (`/<vehicle>/imc/plan_control`,
+//! PlanControl requests back through the bridges (`/<vehicle>/imc/plan_control_request`,
 //! so every command is in every bag), follows each to its outcome on
 //! `/<vehicle>/imc/plan_control_reply`, and publishes status, events and paths.
 //!

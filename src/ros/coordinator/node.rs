@@ -13,7 +13,7 @@
 //! Per member it subscribes `/<vehicle>/imc/estimated_state` (best effort, so it
 //! matches any telemetry writer), `imc/vehicle_state`, `imc/plan_control_state`
 //! and `link` (latched), `imc/plan_control_reply` (Reliable depth 50), and
-//! publishes its requests on `/<vehicle>/imc/plan_control` (Reliable depth 50).
+//! publishes its requests on `/<vehicle>/imc/plan_control_request` (Reliable depth 50).
 
 use std::collections::{HashMap, HashSet};
 use std::future::Future;
@@ -462,15 +462,26 @@ impl Coordinator {
                 tx.clone(),
                 Inbound::Link,
             )?;
-            let plan_control =
-                publisher(node, &format!("/{v}/imc"), "plan_control", qos::commands())?;
+            let plan_control = publisher(
+                node,
+                &format!("/{v}/imc"),
+                "plan_control_request",
+                qos::commands(),
+            )?;
             let path = publisher(node, &format!("{NAMESPACE}/{v}"), "path", qos::latched())?;
+            // Replies to us are the ones the bridge routes to this writer (request identity).
+            let gid = ros2_client::Gid::from(plan_control.guid());
+            let bytes = gid.as_bytes();
+            self.core.set_request_writer(
+                &v,
+                crate::ros::bridge::requests::guid_hex(&bytes[..bytes.len().min(16)]),
+            );
             self.members.insert(v, MemberIo { plan_control, path });
         }
         Ok(())
     }
 
-    /// The bridge of `vehicle` listens: its `imc/plan_control` reader has been
+    /// The bridge of `vehicle` listens: its `imc/plan_control_request` reader has been
     /// discovered for at least [`LISTEN_SETTLE`] (a reader is announced before
     /// the reliable match completes; a request published in between is lost).
     /// DDS names of the topics that have a discovered reader, from one scan of
@@ -496,7 +507,7 @@ impl Coordinator {
     ) -> bool {
         let present = topics
             .get_or_init(|| Self::read_topics(participant))
-            .contains(&format!("rt/{vehicle}/imc/plan_control"));
+            .contains(&format!("rt/{vehicle}/imc/plan_control_request"));
         let mut seen = seen.borrow_mut();
         if !present {
             seen.remove(vehicle);

@@ -251,6 +251,12 @@ pub struct PlanControl {
     pub arg_name: String,
     /// Human-readable text.
     pub info: String,
+    /// Requests: the sender's name of its choosing; replies: the name of the client whose
+    /// request they answer (see `docs/ros-interface.md`, "Request identity").
+    pub client: String,
+    /// Replies: DDS writer GUID (32 lowercase hex digits) of the request's publisher; empty
+    /// for replies to requests that did not come from a ROS client. Ignored in requests.
+    pub client_guid: String,
 }
 ros_type!(PlanControl, "imc_ros_msgs", "PlanControl");
 
