@@ -455,6 +455,12 @@ fn samples() -> anyhow::Result<Vec<String>> {
                 }],
             },
         )?,
+        line(
+            "std_msgs/msg/String",
+            &StdString {
+                data: r#"{"time":1765500000.5,"vehicle":"lauv_1","action":"forwarded"}"#.into(),
+            },
+        )?,
         line("std_srvs/srv/Trigger_Request", &TriggerRequest::default())?,
         line(
             "std_srvs/srv/Trigger_Response",
@@ -499,6 +505,7 @@ fn decode_any(ros_type: &str, bytes: &[u8]) -> anyhow::Result<String> {
         "nav_msgs/msg/Odometry" => decode::<Odometry>(bytes),
         "nav_msgs/msg/Path" => decode::<Path>(bytes),
         "diagnostic_msgs/msg/DiagnosticArray" => decode::<DiagnosticArray>(bytes),
+        "std_msgs/msg/String" => decode::<StdString>(bytes),
         "std_srvs/srv/Trigger_Request" => decode::<TriggerRequest>(bytes),
         "std_srvs/srv/Trigger_Response" => decode::<TriggerResponse>(bytes),
         other => bail!("unknown type {other}"),

@@ -319,3 +319,20 @@ fn a_foreign_reply_with_one_of_our_ids_is_not_taken_for_ours() {
     let s = core.summary(Outcome::Running, T0 + 0.4).unwrap();
     assert_eq!(s.requests.failed, 0);
 }
+
+#[test]
+fn an_oversized_mission_is_rejected_before_parsing() {
+    let mut core = Core::new(CoreOptions::default());
+    let limit = imc_ros2::ros::coordinator::core::MAX_MISSION_BYTES;
+    // A valid mission padded with a YAML comment past the limit.
+    let mut text = base();
+    text.push_str("\n# ");
+    text.push_str(&"x".repeat(limit));
+    let errors = core.load_mission(&text, T0).unwrap_err();
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(errors[0].contains("limit"), "{errors:?}");
+    assert_eq!(core.phase(), None);
+    assert!(core.poll_requests(T0, |_| true).is_empty());
+    // The same mission within the limit loads.
+    core.load_mission(&base(), T0).unwrap();
+}

@@ -589,3 +589,179 @@ async fn the_coordinator_watchdog_parks_the_vehicle() {
     assert_eq!(events.all().len(), 1, "fires once");
     sim.shutdown().await;
 }
+
+fn gid_hex(guid: rustdds::GUID) -> String {
+    let gid = ros2_client::Gid::from(guid);
+    imc_ros2::ros::bridge::requests::guid_hex(&gid.as_bytes()[..16])
+}
+
+fn request(op: u8, request_id: u16, client: &str) -> PlanControl {
+    PlanControl {
+        header: Header {
+            stamp: Time::from_secs_f64(
+                std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .unwrap()
+                    .as_secs_f64(),
+            ),
+            frame_id: String::new(),
+        },
+        op,
+        request_id,
+        client: client.into(),
+        ..Default::default()
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn colliding_request_ids_reach_their_own_senders_and_every_command_is_audited() {
+    let d = domain();
+    let sim = start_sim("lauv-sim-6").await;
+    let dir = tempfile::tempdir().unwrap();
+    let journal = dir.path().join("audit.jsonl");
+    let path = journal.clone();
+    let _bridge = start_bridge(
+        d,
+        bridge_settings("lauv_6", sim.tcp_addr(), move |b| {
+            b.audit_journal = Some(path)
+        }),
+    );
+    let mut peer = Peer::new(d);
+    let pcs = peer.collect::<PlanControlState>("/lauv_6/imc/plan_control_state", qos::latched());
+    let replies = peer.collect::<PlanControl>("/lauv_6/imc/plan_control_reply", qos::commands());
+    let audit = peer.collect::<StdString>("/lauv_6/imc/audit", qos::commands());
+    // Two topic clients (two writers) and a service client.
+    let a = peer.publisher::<PlanControl>("/lauv_6/imc/plan_control_request", qos::commands());
+    let b = peer.publisher::<PlanControl>("/lauv_6/imc/plan_control_request", qos::commands());
+    let (ga, gb) = (gid_hex(a.guid()), gid_hex(b.guid()));
+    assert_ne!(ga, gb);
+    let client = pc_client(&mut peer, "lauv_6");
+    pcs.wait_for("vehicle ready", WAIT, |s| {
+        s.state == PlanControlState::STATE_READY
+    })
+    .await;
+    for p in [&a, &b] {
+        tokio::time::timeout(WAIT, p.wait_for_subscription(&peer.node))
+            .await
+            .unwrap();
+    }
+    tokio::time::timeout(WAIT, client.wait_for_service(&peer.node))
+        .await
+        .unwrap();
+
+    // A fresh bridge allocates IMC id 1 to the service call; both topic clients send their
+    // own id 1 while it is in flight (the old bridge forwarded it as is: refused as a
+    // duplicate, and the replies told apart by id alone).
+    let start = PlanControlRequest {
+        op: PlanControl::OP_START,
+        plan_id: "go".into(),
+        maneuver: vec![goto_near_start(40.0, 0.0, 1.0)],
+        ..Default::default()
+    };
+    let service = tokio::spawn(async move {
+        tokio::time::timeout(Duration::from_secs(40), client.async_call_service(start)).await
+    });
+    a.publish(request(PlanControl::OP_GET, 1, "a")).unwrap();
+    b.publish(request(PlanControl::OP_GET, 1, "b")).unwrap();
+    // And an invalid one from a: refused, the FAILURE addressed to a alone.
+    a.publish(request(7, 2, "a")).unwrap();
+    let resp = service.await.unwrap().expect("service hung").unwrap();
+    assert!(resp.success, "{resp:?}");
+    let final_of = |guid: &str, id: u16| {
+        let guid = guid.to_string();
+        move |r: &PlanControl| {
+            r.client_guid == guid && r.request_id == id && r.r#type != PlanControl::TYPE_IN_PROGRESS
+        }
+    };
+    let ra = replies.wait_for("a's reply", WAIT, final_of(&ga, 1)).await;
+    let rb = replies.wait_for("b's reply", WAIT, final_of(&gb, 1)).await;
+    let rejected = replies
+        .wait_for("a's rejection", WAIT, final_of(&ga, 2))
+        .await;
+    assert_eq!((ra.client.as_str(), rb.client.as_str()), ("a", "b"));
+    assert_eq!(rejected.r#type, PlanControl::TYPE_FAILURE);
+    assert!(
+        rejected.info.contains("rejected by imc_bridge"),
+        "{}",
+        rejected.info
+    );
+    // Nobody's reply is another's: everything carrying a's GUID is a's, b's is b's, and
+    // the service's replies on the topic carry neither.
+    tokio::time::sleep(Duration::from_secs(1)).await;
+    for r in replies.all() {
+        if r.client_guid == ga {
+            assert!(r.client == "a" && [1, 2].contains(&r.request_id), "{r:?}");
+        } else if r.client_guid == gb {
+            assert!(r.client == "b" && r.request_id == 1, "{r:?}");
+        } else {
+            assert!(r.client.is_empty(), "{r:?}");
+        }
+    }
+    assert!(
+        replies.all().iter().any(|r| r.request_id == resp.request_id
+            && r.client_guid != ga
+            && r.client_guid != gb
+            && !r.client_guid.is_empty()),
+        "the service's replies are routed to the service client"
+    );
+
+    // The audit: every command once, in the journal and on imc/audit, with who and what.
+    let lines = || -> Vec<serde_json::Value> {
+        std::fs::read_to_string(&journal)
+            .unwrap_or_default()
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect()
+    };
+    let deadline = std::time::Instant::now() + WAIT;
+    while lines().len() < 4 && std::time::Instant::now() < deadline {
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    let lines = lines();
+    assert_eq!(lines.len(), 4, "{lines:#?}");
+    let find = |source: &str, client: &str, op: &str| {
+        lines
+            .iter()
+            .find(|l| l["source"] == source && l["client"] == client && l["op"] == op)
+            .unwrap_or_else(|| panic!("no {source} {client} {op} in {lines:#?}"))
+    };
+    let s = find("service", "", "START");
+    assert_eq!(
+        (&s["action"], &s["outcome"], &s["imc_request_id"]),
+        (
+            &serde_json::json!("forwarded"),
+            &serde_json::json!("success"),
+            &serde_json::json!(resp.request_id)
+        )
+    );
+    let la = find("topic", "a", "GET");
+    assert_eq!(la["client_guid"], ga.as_str());
+    assert_eq!(la["client_request_id"], 1);
+    assert_eq!(la["participant"], &ga[..24]);
+    assert_eq!(la["action"], "forwarded");
+    let lb = find("topic", "b", "GET");
+    assert_eq!(lb["client_guid"], gb.as_str());
+    assert_ne!(la["imc_request_id"], lb["imc_request_id"]);
+    let bad = find("topic", "a", "op 7");
+    assert_eq!(bad["action"], "rejected");
+    assert!(bad["reason"].as_str().unwrap().contains("op"), "{bad}");
+    // The sender's node, from the ROS graph.
+    let me = format!("/test/peer_{}", std::process::id());
+    assert!(
+        lines.iter().any(|l| l["nodes"]
+            .as_array()
+            .is_some_and(|n| n.iter().any(|n| n == me.as_str()))),
+        "{me} not named in {lines:#?}"
+    );
+    let deadline = std::time::Instant::now() + WAIT;
+    while audit.len() < 4 && std::time::Instant::now() < deadline {
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    let published: Vec<serde_json::Value> = audit
+        .all()
+        .iter()
+        .map(|m| serde_json::from_str(&m.data).unwrap())
+        .collect();
+    assert_eq!(published, lines);
+    sim.shutdown().await;
+}

@@ -105,10 +105,22 @@ async fn shutdown_signal() {
 
 async fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mission = match &args.mission {
-        Some(p) => Some(
-            std::fs::read_to_string(p)
-                .with_context(|| format!("cannot read the mission file {}", p.display()))?,
-        ),
+        Some(p) => {
+            // Bounded read: a huge (or endless, e.g. /dev/zero) file is an error, not a hang.
+            use std::io::Read;
+            let limit = imc_ros2::ros::coordinator::core::MAX_MISSION_BYTES;
+            let mut text = String::new();
+            std::fs::File::open(p)
+                .and_then(|f| f.take(limit as u64 + 1).read_to_string(&mut text))
+                .with_context(|| format!("cannot read the mission file {}", p.display()))?;
+            if text.len() > limit {
+                anyhow::bail!(
+                    "the mission file {} is larger than {limit} bytes",
+                    p.display()
+                );
+            }
+            Some(text)
+        }
         None => None,
     };
     let autostart = if args.autostart {

@@ -350,6 +350,14 @@ pub struct DiagnosticArray {
 }
 ros_type!(DiagnosticArray, "diagnostic_msgs", "DiagnosticArray");
 
+/// `std_msgs/String` (the audit trail's lines on `/<v>/imc/audit`).
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StdString {
+    /// The text.
+    pub data: String,
+}
+ros_type!(StdString, "std_msgs", "String");
+
 /// `std_srvs/Trigger` request. ROS sends an empty request structure as one
 /// `uint8 structure_needs_at_least_one_member`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]

@@ -198,6 +198,114 @@ def _requests_sent():
     return sum(len(r) for r in CTX["requests"].values())
 
 
+def _own_gid(node, topic):
+    """The DDS GUID (client_guid form: 32 hex digits) of `node`'s publisher on `topic`."""
+    for info in node.get_publishers_info_by_topic(topic):
+        if info.node_name == node.get_name():
+            return bytes(list(info.endpoint_gid)[:16]).hex()
+    return None
+
+
+def _colliding_clients_during_the_mission(v):
+    """Request identity (docs/ros-interface.md): two clients of their own (nodes
+    collide_a, collide_b) publish GET requests on /<v>/imc/plan_control_request under
+    the *same* request ids, which are also the coordinator's (it numbers from 1), and
+    collide_a calls the /<v>/plan_control service meanwhile. Every reply goes to its own
+    sender only (its request id, name and GUID), and the running mission is unharmed."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from imc_ros_msgs.msg import FormationEvent, FormationStatus, PlanControl
+    from imc_ros_msgs.srv import PlanControl as PlanControlSrv
+    topic = f"/{v}/imc/plan_control_request"
+    ex = SingleThreadedExecutor()
+    clients = {}
+    for name in ("collide_a", "collide_b"):
+        n = rclpy.create_node(name)
+        got = []
+        n.create_subscription(PlanControl, f"/{v}/imc/plan_control_reply", got.append, 50)
+        clients[name] = {"node": n, "pub": n.create_publisher(PlanControl, topic, 50), "got": got}
+        ex.add_node(n)
+    ex.add_node(CTX["node"])
+
+    def spin(t):
+        ex.spin_once(timeout_sec=t)
+
+    try:
+        for name, c in clients.items():
+            c["gid"] = wait_until(lambda c=c: _own_gid(c["node"], topic), 10.0, spin=spin)
+            assert c["gid"], f"{name}: own publisher GID not in the graph"
+            assert wait_until(lambda c=c: c["pub"].get_subscription_count() > 0, 30.0, spin=spin), \
+                f"{name}: the bridge does not read {topic}"
+        assert clients["collide_a"]["gid"] != clients["collide_b"]["gid"]
+        coordinator_ids = sorted({q.request_id for q in CTX["requests"][v]})
+        assert coordinator_ids and coordinator_ids[0] == 1, coordinator_ids
+        ids = list(range(1, 9))  # the coordinator's own ids among them
+        n_events = len(CTX["events"])
+        n_replies = len(CTX["replies"][v])
+        p0 = _status().team_progress
+        service = clients["collide_a"]["node"].create_client(PlanControlSrv, f"/{v}/plan_control")
+        assert service.wait_for_service(timeout_sec=30.0)
+        calls = []
+        for rid in ids:
+            for name, c in clients.items():
+                c["pub"].publish(PlanControl(
+                    header=_header(c["node"]),
+                    type=PlanControl.TYPE_REQUEST, op=PlanControl.OP_GET, request_id=rid, client=name))
+            if rid % 3 == 1:
+                calls.append(service.call_async(PlanControlSrv.Request(op=PlanControl.OP_GET)))
+            wait_until(lambda: False, 0.3, spin=spin)
+
+        def answered(c):
+            finals = {r.request_id for r in c["got"] if r.client_guid == c["gid"]
+                      and r.type in (PlanControl.TYPE_SUCCESS, PlanControl.TYPE_FAILURE)}
+            return finals >= set(ids)
+
+        assert wait_until(lambda: all(answered(c) for c in clients.values()) and all(f.done() for f in calls),
+                          60.0, spin=spin), \
+            {n: [(r.request_id, r.type, r.client, r.client_guid, r.info) for r in c["got"][-10:]]
+             for n, c in clients.items()}
+        for name, c in clients.items():
+            mine = [r for r in c["got"] if r.client_guid == c["gid"]]
+            # Each of our requests got the vehicle's answer (a GET of the running plan) ...
+            for rid in ids:
+                finals = [r for r in mine if r.request_id == rid and r.type != PlanControl.TYPE_IN_PROGRESS]
+                assert finals and finals[0].type == PlanControl.TYPE_SUCCESS, (name, rid, finals)
+            # ... and everything carrying our GUID is ours: our ids, our name.
+            assert all(r.request_id in ids and r.client == name for r in mine), \
+                [(r.request_id, r.client) for r in mine]
+        others = {c["gid"] for c in clients.values()}
+        # The coordinator's replies never carry a client's GUID, and no reply routed to a
+        # client carries the coordinator's name.
+        for r in CTX["replies"][v][n_replies:]:
+            if r.client == "formation_coordinator":
+                assert r.client_guid not in others, r
+            if r.client_guid in others:
+                assert r.client in clients, r
+        for f in calls:
+            resp = f.result()
+            assert resp.success and resp.error == 0, resp
+        # The mission is unharmed: still running and advancing, no failed request, no fault,
+        # no bridge parked its vehicle.
+        moving = _wait_status("the team still advancing after the collisions",
+                              lambda s: s.phase == FormationStatus.PHASE_RUNNING and s.team_progress > p0,
+                              60.0)
+        assert moving.phase == FormationStatus.PHASE_RUNNING
+        bad = [e for e in CTX["events"][n_events:]
+               if e.kind in (FormationEvent.FAULT, FormationEvent.COORDINATOR_LOST) or "failed" in e.text]
+        assert not bad, [(e.kind, e.text) for e in bad]
+    finally:
+        ex.remove_node(CTX["node"])
+        for c in clients.values():
+            ex.remove_node(c["node"])
+            c["node"].destroy_node()
+        ex.shutdown()
+
+
+def _header(node):
+    from std_msgs.msg import Header
+    return Header(stamp=node.get_clock().now().to_msg())
+
+
 def test_an_invalid_mission_is_rejected_with_its_errors_and_sends_nothing():
     from imc_ros_msgs.msg import FormationStatus
     from imc_ros_msgs.srv import LoadMission
@@ -259,6 +367,9 @@ def test_an_operator_loads_prepares_starts_watches_and_aborts():
                           lambda s: s.phase == FormationStatus.PHASE_RUNNING and s.team_progress >= p0 + 3.0,
                           120.0)
     assert all(m.progress >= 0.0 for m in moving.members), moving.members
+
+    # Two more clients send requests with colliding ids while the mission runs.
+    _colliding_clients_during_the_mission("lauv_2")
 
     n_requests = {v: len(CTX["requests"][v]) for v in VEHICLES}
     n_events = len(CTX["events"])

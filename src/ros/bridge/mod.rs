@@ -3,6 +3,7 @@
 //! with acknowledgement. See `docs/ros-interface.md` for the topics, services,
 //! frames and QoS.
 //!
+//! * [`audit`]: the audit trail (JSON Lines journal and `/<v>/imc/audit`).
 //! * [`config`]: YAML configuration and CLI-resolved node settings.
 //! * [`validate`]: pure request validation.
 //! * [`watchdog`]: the coordinator watchdog state machine.
@@ -14,6 +15,7 @@
 //! * [`translate`]: pure IMC packet -> published messages (also used offline).
 //! * [`node`]: the async node (publishers, services, loops).
 
+pub mod audit;
 pub mod config;
 pub mod freshness;
 pub mod node;

@@ -19,9 +19,12 @@ use crate::ros::convert::RequestError;
 use crate::ros::msg;
 use crate::ros::qos;
 use crate::ros::std_types::{
-    DiagnosticArray, Header, NavSatFix, Odometry, Time, TriggerRequest, TriggerResponse,
+    DiagnosticArray, Header, NavSatFix, Odometry, StdString, Time, TriggerRequest, TriggerResponse,
 };
 
+use crate::ros::backoff::ReceiveBackoff;
+
+use super::audit::{self, Action, AuditRecord, Graph, Journal, Outcome};
 use super::config::{NodeSettings, ParkAction};
 use super::freshness::{CoordinatorClock, JUDGE_WAIT, Verdict};
 use super::requests::{Client, Refusal, RequestIds, Source, guid_hex};
@@ -110,6 +113,7 @@ struct Pubs {
     diagnostics: Publisher<DiagnosticArray>,
     events: Publisher<msg::FormationEvent>,
     raw: Option<Publisher<msg::ImcRaw>>,
+    audit: Publisher<StdString>,
 }
 
 struct Shared {
@@ -119,6 +123,8 @@ struct Shared {
     facts: BridgeFacts,
     /// The vehicle's IMC request-id space (see [`super::requests`]).
     ids: RequestIds,
+    /// ROS node names per DDS participant (for the audit trail).
+    graph: Graph,
 }
 
 struct Inner {
@@ -129,6 +135,7 @@ struct Inner {
     link: LinkHandle,
     pubs: Pubs,
     shared: Mutex<Shared>,
+    journal: Mutex<Journal>,
 }
 
 impl Inner {
@@ -196,6 +203,7 @@ impl BridgeNode {
             link: publisher(&mut node, &name("", "link")?, qos::latched())?,
             diagnostics: publisher(&mut node, &name("/", "diagnostics")?, qos::telemetry())?,
             events: publisher(&mut node, &name("/formation", "events")?, qos::commands())?,
+            audit: publisher(&mut node, &name("imc", "audit")?, qos::commands())?,
             raw: if settings.publish_raw {
                 Some(publisher(
                     &mut node,
@@ -263,6 +271,19 @@ impl BridgeNode {
         let abort_server = trigger(&mut node, "abort")?;
         let stop_server = trigger(&mut node, "stop_plan")?;
 
+        let journal =
+            Journal::open(settings.audit_journal.as_deref()).map_err(|e| BridgeError::Create {
+                what: format!(
+                    "audit journal {}",
+                    settings
+                        .audit_journal
+                        .as_deref()
+                        .unwrap_or(std::path::Path::new(""))
+                        .display()
+                ),
+                reason: e.to_string(),
+            })?;
+        let graph_events = node.status_receiver();
         let timeout = Duration::try_from_secs_f64(settings.watchdog.timeout_s)
             .unwrap_or(Duration::from_secs(5));
         let inner = Arc::new(Inner {
@@ -274,7 +295,9 @@ impl BridgeNode {
                 clock: CoordinatorClock::default(),
                 facts: BridgeFacts::default(),
                 ids: RequestIds::new(settings.max_in_flight),
+                graph: Graph::default(),
             }),
+            journal: Mutex::new(journal),
             settings,
             link,
             pubs,
@@ -286,6 +309,9 @@ impl BridgeNode {
             }
         })];
         tasks.push(tokio::spawn(telemetry_loop(inner.clone())));
+        if let Some(events) = graph_events {
+            tasks.push(tokio::spawn(graph_loop(inner.clone(), events)));
+        }
         tasks.push(tokio::spawn(link_loop(inner.clone())));
         tasks.push(tokio::spawn(coordinator_loop(inner.clone(), requests)));
         tasks.push(tokio::spawn(status_loop(inner.clone(), statuses)));
@@ -312,6 +338,71 @@ impl BridgeNode {
     pub fn name(&self) -> &str {
         &self.name
     }
+}
+
+// ---------------------------------------------------------------- audit
+
+/// Follows `ros_discovery_info`: which ROS nodes each DDS participant holds.
+async fn graph_loop(
+    inner: Arc<Inner>,
+    events: impl futures::Stream<Item = ros2_client::NodeEvent>,
+) {
+    use futures::StreamExt;
+    let mut events = std::pin::pin!(events);
+    while let Some(e) = events.next().await {
+        if let ros2_client::NodeEvent::ParticipantEntities(p) = e {
+            let gid = p.gid();
+            let bytes = gid.as_bytes();
+            let participant = guid_hex(&bytes[..bytes.len().min(12)]);
+            let nodes = p.nodes().iter().map(|n| n.fully_qualified_name()).collect();
+            inner.shared().graph.update(participant, nodes);
+        }
+    }
+}
+
+/// The audit record of a command of `client` (completed by the caller).
+fn audit_base(
+    inner: &Inner,
+    client: &Client,
+    op: String,
+    plan_id: &str,
+    received: f64,
+) -> AuditRecord {
+    let participant = participant_of(&client.guid);
+    let nodes = inner.shared().graph.nodes(&participant);
+    AuditRecord {
+        time: epoch_now(),
+        received,
+        vehicle: inner.name.clone(),
+        source: client.source,
+        client_guid: client.guid.clone(),
+        participant,
+        nodes,
+        client: client.name.clone(),
+        client_request_id: client.own_request_id,
+        imc_request_id: None,
+        op,
+        plan_id: plan_id.to_string(),
+        action: Action::Rejected,
+        reason: String::new(),
+        outcome: None,
+        info: String::new(),
+    }
+}
+
+/// Appends `r` to the journal and publishes it on `imc/audit`.
+fn audit(inner: &Inner, mut r: AuditRecord) {
+    r.time = epoch_now();
+    let line = r.to_line();
+    let written = inner
+        .journal
+        .lock()
+        .unwrap_or_else(PoisonError::into_inner)
+        .append(&line);
+    if let Err(e) = written {
+        tracing::error!("{}: audit journal: {e}", inner.name);
+    }
+    publish(&inner.pubs.audit, "imc/audit", StdString { data: line });
 }
 
 // ---------------------------------------------------------------- telemetry
@@ -533,24 +624,78 @@ pub const MAX_CLIENT_NAME: usize = 64;
 /// replies published on `imc/plan_control_reply` carry the client's own id and identity,
 /// enforces the per-vehicle limit of requests in flight, and forwards the request with
 /// acknowledgement and retries. The caller turns the result into its interface's answer.
+///
+/// Every submission is recorded in the audit trail ([`super::audit`]) when it ends.
 async fn submit(
     inner: &Inner,
     client: Client,
     request: &msg::PlanControl,
     wait: Duration,
 ) -> Submitted {
+    let mut record = audit_base(
+        inner,
+        &client,
+        audit::op_name(request.op),
+        &request.plan_id,
+        epoch_now(),
+    );
+    let (result, imc_id) = forward(inner, client, request, wait).await;
+    record.imc_request_id = imc_id;
+    match &result {
+        Submitted::Replied(o) => {
+            record.action = Action::Forwarded;
+            record.outcome = Some(if o.final_reply.r#type == imc::PlanControlType::SUCCESS {
+                Outcome::Success
+            } else {
+                Outcome::Failure
+            });
+            record.info = o.final_reply.info.to_string_lossy().into_owned();
+        }
+        Submitted::Rejected(why) => record.reason = why.clone(),
+        Submitted::TimedOut { info, .. } => {
+            record.action = Action::Forwarded;
+            record.outcome = Some(Outcome::Timeout);
+            record.info = info.clone();
+        }
+        Submitted::Link(why) if imc_id.is_some() => {
+            record.action = Action::Forwarded;
+            record.outcome = Some(Outcome::Link);
+            record.info = why.clone();
+        }
+        Submitted::Link(why) => record.reason = why.clone(),
+    }
+    audit(inner, record);
+    result
+}
+
+/// [`submit`] without the audit: the result, and the IMC id if one was allocated.
+async fn forward(
+    inner: &Inner,
+    client: Client,
+    request: &msg::PlanControl,
+    wait: Duration,
+) -> (Submitted, Option<u16>) {
     if client.name.chars().count() > MAX_CLIENT_NAME {
         inner.shared().facts.rejected_requests += 1;
-        return Submitted::Rejected(format!(
-            "rejected by imc_bridge: client: longer than {MAX_CLIENT_NAME} characters"
-        ));
+        return (
+            Submitted::Rejected(format!(
+                "rejected by imc_bridge: client: longer than {MAX_CLIENT_NAME} characters"
+            )),
+            None,
+        );
     }
     let mut imc_pc = match checked(inner, request) {
         Ok(p) => p,
-        Err(e) => return Submitted::Rejected(format!("rejected by imc_bridge: {e}")),
+        Err(e) => {
+            return (
+                Submitted::Rejected(format!("rejected by imc_bridge: {e}")),
+                None,
+            );
+        }
     };
     if !inner.link.state().borrow().connected {
-        return Submitted::Link("imc_bridge: the link to the vehicle is not connected".into());
+        let why = "imc_bridge: the link to the vehicle is not connected";
+        return (Submitted::Link(why.into()), None);
     }
     let imc_id = {
         let mut sh = inner.shared();
@@ -567,14 +712,14 @@ async fn submit(
                         "request refused: {refusal}"
                     );
                 }
-                return Submitted::Rejected(text);
+                return (Submitted::Rejected(text), None);
             }
         }
     };
     imc_pc.request_id = imc_id;
     let result = tokio::time::timeout(wait, inner.link.plan_control(imc_pc)).await;
     inner.shared().ids.finish(imc_id, Instant::now());
-    match result {
+    let submitted = match result {
         Ok(Ok(outcome)) => Submitted::Replied(outcome),
         Ok(Err(LinkError::Timeout {
             request_id,
@@ -593,7 +738,8 @@ async fn submit(
                 wait.as_secs_f64()
             ),
         },
-    }
+    };
+    (submitted, Some(imc_id))
 }
 
 fn checked(inner: &Inner, pc: &msg::PlanControl) -> Result<imc::PlanControl, RequestError> {
@@ -641,6 +787,15 @@ async fn coordinator_loop(
                     let text = format!(
                         "rejected by imc_bridge: {MAX_TOPIC_PENDING} topic requests already pending"
                     );
+                    let mut r = audit_base(
+                        &inner,
+                        &client,
+                        audit::op_name(pc.op),
+                        &pc.plan_id,
+                        epoch_now(),
+                    );
+                    r.reason = text.clone();
+                    audit(&inner, r);
                     publish_failure(&inner, &pc, &client, text);
                     continue;
                 };
@@ -660,32 +815,6 @@ async fn coordinator_loop(
                 tokio::time::sleep(delay).await;
             }
         }
-    }
-}
-
-/// Exponential back-off for a persistent DDS receive error: 100 ms doubling to 5 s, reset
-/// by the next successful take (a broken reader does not spin a core nor flood the log).
-#[derive(Debug, Default)]
-pub(crate) struct ReceiveBackoff {
-    failures: u32,
-}
-
-impl ReceiveBackoff {
-    /// Most time between two attempts.
-    pub const MAX: Duration = Duration::from_secs(5);
-
-    /// The delay before the next attempt, after one more failure.
-    pub fn next_delay(&mut self) -> Duration {
-        let d = Duration::from_millis(100)
-            .saturating_mul(1u32 << self.failures.min(6))
-            .min(Self::MAX);
-        self.failures = self.failures.saturating_add(1);
-        d
-    }
-
-    /// A take succeeded.
-    pub fn reset(&mut self) {
-        self.failures = 0;
     }
 }
 
@@ -724,15 +853,15 @@ fn publish_failure(inner: &Inner, req: &msg::PlanControl, client: &Client, info:
     publish(&inner.pubs.plan_control_reply, "plan_control_reply", reply);
 }
 
-/// false for a request replayed from the coordinator's DDS history to this
+/// `Err(why)` for a request replayed from the coordinator's DDS history to this
 /// (restarted) bridge: it is dropped without a reply (see [`super::freshness`]).
-async fn fresh(inner: &Inner, pc: &msg::PlanControl) -> bool {
+async fn fresh(inner: &Inner, pc: &msg::PlanControl) -> Result<(), String> {
     let stamp = pc.header.stamp.as_secs_f64();
     let arrived = Instant::now();
     loop {
         let verdict = inner.shared().clock.judge(stamp, arrived);
         let text = match verdict {
-            Verdict::Fresh => return true,
+            Verdict::Fresh => return Ok(()),
             Verdict::Stale { age_s } => format!(
                 "imc/plan_control_request {} dropped: {age_s:.1} s old on the coordinator's \
                  clock (a replay of its history to this restarted bridge)",
@@ -744,7 +873,7 @@ async fn fresh(inner: &Inner, pc: &msg::PlanControl) -> bool {
                 pc.request_id
             ),
             // No status to judge by (yet): wait a little for one, else forward.
-            Verdict::Unknown if arrived.elapsed() >= JUDGE_WAIT => return true,
+            Verdict::Unknown if arrived.elapsed() >= JUDGE_WAIT => return Ok(()),
             Verdict::Unknown => {
                 tokio::time::sleep(Duration::from_millis(50)).await;
                 continue;
@@ -752,12 +881,17 @@ async fn fresh(inner: &Inner, pc: &msg::PlanControl) -> bool {
         };
         tracing::warn!("{}: {text}", inner.name);
         ros2_client::rosout!(inner.logger, ros2_client::ros2::LogLevel::Warn, "{text}");
-        return false;
+        return Err(text);
     }
 }
 
 async fn coordinator_request(inner: &Inner, pc: msg::PlanControl, client: Client) {
-    if !fresh(inner, &pc).await {
+    let received = epoch_now();
+    if let Err(why) = fresh(inner, &pc).await {
+        let mut r = audit_base(inner, &client, audit::op_name(pc.op), &pc.plan_id, received);
+        r.action = Action::Dropped;
+        r.reason = why;
+        audit(inner, r);
         return;
     }
     if validate::check_plan_control(&pc, &inner.settings.limits).is_ok() {
@@ -991,7 +1125,7 @@ async fn trigger_service(inner: Arc<Inner>, server: TriggerServer, kind: Trigger
                 let guid = gid_hex(id.writer_gid);
                 tokio::spawn(async move {
                     let resp = match kind {
-                        Trigger::Abort => abort_call(&inner),
+                        Trigger::Abort => abort_call(&inner, guid),
                         Trigger::StopPlan => stop_call(&inner, guid).await,
                     };
                     if let Err(e) = server.async_send_response(id, resp).await {
@@ -1008,7 +1142,27 @@ async fn trigger_service(inner: Arc<Inner>, server: TriggerServer, kind: Trigger
     }
 }
 
-fn abort_call(inner: &Inner) -> TriggerResponse {
+fn abort_call(inner: &Inner, guid: String) -> TriggerResponse {
+    let client = Client {
+        source: Source::Abort,
+        guid,
+        name: String::new(),
+        own_request_id: None,
+    };
+    let mut r = audit_base(inner, &client, "ABORT".into(), "", epoch_now());
+    let resp = send_abort(inner);
+    if resp.success {
+        r.action = Action::Forwarded;
+        r.outcome = Some(Outcome::Success);
+        r.info = resp.message.clone();
+    } else {
+        r.reason = resp.message.clone();
+    }
+    audit(inner, r);
+    resp
+}
+
+fn send_abort(inner: &Inner) -> TriggerResponse {
     // IMC Abort has no reply: success means it was handed to a connected link
     // (VehicleState then shows ERROR, PlanControlState BLOCKED).
     let (connected, known) = {
@@ -1055,25 +1209,5 @@ async fn stop_call(inner: &Inner, guid: String) -> TriggerResponse {
     TriggerResponse {
         success: r.success,
         message: r.info,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn receive_errors_back_off_to_a_bound_and_reset() {
-        let mut b = ReceiveBackoff::default();
-        let delays: Vec<Duration> = (0..10).map(|_| b.next_delay()).collect();
-        assert_eq!(delays[0], Duration::from_millis(100));
-        assert_eq!(delays[1], Duration::from_millis(200));
-        assert!(delays.windows(2).all(|w| w[0] <= w[1]));
-        assert_eq!(
-            *delays.last().unwrap_or(&Duration::ZERO),
-            ReceiveBackoff::MAX
-        );
-        b.reset();
-        assert_eq!(b.next_delay(), Duration::from_millis(100));
     }
 }

@@ -47,6 +47,8 @@ pub enum Source {
     Service,
     /// `/<v>/stop_plan` service.
     StopPlan,
+    /// `/<v>/abort` service (IMC Abort, not a PlanControl: audited only).
+    Abort,
     /// The bridge's own watchdog (parking the vehicle).
     Watchdog,
     /// A ROS action server (none yet; it must submit through the same entry point).

@@ -5,11 +5,12 @@
 //! The watchdog is **armed** while both hold:
 //! 1. a request arrived on this vehicle's `imc/plan_control_request` topic (the
 //!    coordinator's channel) since the watchdog last fired or disarmed, and
-//! 2. the latest `/formation/status` says `PHASE_RUNNING` and lists this vehicle
-//!    among its members.
+//! 2. the latest accepted `/formation/status` says `PHASE_RUNNING`, lists this
+//!    vehicle among its members, and came from a DDS participant that sent such
+//!    a request (the coordinator of the mission).
 //!
 //! A status that says the mission is over (idle, loaded, done, aborted) or that
-//! does not list this vehicle disarms it and forgets the request. A preparing or
+//! does not list this vehicle disarms it and forgets the requests. A preparing or
 //! prepared status only pauses it: the coordinator sends its START requests while
 //! the last prepared status may still be in flight (status and requests travel on
 //! different topics, unordered), so forgetting the request there would leave a
@@ -22,17 +23,26 @@
 //! Service calls (`plan_control`, `stop_plan`, `abort`) are an operator's, not the
 //! coordinator's, and do not arm the watchdog.
 //!
-//! **Whose status counts.** The request that arms the watchdog names its sender's
-//! DDS participant (the GUID prefix of its writer); while armed, only statuses from
-//! that participant count (they keep it alive, pause or disarm it). A status from
-//! any other participant is ignored: a second (stale or spoofed) coordinator's
-//! status that omits this vehicle cannot disarm the watchdog of a running
-//! mission. A later request from another participant takes over (a coordinator
-//! restarted in a new process).
+//! # Whose status counts
+//!
+//! Participants are told apart by the GUID prefix of the DDS writer (the bridge
+//! passes it in). While armed, only statuses of the participant whose running
+//! status armed it count (they keep it quiet, pause or disarm it); while a
+//! request is pending, only statuses of participants that sent one count. Any
+//! other status is ignored (`on_status` returns false): a second, stale or
+//! spoofed coordinator's status that omits this vehicle cannot disarm the
+//! watchdog of a running mission, nor keep it quiet. Likewise a request of
+//! another client (an operator's GET on the topic) does not reset the silence
+//! of the coordinator. A participant that both sends a request and a status is
+//! indistinguishable from a coordinator without DDS Security (`docs/security.md`).
 
+use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 
 use crate::ros::msg::FormationStatus;
+
+/// Most distinct requesting participants remembered until the next disarm.
+const MAX_REQUESTERS: usize = 16;
 
 /// The watchdog fired: the coordinator went silent during its mission.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,11 +56,12 @@ pub struct Trip {
 pub struct Watchdog {
     vehicle: String,
     timeout: Duration,
-    request_seen: bool,
+    /// Participants that sent a request since the last disarm.
+    requesters: BTreeSet<String>,
     running: bool,
     last_status: Option<Instant>,
-    /// Participant of the request that armed it.
-    owner: Option<String>,
+    /// Participant of the latest accepted status.
+    status_from: Option<String>,
 }
 
 impl Watchdog {
@@ -59,28 +70,41 @@ impl Watchdog {
         Watchdog {
             vehicle: vehicle.into(),
             timeout,
-            request_seen: false,
+            requesters: BTreeSet::new(),
             running: false,
             last_status: None,
-            owner: None,
+            status_from: None,
         }
     }
 
     /// A request arrived on `imc/plan_control_request` from DDS participant `from`.
     pub fn on_coordinator_request(&mut self, now: Instant, from: &str) {
-        self.request_seen = true;
-        self.owner = Some(from.to_string());
-        // The request itself proves the coordinator alive: the silence counts from here.
-        self.last_status = Some(now);
+        if self.requesters.len() < MAX_REQUESTERS {
+            self.requesters.insert(from.to_string());
+        }
+        // The coordinator's request proves it alive: the silence counts from here. Another
+        // client's request proves nothing about the coordinator.
+        if self.status_from.as_deref().is_none_or(|s| s == from) {
+            self.last_status = Some(now);
+        }
+    }
+
+    fn forget(&mut self) {
+        self.requesters.clear();
+        self.running = false;
     }
 
     /// A `/formation/status` arrived from DDS participant `from`. Returns false if it was
-    /// ignored (not the participant that armed the watchdog, see the module docs).
+    /// ignored (see [whose status counts](self#whose-status-counts)).
     pub fn on_status(&mut self, status: &FormationStatus, now: Instant, from: &str) -> bool {
-        if self.request_seen && self.owner.as_deref().is_some_and(|o| o != from) {
+        if self.armed() && self.status_from.as_deref() != Some(from) {
+            return false;
+        }
+        if !self.requesters.is_empty() && !self.requesters.contains(from) {
             return false;
         }
         self.last_status = Some(now);
+        self.status_from = Some(from.to_string());
         let member = status.members.iter().any(|m| m.name == self.vehicle);
         let in_mission = matches!(
             status.phase,
@@ -90,15 +114,18 @@ impl Watchdog {
         );
         self.running = member && status.phase == FormationStatus::PHASE_RUNNING;
         if !(member && in_mission) {
-            self.request_seen = false;
-            self.owner = None;
+            self.forget();
         }
         true
     }
 
     /// Armed (see the module rule).
     pub fn armed(&self) -> bool {
-        self.request_seen && self.running
+        self.running
+            && self
+                .status_from
+                .as_ref()
+                .is_some_and(|s| self.requesters.contains(s))
     }
 
     /// When [`poll`](Self::poll) may next fire, if armed.
@@ -118,8 +145,7 @@ impl Watchdog {
         }
         let silent = now.saturating_duration_since(last);
         if silent > self.timeout {
-            self.request_seen = false;
-            self.running = false;
+            self.forget();
             return Some(Trip {
                 silent_for_s: silent.as_secs_f64(),
             });
@@ -292,5 +318,26 @@ mod tests {
             other
         ));
         assert!(w.armed());
+    }
+
+    #[test]
+    fn another_clients_request_neither_takes_over_nor_keeps_it_quiet() {
+        let t0 = Instant::now();
+        let mut w = Watchdog::new("lauv_1", T);
+        w.on_coordinator_request(t0, C);
+        w.on_status(&status(FormationStatus::PHASE_RUNNING, &["lauv_1"]), t0, C);
+        // An operator's GET on the topic every second, while the coordinator is silent.
+        let op = "eeeeeeeeeeeeeeeeeeeeeeee";
+        for s in 1..5 {
+            w.on_coordinator_request(t0 + Duration::from_secs(s), op);
+        }
+        assert!(w.armed());
+        // The operator sends no status; the coordinator's silence trips the watchdog.
+        assert!(w.poll(t0 + Duration::from_millis(5100)).is_some());
+        // A status of a participant that sent no request while one is pending: ignored.
+        let mut w = Watchdog::new("lauv_1", T);
+        w.on_coordinator_request(t0, C);
+        assert!(!w.on_status(&status(FormationStatus::PHASE_RUNNING, &["lauv_1"]), t0, op));
+        assert!(!w.armed());
     }
 }

@@ -109,6 +109,10 @@ struct Loaded {
     start_time: Option<f64>,
 }
 
+/// Largest mission YAML accepted, bytes (a real mission is a few kB; this bounds the
+/// parser's work and memory for a file or a `load_mission` call).
+pub const MAX_MISSION_BYTES: usize = 1 << 20;
+
 /// The coordinator core. See the module documentation.
 #[derive(Debug, Default)]
 pub struct Core {
@@ -137,6 +141,12 @@ impl Core {
     /// On success the previous mission (if any) is replaced - only when it is not
     /// running - and a LOAD is queued for every member. On failure nothing changes.
     pub fn load_mission(&mut self, yaml: &str, now: f64) -> Result<String, Vec<String>> {
+        if yaml.len() > MAX_MISSION_BYTES {
+            return Err(vec![format!(
+                "mission file: {} bytes, more than the limit of {MAX_MISSION_BYTES}",
+                yaml.len()
+            )]);
+        }
         if let Some(l) = &self.loaded
             && matches!(
                 l.controller.phase(),

@@ -23,6 +23,7 @@
 pub mod autostart;
 pub mod convert;
 pub mod core;
+pub mod inbox;
 pub mod journal;
 pub mod node;
 pub mod scenario;

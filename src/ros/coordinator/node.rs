@@ -17,6 +17,7 @@
 
 use std::collections::{HashMap, HashSet};
 use std::future::Future;
+use std::sync::Arc;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use futures::{StreamExt, pin_mut};
@@ -31,6 +32,7 @@ use tracing::{info, warn};
 
 use crate::formation::controller::Phase;
 use crate::ros::RosType;
+use crate::ros::backoff::ReceiveBackoff;
 use crate::ros::msg::{
     EstimatedState, FormationEvent, FormationStatus, LinkState, LoadMissionRequest,
     LoadMissionResponse, PlanControl, PlanControlState, TeamMemberRequest, TeamMemberResponse,
@@ -41,6 +43,7 @@ use crate::ros::std_types::{Path, TriggerRequest, TriggerResponse};
 
 use super::autostart::{AutoAction, Autostart, AutostartOptions};
 use super::core::{Core, CoreOptions};
+use super::inbox::Inbox;
 use super::journal::{Outcome, Summary};
 use super::timing::LoopTiming;
 
@@ -116,12 +119,22 @@ pub struct RunResult {
     pub summary: Option<Summary>,
 }
 
+/// Most messages queued from the subscriptions (see [`Inbox`]).
+pub const INBOX_CAPACITY: usize = 4096;
+
 enum Inbound {
     Estimated(String, EstimatedState),
     Vehicle(String, VehicleState),
     PlanState(String, PlanControlState),
     Reply(String, PlanControl),
     Link(String, LinkState),
+}
+
+impl Inbound {
+    /// Telemetry may be dropped under a flood (the next sample supersedes it); replies not.
+    fn is_telemetry(&self) -> bool {
+        !matches!(self, Inbound::Reply(..))
+    }
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -174,7 +187,7 @@ fn subscribe<M: DeserializeOwned + RosType + Send + Sync + 'static>(
     base_ns: &str,
     base: &str,
     qos: ros2_client::QosProfile,
-    tx: mpsc::UnboundedSender<Inbound>,
+    tx: std::sync::Weak<Inbox<Inbound>>,
     wrap: fn(String, M) -> Inbound,
 ) -> Result<(), CoordinatorError> {
     let ns = if base_ns.is_empty() {
@@ -194,27 +207,58 @@ fn subscribe<M: DeserializeOwned + RosType + Send + Sync + 'static>(
     tokio::spawn(async move {
         let stream = sub.async_stream();
         pin_mut!(stream);
+        let mut errors = ReceiveBackoff::default();
         while let Some(r) = stream.next().await {
             match r {
                 Ok((m, _info)) => {
-                    if tx.send(wrap(vehicle.clone(), m)).is_err() {
+                    errors.reset();
+                    let Some(inbox) = tx.upgrade() else {
                         return; // the node has stopped
+                    };
+                    if !inbox.push(wrap(vehicle.clone(), m)) && inbox.dropped().is_power_of_two() {
+                        warn!(
+                            "inbound flood: {} old telemetry samples dropped so far",
+                            inbox.dropped()
+                        );
                     }
                 }
-                // A sample that does not decode is dropped; the stream goes on.
-                Err(e) => warn!("{vehicle}: bad sample on {base}: {e:?}"),
+                // A sample that does not decode is dropped; the stream goes on, backing
+                // off while the errors persist.
+                Err(e) => {
+                    warn!("{vehicle}: bad sample on {base}: {e:?}");
+                    tokio::time::sleep(errors.next_delay()).await;
+                }
             }
         }
     });
     Ok(())
 }
 
+/// Most operator operations (service calls) queued for the loop; more are refused.
+pub const OPS_CAPACITY: usize = 16;
+const BUSY: &str = "formation_coordinator: too many operations pending, try again";
+
+fn busy_trigger() -> TriggerResponse {
+    TriggerResponse {
+        success: false,
+        message: BUSY.into(),
+    }
+}
+
+fn busy_member() -> TeamMemberResponse {
+    TeamMemberResponse {
+        success: false,
+        message: BUSY.into(),
+    }
+}
+
 fn serve<Req, Resp, F>(
     node: &mut Node,
     name: &str,
     type_name: ServiceTypeName,
-    ops: mpsc::UnboundedSender<Op>,
+    ops: mpsc::Sender<Op>,
     make: F,
+    busy: fn() -> Resp,
 ) -> Result<(), CoordinatorError>
 where
     Req: ros2_client::Message + Clone + Send + Sync + 'static,
@@ -232,19 +276,32 @@ where
         .map_err(|e| create_err(format!("service {NAMESPACE}/{name}"), e))?;
     let name = name.to_owned();
     tokio::spawn(async move {
+        let mut errors = ReceiveBackoff::default();
         loop {
             let (id, req) = match server.async_receive_request().await {
-                Ok(x) => x,
+                Ok(x) => {
+                    errors.reset();
+                    x
+                }
                 Err(e) => {
                     warn!("service {name}: bad request: {e:?}");
+                    tokio::time::sleep(errors.next_delay()).await;
                     continue;
                 }
             };
             let (tx, rx) = oneshot::channel();
-            if ops.send(make(req, tx)).is_err() {
-                return;
-            }
-            let Ok(resp) = rx.await else { return };
+            let resp = match ops.try_send(make(req, tx)) {
+                Ok(()) => match rx.await {
+                    Ok(resp) => resp,
+                    Err(_) => return,
+                },
+                // Bounded: an operation beyond the queue is refused, not queued.
+                Err(mpsc::error::TrySendError::Full(_)) => {
+                    warn!("service {name}: refused, {OPS_CAPACITY} operations already pending");
+                    busy()
+                }
+                Err(mpsc::error::TrySendError::Closed(_)) => return,
+            };
             if let Err(e) = server.async_send_response(id, resp).await {
                 warn!("service {name}: cannot send the response: {e:?}");
             }
@@ -261,9 +318,8 @@ pub struct Coordinator {
     status: Publisher<FormationStatus>,
     events: Publisher<FormationEvent>,
     members: HashMap<String, MemberIo>,
-    inbound_tx: mpsc::UnboundedSender<Inbound>,
-    inbound: mpsc::UnboundedReceiver<Inbound>,
-    ops: mpsc::UnboundedReceiver<Op>,
+    inbound: Arc<Inbox<Inbound>>,
+    ops: mpsc::Receiver<Op>,
     auto: Option<Autostart>,
     seen: std::cell::RefCell<HashMap<String, tokio::time::Instant>>,
     timing: LoopTiming,
@@ -294,7 +350,7 @@ impl Coordinator {
         tokio::spawn(spinner.spin());
         let status = publisher(&mut node, NAMESPACE, "status", qos::telemetry())?;
         let events = publisher(&mut node, NAMESPACE, "events", qos::commands())?;
-        let (ops_tx, ops) = mpsc::unbounded_channel();
+        let (ops_tx, ops) = mpsc::channel(OPS_CAPACITY);
         let trigger = |t: Trigger| move |_: TriggerRequest, tx| Op::Trigger(t, tx);
         let std_trigger = || ServiceTypeName::new("std_srvs", "Trigger");
         serve(
@@ -303,6 +359,10 @@ impl Coordinator {
             ServiceTypeName::new(crate::ros::msg::PACKAGE, "LoadMission"),
             ops_tx.clone(),
             |r: LoadMissionRequest, tx| Op::Load(r.mission_yaml, tx),
+            || LoadMissionResponse {
+                success: false,
+                errors: vec![BUSY.into()],
+            },
         )?;
         serve(
             &mut node,
@@ -310,6 +370,7 @@ impl Coordinator {
             std_trigger(),
             ops_tx.clone(),
             trigger(Trigger::Prepare),
+            busy_trigger,
         )?;
         serve(
             &mut node,
@@ -317,6 +378,7 @@ impl Coordinator {
             std_trigger(),
             ops_tx.clone(),
             trigger(Trigger::Start),
+            busy_trigger,
         )?;
         serve(
             &mut node,
@@ -324,6 +386,7 @@ impl Coordinator {
             std_trigger(),
             ops_tx.clone(),
             trigger(Trigger::Abort),
+            busy_trigger,
         )?;
         serve(
             &mut node,
@@ -331,6 +394,7 @@ impl Coordinator {
             std_trigger(),
             ops_tx.clone(),
             trigger(Trigger::Replan),
+            busy_trigger,
         )?;
         let member_type = || ServiceTypeName::new(crate::ros::msg::PACKAGE, "TeamMember");
         serve(
@@ -339,6 +403,7 @@ impl Coordinator {
             member_type(),
             ops_tx.clone(),
             |r: TeamMemberRequest, tx| Op::Member(false, r.vehicle, tx),
+            busy_member,
         )?;
         serve(
             &mut node,
@@ -346,8 +411,9 @@ impl Coordinator {
             member_type(),
             ops_tx,
             |r: TeamMemberRequest, tx| Op::Member(true, r.vehicle, tx),
+            busy_member,
         )?;
-        let (inbound_tx, inbound) = mpsc::unbounded_channel();
+        let inbound = Arc::new(Inbox::new(INBOX_CAPACITY, Inbound::is_telemetry));
         let timing = LoopTiming::new(1.0 / opts.rate_hz);
         let mut c = Coordinator {
             node,
@@ -356,7 +422,6 @@ impl Coordinator {
             status,
             events,
             members: HashMap::new(),
-            inbound_tx,
             inbound,
             ops,
             auto: None,
@@ -416,7 +481,7 @@ impl Coordinator {
                 continue;
             }
             let node = &mut self.node;
-            let tx = &self.inbound_tx;
+            let tx = &Arc::downgrade(&self.inbound);
             subscribe::<EstimatedState>(
                 node,
                 &v,
