@@ -7,7 +7,7 @@
 //!   `fix`, `odom`, `/diagnostics`, `/formation/status`); matches rclpy's
 //!   default subscription so plain scripts receive it.
 //! * [`commands`]: Reliable + Volatile, KeepLast 50 - requests and replies
-//!   (`imc/plan_control`, `imc/plan_control_reply`, events) must not be lost to
+//!   (`imc/plan_control_request`, `imc/plan_control_reply`, events) must not be lost to
 //!   a burst.
 //! * [`service`]: Reliable + Volatile, depth 10, as rclpy's services.
 

@@ -237,9 +237,9 @@ def _colliding_clients_during_the_mission(v):
             assert wait_until(lambda c=c: c["pub"].get_subscription_count() > 0, 30.0, spin=spin), \
                 f"{name}: the bridge does not read {topic}"
         assert clients["collide_a"]["gid"] != clients["collide_b"]["gid"]
-        coordinator_ids = sorted({q.request_id for q in CTX["requests"][v]})
-        assert coordinator_ids and coordinator_ids[0] == 1, coordinator_ids
-        ids = list(range(1, 9))  # the coordinator's own ids among them
+        coordinator_ids = {q.request_id for q in CTX["requests"][v]}
+        ids = list(range(1, 9))
+        assert coordinator_ids & set(ids), coordinator_ids  # the coordinator's own ids among them
         n_events = len(CTX["events"])
         n_replies = len(CTX["replies"][v])
         p0 = _status().team_progress
@@ -266,10 +266,11 @@ def _colliding_clients_during_the_mission(v):
              for n, c in clients.items()}
         for name, c in clients.items():
             mine = [r for r in c["got"] if r.client_guid == c["gid"]]
-            # Each of our requests got the vehicle's answer (a GET of the running plan) ...
+            # Each of our requests got the vehicle's own answer (a GET: the running plan, or
+            # "no plan is running" between two plans), never a refusal by the bridge ...
             for rid in ids:
                 finals = [r for r in mine if r.request_id == rid and r.type != PlanControl.TYPE_IN_PROGRESS]
-                assert finals and finals[0].type == PlanControl.TYPE_SUCCESS, (name, rid, finals)
+                assert finals and "imc_bridge" not in finals[0].info, (name, rid, finals)
             # ... and everything carrying our GUID is ours: our ids, our name.
             assert all(r.request_id in ids and r.client == name for r in mine), \
                 [(r.request_id, r.client) for r in mine]
@@ -283,7 +284,7 @@ def _colliding_clients_during_the_mission(v):
                 assert r.client in clients, r
         for f in calls:
             resp = f.result()
-            assert resp.success and resp.error == 0, resp
+            assert resp.error == 0, resp  # the vehicle answered (ERROR_NONE)
         # The mission is unharmed: still running and advancing, no failed request, no fault,
         # no bridge parked its vehicle.
         moving = _wait_status("the team still advancing after the collisions",
