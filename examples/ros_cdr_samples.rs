@@ -119,6 +119,8 @@ fn plan_control() -> PlanControl {
         maneuver: vec![Maneuver::goto(goto())],
         arg_name: "PlanStatistics".into(),
         info: "wp1: executing maneuver".into(),
+        client: "formation_coordinator".into(),
+        client_guid: "0110a1b2c3d4e5f60718293a00000103".into(),
     }
 }
 
@@ -556,6 +558,9 @@ fn samples() -> anyhow::Result<Vec<String>> {
                         mesh_use_embedded_materials: true,
                     },
                 ],
+            "std_msgs/msg/String",
+            &StdString {
+                data: r#"{"time":1765500000.5,"vehicle":"lauv_1","action":"forwarded"}"#.into(),
             },
         )?,
         line("std_srvs/srv/Trigger_Request", &TriggerRequest::default())?,
@@ -604,6 +609,7 @@ fn decode_any(ros_type: &str, bytes: &[u8]) -> anyhow::Result<String> {
         "diagnostic_msgs/msg/DiagnosticArray" => decode::<DiagnosticArray>(bytes),
         "tf2_msgs/msg/TFMessage" => decode::<TFMessage>(bytes),
         "visualization_msgs/msg/MarkerArray" => decode::<MarkerArray>(bytes),
+        "std_msgs/msg/String" => decode::<StdString>(bytes),
         "std_srvs/srv/Trigger_Request" => decode::<TriggerRequest>(bytes),
         "std_srvs/srv/Trigger_Response" => decode::<TriggerResponse>(bytes),
         other => bail!("unknown type {other}"),

@@ -62,6 +62,7 @@ fn field(
         script,
         knobs: Knobs::default(),
         max_time: 600.0,
+        setup: None,
     }
 }
 

@@ -241,6 +241,12 @@ pub struct BridgeDefaults {
     pub link: LinkTuning,
     /// Geofence and envelope (operating area, first-waypoint distance).
     pub fence: FenceConfig,
+    /// Most PlanControl requests in flight per vehicle, from all clients together; beyond
+    /// it a request gets a FAILURE reply at once.
+    pub max_in_flight: usize,
+    /// JSON Lines audit journal of every command the bridge receives (appended; `None`:
+    /// the audit goes to `/<v>/imc/audit` only).
+    pub audit_journal: Option<std::path::PathBuf>,
 }
 
 impl Default for BridgeDefaults {
@@ -256,6 +262,8 @@ impl Default for BridgeDefaults {
             watchdog: WatchdogConfig::default(),
             link: LinkTuning::default(),
             fence: FenceConfig::default(),
+            max_in_flight: super::requests::DEFAULT_MAX_IN_FLIGHT,
+            audit_journal: None,
         }
     }
 }
@@ -312,6 +320,10 @@ pub struct NodeSettings {
     pub frames: FrameNames,
     /// Geofence and envelope.
     pub fence: Fence,
+    /// Most PlanControl requests in flight.
+    pub max_in_flight: usize,
+    /// Audit journal file (JSON Lines, appended), if any.
+    pub audit_journal: Option<std::path::PathBuf>,
 }
 
 /// Checks a ROS-safe vehicle name (also a valid namespace and frame prefix).
@@ -438,6 +450,9 @@ impl BridgeDefaults {
         if !(self.request_timeout_s.is_finite() && self.request_timeout_s > 0.0) {
             return Err(invalid("bridge.request_timeout_s", "must be > 0"));
         }
+        if !(1..=1024).contains(&self.max_in_flight) {
+            return Err(invalid("bridge.max_in_flight", "must be in [1, 1024]"));
+        }
         let w = &self.watchdog;
         if !(w.timeout_s.is_finite() && w.timeout_s > 0.0) {
             return Err(invalid("bridge.watchdog.timeout_s", "must be > 0"));
@@ -529,6 +544,8 @@ impl BridgeDefaults {
             },
             publish_tf: self.tf.enabled,
             frames: FrameNames::new(&self.tf.frame_prefix),
+            max_in_flight: self.max_in_flight,
+            audit_journal: self.audit_journal.clone(),
         })
     }
 }

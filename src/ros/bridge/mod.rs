@@ -3,6 +3,7 @@
 //! with acknowledgement. See `docs/ros-interface.md` for the topics, services,
 //! frames and QoS.
 //!
+//! * [`audit`]: the audit trail (JSON Lines journal and `/<v>/imc/audit`).
 //! * [`config`]: YAML configuration and CLI-resolved node settings.
 //! * [`validate`]: pure request validation.
 //! * [`fence`]: the geofence and envelope (operating area, first-waypoint
@@ -10,15 +11,19 @@
 //! * [`watchdog`]: the coordinator watchdog state machine.
 //! * [`freshness`]: stale coordinator requests (replayed by DDS to a restarted
 //!   bridge) judged on the coordinator's clock.
+//! * [`requests`]: request identity - the vehicle's IMC request-id space, replies routed
+//!   to the client that sent the request, the in-flight limit.
 //! * [`status`]: LinkState / diagnostics messages from the link state.
 //! * [`translate`]: pure IMC packet -> published messages (also used offline).
 //! * [`node`]: the async node (publishers, services, loops).
 
+pub mod audit;
 pub mod config;
 pub mod fence;
 pub mod freshness;
 pub mod node;
 pub mod params;
+pub mod requests;
 pub mod status;
 pub mod translate;
 pub mod validate;

@@ -20,16 +20,20 @@ use crate::ros::msg;
 use crate::ros::param_services::{self, ApplyHook};
 use crate::ros::qos;
 use crate::ros::std_types::{
-    DiagnosticArray, Header, NavSatFix, NavSatStatus, Odometry, Time, TriggerRequest,
+    DiagnosticArray, Header, NavSatFix, NavSatStatus, Odometry, StdString, Time, TriggerRequest,
     TriggerResponse,
 };
 use crate::ros::tf;
 use crate::ros::viz_types::TFMessage;
 
+use crate::ros::backoff::ReceiveBackoff;
+
+use super::audit::{self, Action, AuditRecord, Graph, Journal, Outcome};
 use super::config::{NodeSettings, ParkAction};
 use super::fence::{self, BreachMonitor};
 use super::freshness::{CoordinatorClock, JUDGE_WAIT, Verdict};
 use super::params::{self, Live};
+use super::requests::{Client, Refusal, RequestIds, Source, guid_hex};
 use super::status::{self, BridgeFacts};
 use super::translate::{Output, Translator};
 use super::validate;
@@ -115,6 +119,7 @@ struct Pubs {
     diagnostics: Publisher<DiagnosticArray>,
     events: Publisher<msg::FormationEvent>,
     raw: Option<Publisher<msg::ImcRaw>>,
+    audit: Publisher<StdString>,
     tf: Option<TfPubs>,
 }
 
@@ -141,6 +146,10 @@ struct Shared {
     static_sent: bool,
     /// The settings `set_parameters` may change while the node runs.
     live: Live,
+    /// The vehicle's IMC request-id space (see [`super::requests`]).
+    ids: RequestIds,
+    /// ROS node names per DDS participant (for the audit trail).
+    graph: Graph,
 }
 
 struct Inner {
@@ -151,6 +160,7 @@ struct Inner {
     link: LinkHandle,
     pubs: Pubs,
     shared: Mutex<Shared>,
+    journal: Mutex<Journal>,
 }
 
 impl Inner {
@@ -224,6 +234,7 @@ impl BridgeNode {
             link: publisher(&mut node, &name("", "link")?, qos::latched())?,
             diagnostics: publisher(&mut node, &name("/", "diagnostics")?, qos::telemetry())?,
             events: publisher(&mut node, &name("/formation", "events")?, qos::commands())?,
+            audit: publisher(&mut node, &name("imc", "audit")?, qos::commands())?,
             raw: if settings.publish_raw {
                 Some(publisher(
                     &mut node,
@@ -250,15 +261,15 @@ impl BridgeNode {
         };
 
         let request_topic = create(
-            "topic imc/plan_control",
+            "topic imc/plan_control_request",
             node.create_topic(
-                &name("imc", "plan_control")?,
+                &name("imc", "plan_control_request")?,
                 msg::PlanControl::type_name(),
                 &qos::commands(),
             ),
         )?;
         let requests = create(
-            "subscription imc/plan_control",
+            "subscription imc/plan_control_request",
             node.create_subscription::<msg::PlanControl>(&request_topic, Some(qos::commands())),
         )?;
         let status_name =
@@ -305,6 +316,19 @@ impl BridgeNode {
         let abort_server = trigger(&mut node, "abort")?;
         let stop_server = trigger(&mut node, "stop_plan")?;
 
+        let journal =
+            Journal::open(settings.audit_journal.as_deref()).map_err(|e| BridgeError::Create {
+                what: format!(
+                    "audit journal {}",
+                    settings
+                        .audit_journal
+                        .as_deref()
+                        .unwrap_or(std::path::Path::new(""))
+                        .display()
+                ),
+                reason: e.to_string(),
+            })?;
+        let graph_events = node.status_receiver();
         let timeout = Duration::try_from_secs_f64(settings.watchdog.timeout_s)
             .unwrap_or(Duration::from_secs(5));
         let table = Arc::new(Mutex::new(params::table(&settings)));
@@ -325,7 +349,10 @@ impl BridgeNode {
                 facts: BridgeFacts::default(),
                 static_sent: false,
                 live: Live::from_settings(&settings),
+                ids: RequestIds::new(settings.max_in_flight),
+                graph: Graph::default(),
             }),
+            journal: Mutex::new(journal),
             settings,
             link,
             pubs,
@@ -346,6 +373,9 @@ impl BridgeNode {
             }
         })?);
         tasks.push(tokio::spawn(telemetry_loop(inner.clone())));
+        if let Some(events) = graph_events {
+            tasks.push(tokio::spawn(graph_loop(inner.clone(), events)));
+        }
         tasks.push(tokio::spawn(link_loop(inner.clone())));
         tasks.push(tokio::spawn(coordinator_loop(inner.clone(), requests)));
         tasks.push(tokio::spawn(status_loop(inner.clone(), statuses)));
@@ -372,6 +402,71 @@ impl BridgeNode {
     pub fn name(&self) -> &str {
         &self.name
     }
+}
+
+// ---------------------------------------------------------------- audit
+
+/// Follows `ros_discovery_info`: which ROS nodes each DDS participant holds.
+async fn graph_loop(
+    inner: Arc<Inner>,
+    events: impl futures::Stream<Item = ros2_client::NodeEvent>,
+) {
+    use futures::StreamExt;
+    let mut events = std::pin::pin!(events);
+    while let Some(e) = events.next().await {
+        if let ros2_client::NodeEvent::ParticipantEntities(p) = e {
+            let gid = p.gid();
+            let bytes = gid.as_bytes();
+            let participant = guid_hex(&bytes[..bytes.len().min(12)]);
+            let nodes = p.nodes().iter().map(|n| n.fully_qualified_name()).collect();
+            inner.shared().graph.update(participant, nodes);
+        }
+    }
+}
+
+/// The audit record of a command of `client` (completed by the caller).
+fn audit_base(
+    inner: &Inner,
+    client: &Client,
+    op: String,
+    plan_id: &str,
+    received: f64,
+) -> AuditRecord {
+    let participant = participant_of(&client.guid);
+    let nodes = inner.shared().graph.nodes(&participant);
+    AuditRecord {
+        time: epoch_now(),
+        received,
+        vehicle: inner.name.clone(),
+        source: client.source,
+        client_guid: client.guid.clone(),
+        participant,
+        nodes,
+        client: client.name.clone(),
+        client_request_id: client.own_request_id,
+        imc_request_id: None,
+        op,
+        plan_id: plan_id.to_string(),
+        action: Action::Rejected,
+        reason: String::new(),
+        outcome: None,
+        info: String::new(),
+    }
+}
+
+/// Appends `r` to the journal and publishes it on `imc/audit`.
+fn audit(inner: &Inner, mut r: AuditRecord) {
+    r.time = epoch_now();
+    let line = r.to_line();
+    let written = inner
+        .journal
+        .lock()
+        .unwrap_or_else(PoisonError::into_inner)
+        .append(&line);
+    if let Err(e) = written {
+        tracing::error!("{}: audit journal: {e}", inner.name);
+    }
+    publish(&inner.pubs.audit, "imc/audit", StdString { data: line });
 }
 
 // ---------------------------------------------------------------- telemetry
@@ -415,7 +510,7 @@ async fn telemetry_loop(inner: Arc<Inner>) {
     }
 }
 
-fn on_packet(inner: &Inner, pkt: &imc::Packet) {
+fn on_packet(inner: &Arc<Inner>, pkt: &imc::Packet) {
     // Through DUNE's TCP server other systems' packets arrive too: once the
     // vehicle is known, only its own packets are the vehicle's state.
     let vehicle = inner.link.state().borrow().vehicle_imc_id;
@@ -444,7 +539,12 @@ fn on_packet(inner: &Inner, pkt: &imc::Packet) {
                 );
                 publish(&p.plan_control_state, "plan_control_state", m);
             }
-            Output::PlanControlReply(m) => publish(&p.plan_control_reply, "plan_control_reply", m),
+            Output::PlanControlReply(mut m) => {
+                // Rewritten for the client whose request it answers (request identity).
+                let to_us = addressed_to_bridge(inner, &pkt.header, vehicle);
+                inner.shared().ids.route(&mut m, to_us);
+                publish(&p.plan_control_reply, "plan_control_reply", m)
+            }
             Output::Raw(m) => {
                 if let Some(raw) = &p.raw {
                     publish(raw, "imc/raw", m);
@@ -510,6 +610,13 @@ fn publish_static_once(inner: &Inner, t: &TfPubs, stamp: Time) {
     );
 }
 
+/// The packet is addressed to the bridge, or to anyone from the vehicle itself (the
+/// link's rule for replies).
+fn addressed_to_bridge(inner: &Inner, h: &imc::Header, vehicle: Option<u16>) -> bool {
+    h.dst == inner.link.own_imc_id()
+        || ((h.dst == imc::addr::NULL || h.dst == imc::addr::BROADCAST) && vehicle == Some(h.src))
+}
+
 // ---------------------------------------------------------- link + diagnostics
 
 async fn link_loop(inner: Arc<Inner>) {
@@ -567,7 +674,7 @@ fn publish_link(inner: &Inner, s: &link::LinkState) {
 
 /// The vehicle's new position against its operating area: park it once per
 /// excursion outside while it executes a plan (not the bridge's park plan).
-fn fence_check(inner: &Inner) {
+fn fence_check(inner: &Arc<Inner>) {
     let breach = {
         let mut sh = inner.shared();
         let Some(p) = sh.translator.position() else {
@@ -589,7 +696,7 @@ fn fence_check(inner: &Inner) {
 }
 
 /// The watchdog fired: park the vehicle and say so.
-fn park_watchdog(inner: &Inner, silent_for_s: f64) {
+fn park_watchdog(inner: &Arc<Inner>, silent_for_s: f64) {
     let text = format!(
         "coordinator status {} silent for {silent_for_s:.1} s during its mission",
         inner.settings.watchdog.status_topic
@@ -598,36 +705,36 @@ fn park_watchdog(inner: &Inner, silent_for_s: f64) {
 }
 
 /// Parks the vehicle (the watchdog's action) and says why: log, rosout, event.
-fn park(inner: &Inner, why: String, kind: u8) {
+fn park(inner: &Arc<Inner>, why: String, kind: u8) {
     let w = &inner.settings.watchdog;
     let position = inner.shared().translator.position();
     let (request, what) = match (w.action, position) {
         (ParkAction::StationKeeping, Some(p)) => (
-            imc::PlanControl {
-                r#type: imc::PlanControlType::REQUEST,
-                op: imc::PlanControlOp::START,
+            msg::PlanControl {
+                r#type: msg::PlanControl::TYPE_REQUEST,
+                op: msg::PlanControl::OP_START,
                 plan_id: PARK_PLAN_ID.into(),
-                arg: Some(Box::new(imc::Message::StationKeeping(
-                    imc::StationKeeping {
-                        lat: p.lat,
-                        lon: p.lon,
-                        z: 0.0,
-                        z_units: imc::ZUnits::DEPTH,
-                        radius: w.radius_m,
-                        duration: 0,
-                        speed: w.speed_mps,
-                        speed_units: imc::SpeedUnits::METERS_PS,
-                        custom: imc::Plaintext::new(),
-                    },
-                ))),
+                maneuver: vec![msg::Maneuver::station_keeping(msg::StationKeeping {
+                    lat: p.lat,
+                    lon: p.lon,
+                    z: 0.0,
+                    z_units: msg::StationKeeping::Z_UNITS_DEPTH,
+                    radius: w.radius_m,
+                    duration: 0,
+                    speed: w.speed_mps,
+                    speed_units: msg::StationKeeping::SPEED_UNITS_METERS_PS,
+                    custom: String::new(),
+                })],
+                header: now_header(""),
                 ..Default::default()
             },
             format!("station keeping at {:.6}, {:.6}", p.lat_deg(), p.lon_deg()),
         ),
         _ => (
-            imc::PlanControl {
-                r#type: imc::PlanControlType::REQUEST,
-                op: imc::PlanControlOp::STOP,
+            msg::PlanControl {
+                r#type: msg::PlanControl::TYPE_REQUEST,
+                op: msg::PlanControl::OP_STOP,
+                header: now_header(""),
                 ..Default::default()
             },
             "plan stopped".to_string(),
@@ -647,52 +754,183 @@ fn park(inner: &Inner, why: String, kind: u8) {
             text,
         },
     );
-    let (link, name) = (inner.link.clone(), inner.name.clone());
+    let inner = inner.clone();
     tokio::spawn(async move {
-        match link.plan_control(request).await {
-            Ok(o) => tracing::warn!(
-                "{name}: park request answered: {}",
+        let client = Client::bridge(Source::Watchdog, "imc_bridge/watchdog");
+        let wait = service_wait(&inner, 0.0);
+        match submit(&inner, client, &request, wait).await {
+            Submitted::Replied(o) => tracing::warn!(
+                "{}: park request answered: {}",
+                inner.name,
                 o.final_reply.info.to_string_lossy()
             ),
-            Err(e) => tracing::error!("{name}: park request failed: {e}"),
+            other => tracing::error!("{}: park request failed: {}", inner.name, other.info()),
         }
     });
 }
 
-// ------------------------------------------------- coordinator channel + status
+// ------------------------------------------------- the one command entry point
 
-async fn coordinator_loop(
-    inner: Arc<Inner>,
-    requests: ros2_client::Subscription<msg::PlanControl>,
-) {
-    loop {
-        match requests.async_take().await {
-            Ok((pc, _)) => {
-                let inner = inner.clone();
-                tokio::spawn(async move { coordinator_request(&inner, pc).await });
-            }
-            Err(e) => {
-                tracing::warn!("{}: imc/plan_control: {e:?}", inner.name);
-                tokio::time::sleep(Duration::from_millis(100)).await;
+/// How a [`submit`]ted request ended.
+enum Submitted {
+    /// The vehicle gave a final reply (SUCCESS or FAILURE).
+    Replied(RequestOutcome<imc::PlanControl>),
+    /// Not sent: invalid, over the in-flight limit, or a duplicate of the client's own id.
+    Rejected(String),
+    /// Sent under `request_id` (IMC), no final reply in time.
+    TimedOut {
+        /// IMC request id.
+        request_id: u16,
+        /// Transmissions.
+        attempts: u32,
+        /// Why.
+        info: String,
+    },
+    /// The link to the vehicle is down (not sent, or lost).
+    Link(String),
+}
+
+impl Submitted {
+    fn info(&self) -> String {
+        match self {
+            Submitted::Replied(o) => o.final_reply.info.to_string_lossy().into_owned(),
+            Submitted::Rejected(i) | Submitted::Link(i) | Submitted::TimedOut { info: i, .. } => {
+                i.clone()
             }
         }
     }
 }
 
-/// A FAILURE reply the bridge publishes itself for a request it could not deliver.
-fn bridge_failure(req: &msg::PlanControl, request_id: u16, info: String) -> msg::PlanControl {
-    msg::PlanControl {
-        header: now_header(""),
-        r#type: msg::PlanControl::TYPE_FAILURE,
-        op: req.op,
-        request_id,
-        plan_id: req.plan_id.clone(),
-        flags: req.flags,
-        plan_specification: Vec::new(),
-        maneuver: Vec::new(),
-        arg_name: String::new(),
-        info,
+/// Longest `client` name of a topic request, characters.
+pub const MAX_CLIENT_NAME: usize = 64;
+
+/// **The** way a PlanControl reaches this bridge's vehicle: submits `request` on behalf of
+/// `client` and waits at most `wait` for its final reply.
+///
+/// Every source goes through here - the `imc/plan_control_request` topic, the
+/// `plan_control` and `stop_plan` services, the watchdog, and any ROS action server added
+/// later (it must use this function, not the link). It validates the request (nothing
+/// invalid reaches the vehicle), allocates the IMC request id from the vehicle's id space
+/// (never the caller's id, see [`super::requests`]), binds it to `client` so the vehicle's
+/// replies published on `imc/plan_control_reply` carry the client's own id and identity,
+/// enforces the per-vehicle limit of requests in flight, and forwards the request with
+/// acknowledgement and retries. The caller turns the result into its interface's answer.
+///
+/// Every submission is recorded in the audit trail ([`super::audit`]) when it ends.
+async fn submit(
+    inner: &Inner,
+    client: Client,
+    request: &msg::PlanControl,
+    wait: Duration,
+) -> Submitted {
+    let mut record = audit_base(
+        inner,
+        &client,
+        audit::op_name(request.op),
+        &request.plan_id,
+        epoch_now(),
+    );
+    let (result, imc_id) = forward(inner, client, request, wait).await;
+    record.imc_request_id = imc_id;
+    match &result {
+        Submitted::Replied(o) => {
+            record.action = Action::Forwarded;
+            record.outcome = Some(if o.final_reply.r#type == imc::PlanControlType::SUCCESS {
+                Outcome::Success
+            } else {
+                Outcome::Failure
+            });
+            record.info = o.final_reply.info.to_string_lossy().into_owned();
+        }
+        Submitted::Rejected(why) => record.reason = why.clone(),
+        Submitted::TimedOut { info, .. } => {
+            record.action = Action::Forwarded;
+            record.outcome = Some(Outcome::Timeout);
+            record.info = info.clone();
+        }
+        Submitted::Link(why) if imc_id.is_some() => {
+            record.action = Action::Forwarded;
+            record.outcome = Some(Outcome::Link);
+            record.info = why.clone();
+        }
+        Submitted::Link(why) => record.reason = why.clone(),
     }
+    audit(inner, record);
+    result
+}
+
+/// [`submit`] without the audit: the result, and the IMC id if one was allocated.
+async fn forward(
+    inner: &Inner,
+    client: Client,
+    request: &msg::PlanControl,
+    wait: Duration,
+) -> (Submitted, Option<u16>) {
+    if client.name.chars().count() > MAX_CLIENT_NAME {
+        inner.shared().facts.rejected_requests += 1;
+        return (
+            Submitted::Rejected(format!(
+                "rejected by imc_bridge: client: longer than {MAX_CLIENT_NAME} characters"
+            )),
+            None,
+        );
+    }
+    let mut imc_pc = match checked(inner, request) {
+        Ok(p) => p,
+        Err(e) => {
+            return (
+                Submitted::Rejected(format!("rejected by imc_bridge: {e}")),
+                None,
+            );
+        }
+    };
+    if !inner.link.state().borrow().connected {
+        let why = "imc_bridge: the link to the vehicle is not connected";
+        return (Submitted::Link(why.into()), None);
+    }
+    let imc_id = {
+        let mut sh = inner.shared();
+        match sh.ids.allocate(client, request.op, Instant::now()) {
+            Ok(id) => id,
+            Err(refusal) => {
+                sh.facts.rejected_requests += 1;
+                drop(sh);
+                let text = format!("rejected by imc_bridge: {refusal}");
+                if matches!(refusal, Refusal::TooMany { .. }) {
+                    ros2_client::rosout!(
+                        inner.logger,
+                        ros2_client::ros2::LogLevel::Warn,
+                        "request refused: {refusal}"
+                    );
+                }
+                return (Submitted::Rejected(text), None);
+            }
+        }
+    };
+    imc_pc.request_id = imc_id;
+    let result = tokio::time::timeout(wait, inner.link.plan_control(imc_pc)).await;
+    inner.shared().ids.finish(imc_id, Instant::now());
+    let submitted = match result {
+        Ok(Ok(outcome)) => Submitted::Replied(outcome),
+        Ok(Err(LinkError::Timeout {
+            request_id,
+            attempts,
+        })) => Submitted::TimedOut {
+            request_id,
+            attempts,
+            info: format!("imc_bridge: no reply from the vehicle after {attempts} attempts"),
+        },
+        Ok(Err(e)) => Submitted::Link(format!("imc_bridge: {e}")),
+        Err(_) => Submitted::TimedOut {
+            request_id: imc_id,
+            attempts: 0,
+            info: format!(
+                "imc_bridge: no final reply within {:.1} s",
+                wait.as_secs_f64()
+            ),
+        },
+    };
+    (submitted, Some(imc_id))
 }
 
 fn checked(inner: &Inner, pc: &msg::PlanControl) -> Result<imc::PlanControl, RequestError> {
@@ -713,82 +951,201 @@ fn checked(inner: &Inner, pc: &msg::PlanControl) -> Result<imc::PlanControl, Req
         })
 }
 
-/// false for a request replayed from the coordinator's DDS history to this
+/// A DDS GUID as `client_guid` text.
+fn gid_hex(gid: ros2_client::Gid) -> String {
+    let bytes = gid.as_bytes();
+    guid_hex(&bytes[..bytes.len().min(16)])
+}
+
+// ------------------------------------------------- coordinator channel + status
+
+/// Most topic requests waiting (freshness judgement or reply) at once; beyond, a request
+/// is refused at once (bounded work for a flood).
+const MAX_TOPIC_PENDING: usize = 64;
+
+async fn coordinator_loop(
+    inner: Arc<Inner>,
+    requests: ros2_client::Subscription<msg::PlanControl>,
+) {
+    let pending = Arc::new(tokio::sync::Semaphore::new(MAX_TOPIC_PENDING));
+    let mut errors = ReceiveBackoff::default();
+    loop {
+        match requests.async_take().await {
+            Ok((pc, info)) => {
+                errors.reset();
+                let client = Client {
+                    source: Source::Topic,
+                    guid: gid_hex(info.publisher_gid()),
+                    name: pc.client.clone(),
+                    own_request_id: Some(pc.request_id),
+                };
+                let Ok(permit) = pending.clone().try_acquire_owned() else {
+                    let text = format!(
+                        "rejected by imc_bridge: {MAX_TOPIC_PENDING} topic requests already pending"
+                    );
+                    let mut r = audit_base(
+                        &inner,
+                        &client,
+                        audit::op_name(pc.op),
+                        &pc.plan_id,
+                        epoch_now(),
+                    );
+                    r.reason = text.clone();
+                    audit(&inner, r);
+                    publish_failure(&inner, &pc, &client, text);
+                    continue;
+                };
+                let inner = inner.clone();
+                tokio::spawn(async move {
+                    coordinator_request(&inner, pc, client).await;
+                    drop(permit);
+                });
+            }
+            Err(e) => {
+                let delay = errors.next_delay();
+                tracing::warn!(
+                    "{}: imc/plan_control_request: {e:?} (retrying in {} ms)",
+                    inner.name,
+                    delay.as_millis()
+                );
+                tokio::time::sleep(delay).await;
+            }
+        }
+    }
+}
+
+/// A FAILURE reply the bridge publishes itself for a request it could not deliver,
+/// addressed to `client` (its own id and identity).
+fn bridge_failure(
+    req: &msg::PlanControl,
+    client: &Client,
+    request_id: u16,
+    info: String,
+) -> msg::PlanControl {
+    msg::PlanControl {
+        header: now_header(""),
+        r#type: msg::PlanControl::TYPE_FAILURE,
+        op: req.op,
+        request_id: client.own_request_id.unwrap_or(request_id),
+        plan_id: req.plan_id.clone(),
+        flags: req.flags,
+        plan_specification: Vec::new(),
+        maneuver: Vec::new(),
+        arg_name: String::new(),
+        info,
+        client: client.name.clone(),
+        client_guid: client.guid.clone(),
+    }
+}
+
+fn publish_failure(inner: &Inner, req: &msg::PlanControl, client: &Client, info: String) {
+    tracing::warn!(
+        "{}: imc/plan_control_request {} of {:?} failed: {info}",
+        inner.name,
+        req.request_id,
+        client.name
+    );
+    let reply = bridge_failure(req, client, 0, info);
+    publish(&inner.pubs.plan_control_reply, "plan_control_reply", reply);
+}
+
+/// `Err(why)` for a request replayed from the coordinator's DDS history to this
 /// (restarted) bridge: it is dropped without a reply (see [`super::freshness`]).
-async fn fresh(inner: &Inner, pc: &msg::PlanControl) -> bool {
+async fn fresh(inner: &Inner, pc: &msg::PlanControl) -> Result<(), String> {
     let stamp = pc.header.stamp.as_secs_f64();
     let arrived = Instant::now();
     loop {
         let verdict = inner.shared().clock.judge(stamp, arrived);
-        match verdict {
-            Verdict::Fresh => return true,
-            Verdict::Stale { age_s } => {
-                let text = format!(
-                    "imc/plan_control request {} dropped: {age_s:.1} s old on the coordinator's \
-                     clock (a replay of its history to this restarted bridge)",
-                    pc.request_id
-                );
-                tracing::warn!("{}: {text}", inner.name);
-                ros2_client::rosout!(inner.logger, ros2_client::ros2::LogLevel::Warn, "{text}");
-                return false;
-            }
+        let text = match verdict {
+            Verdict::Fresh => return Ok(()),
+            Verdict::Stale { age_s } => format!(
+                "imc/plan_control_request {} dropped: {age_s:.1} s old on the coordinator's \
+                 clock (a replay of its history to this restarted bridge)",
+                pc.request_id
+            ),
+            Verdict::Future { ahead_s } => format!(
+                "imc/plan_control_request {} dropped: stamped {ahead_s:.1} s ahead of the \
+                 coordinator's clock",
+                pc.request_id
+            ),
             // No status to judge by (yet): wait a little for one, else forward.
-            Verdict::Unknown if arrived.elapsed() >= JUDGE_WAIT => return true,
-            Verdict::Unknown => tokio::time::sleep(Duration::from_millis(50)).await,
-        }
+            Verdict::Unknown if arrived.elapsed() >= JUDGE_WAIT => return Ok(()),
+            Verdict::Unknown => {
+                tokio::time::sleep(Duration::from_millis(50)).await;
+                continue;
+            }
+        };
+        tracing::warn!("{}: {text}", inner.name);
+        ros2_client::rosout!(inner.logger, ros2_client::ros2::LogLevel::Warn, "{text}");
+        return Err(text);
     }
 }
 
-async fn coordinator_request(inner: &Inner, pc: msg::PlanControl) {
-    if !fresh(inner, &pc).await {
+async fn coordinator_request(inner: &Inner, pc: msg::PlanControl, client: Client) {
+    let received = epoch_now();
+    if let Err(why) = fresh(inner, &pc).await {
+        let mut r = audit_base(inner, &client, audit::op_name(pc.op), &pc.plan_id, received);
+        r.action = Action::Dropped;
+        r.reason = why;
+        audit(inner, r);
         return;
     }
-    let imc_pc = match checked(inner, &pc) {
-        Ok(p) => p,
-        Err(e) => {
-            tracing::warn!(
-                "{}: imc/plan_control request {} rejected: {e}",
-                inner.name,
-                pc.request_id
-            );
-            let reply = bridge_failure(&pc, pc.request_id, format!("rejected by imc_bridge: {e}"));
-            publish(&inner.pubs.plan_control_reply, "plan_control_reply", reply);
-            return;
-        }
-    };
-    {
+    if validate::check_plan_control(&pc, &inner.settings.limits).is_ok() {
+        // Only a valid request is the coordinator's (it arms the watchdog for its sender).
         let mut sh = inner.shared();
-        sh.watchdog.on_coordinator_request(Instant::now());
+        sh.watchdog
+            .on_coordinator_request(Instant::now(), &participant_of(&client.guid));
         sh.facts.parked = None;
     }
-    if let Err(e) = inner.link.plan_control(imc_pc).await {
-        // The vehicle's replies (if any) were published by the telemetry loop; a
-        // request that never got one is failed here, with the same request id.
-        let request_id = match &e {
-            LinkError::Timeout { request_id, .. } => *request_id,
-            _ => pc.request_id,
-        };
-        tracing::warn!(
-            "{}: imc/plan_control request {request_id} failed: {e}",
-            inner.name
-        );
-        let reply = bridge_failure(&pc, request_id, format!("imc_bridge: {e}"));
-        publish(&inner.pubs.plan_control_reply, "plan_control_reply", reply);
+    let wait = service_wait(inner, 0.0);
+    match submit(inner, client.clone(), &pc, wait).await {
+        // The vehicle's replies were published (routed to the client) by the telemetry loop.
+        Submitted::Replied(_) => {}
+        Submitted::TimedOut {
+            request_id, info, ..
+        } => {
+            let reply = bridge_failure(&pc, &client, request_id, info);
+            publish(&inner.pubs.plan_control_reply, "plan_control_reply", reply);
+        }
+        other => publish_failure(inner, &pc, &client, other.info()),
     }
+}
+
+/// The participant part (GUID prefix, 24 hex digits) of a `client_guid`.
+fn participant_of(guid: &str) -> String {
+    guid.get(..24).unwrap_or(guid).to_string()
 }
 
 async fn status_loop(inner: Arc<Inner>, statuses: ros2_client::Subscription<msg::FormationStatus>) {
+    let mut errors = ReceiveBackoff::default();
     loop {
         match statuses.async_take().await {
-            Ok((s, _)) => {
+            Ok((s, info)) => {
+                errors.reset();
                 let now = Instant::now();
+                let from = participant_of(&gid_hex(info.publisher_gid()));
+                let stamp = s.header.stamp.as_secs_f64();
                 let mut sh = inner.shared();
-                sh.clock.on_status(s.header.stamp.as_secs_f64(), now);
-                sh.watchdog.on_status(&s, now);
+                if let Err(ahead_s) = sh.clock.on_status(stamp, now, epoch_now()) {
+                    drop(sh);
+                    tracing::warn!(
+                        "{}: formation status ignored: stamped {ahead_s:.1} s in the future",
+                        inner.name
+                    );
+                    continue;
+                }
+                if !sh.watchdog.on_status(&s, now, &from) {
+                    tracing::debug!(
+                        "{}: formation status of participant {from} ignored by the watchdog \
+                         (not the coordinator of the mission)",
+                        inner.name
+                    );
+                }
             }
             Err(e) => {
+                let delay = errors.next_delay();
                 tracing::debug!("{}: formation status: {e:?}", inner.name);
-                tokio::time::sleep(Duration::from_millis(100)).await;
+                tokio::time::sleep(delay).await;
             }
         }
     }
@@ -801,20 +1158,29 @@ type TriggerServer = ros2_client::Server<TriggerRequest, TriggerResponse>;
 
 async fn plan_control_service(inner: Arc<Inner>, server: PcServer) {
     let server = Arc::new(server);
+    let mut errors = ReceiveBackoff::default();
     loop {
         match server.async_receive_request().await {
             Ok((id, req)) => {
+                errors.reset();
                 let (inner, server) = (inner.clone(), server.clone());
+                let client = Client {
+                    source: Source::Service,
+                    guid: gid_hex(id.writer_gid),
+                    name: String::new(),
+                    own_request_id: None,
+                };
                 tokio::spawn(async move {
-                    let resp = plan_control_call(&inner, req).await;
+                    let resp = plan_control_call(&inner, req, client).await;
                     if let Err(e) = server.async_send_response(id, resp).await {
                         tracing::warn!("{}: plan_control response: {e:?}", inner.name);
                     }
                 });
             }
             Err(e) => {
+                let delay = errors.next_delay();
                 tracing::warn!("{}: plan_control request: {e:?}", inner.name);
-                tokio::time::sleep(Duration::from_millis(100)).await;
+                tokio::time::sleep(delay).await;
             }
         }
     }
@@ -857,10 +1223,20 @@ fn response_from(outcome: RequestOutcome<imc::PlanControl>) -> msg::PlanControlR
     }
 }
 
+fn service_wait(inner: &Inner, timeout: f64) -> Duration {
+    let wait = if timeout > 0.0 {
+        timeout
+    } else {
+        inner.shared().live.request_timeout_s
+    };
+    Duration::try_from_secs_f64(wait).unwrap_or(Duration::from_secs(15))
+}
+
 /// Runs one `plan_control` service call; always returns (never hangs).
 async fn plan_control_call(
     inner: &Inner,
     req: msg::PlanControlRequest,
+    client: Client,
 ) -> msg::PlanControlResponse {
     let pc = msg::PlanControl {
         header: now_header(""),
@@ -873,6 +1249,8 @@ async fn plan_control_call(
         maneuver: req.maneuver,
         arg_name: String::new(),
         info: String::new(),
+        client: String::new(),
+        client_guid: String::new(),
     };
     if !req.timeout.is_finite() || !(0.0..=3600.0).contains(&req.timeout) {
         inner.shared().facts.rejected_requests += 1;
@@ -882,44 +1260,38 @@ async fn plan_control_call(
         );
         return response_failure(msg::PlanControlResponse::ERROR_REJECTED, info, 0, 0);
     }
-    let imc_pc = match checked(inner, &pc) {
-        Ok(p) => p,
-        Err(e) => {
-            tracing::warn!("{}: plan_control rejected: {e}", inner.name);
-            let info = format!("rejected by imc_bridge: {e}");
-            return response_failure(msg::PlanControlResponse::ERROR_REJECTED, info, 0, 0);
-        }
-    };
-    let wait = if req.timeout > 0.0 {
-        req.timeout
-    } else {
-        inner.shared().live.request_timeout_s
-    };
-    let wait = Duration::try_from_secs_f64(wait).unwrap_or(Duration::from_secs(15));
-    outcome_response(inner, &pc, wait, inner.link.plan_control(imc_pc)).await
+    let wait = service_wait(inner, req.timeout);
+    response_of(
+        inner,
+        &pc,
+        &client,
+        submit(inner, client.clone(), &pc, wait).await,
+    )
 }
 
-async fn outcome_response(
+/// The service answer for a submission (a timeout is also published on the reply topic,
+/// addressed to the caller, as before).
+fn response_of(
     inner: &Inner,
     pc: &msg::PlanControl,
-    wait: Duration,
-    call: impl Future<Output = Result<RequestOutcome<imc::PlanControl>, LinkError>>,
+    client: &Client,
+    s: Submitted,
 ) -> msg::PlanControlResponse {
-    if !inner.link.state().borrow().connected {
-        let info = "imc_bridge: the link to the vehicle is not connected".to_string();
-        return response_failure(msg::PlanControlResponse::ERROR_LINK, info, 0, 0);
-    }
-    match tokio::time::timeout(wait, call).await {
-        Ok(Ok(outcome)) => response_from(outcome),
-        Ok(Err(LinkError::Timeout {
+    match s {
+        Submitted::Replied(outcome) => response_from(outcome),
+        Submitted::Rejected(info) => {
+            tracing::warn!("{}: plan_control rejected: {info}", inner.name);
+            response_failure(msg::PlanControlResponse::ERROR_REJECTED, info, 0, 0)
+        }
+        Submitted::TimedOut {
             request_id,
             attempts,
-        })) => {
-            let info = format!("imc_bridge: no reply from the vehicle after {attempts} attempts");
+            info,
+        } => {
             publish(
                 &inner.pubs.plan_control_reply,
                 "plan_control_reply",
-                bridge_failure(pc, request_id, info.clone()),
+                bridge_failure(pc, client, request_id, info.clone()),
             );
             response_failure(
                 msg::PlanControlResponse::ERROR_TIMEOUT,
@@ -928,19 +1300,7 @@ async fn outcome_response(
                 attempts,
             )
         }
-        Ok(Err(e)) => response_failure(
-            msg::PlanControlResponse::ERROR_LINK,
-            format!("imc_bridge: {e}"),
-            0,
-            0,
-        ),
-        Err(_) => {
-            let info = format!(
-                "imc_bridge: no final reply within {:.1} s",
-                wait.as_secs_f64()
-            );
-            response_failure(msg::PlanControlResponse::ERROR_TIMEOUT, info, 0, 0)
-        }
+        Submitted::Link(info) => response_failure(msg::PlanControlResponse::ERROR_LINK, info, 0, 0),
     }
 }
 
@@ -952,14 +1312,17 @@ enum Trigger {
 
 async fn trigger_service(inner: Arc<Inner>, server: TriggerServer, kind: Trigger) {
     let server = Arc::new(server);
+    let mut errors = ReceiveBackoff::default();
     loop {
         match server.async_receive_request().await {
             Ok((id, _)) => {
+                errors.reset();
                 let (inner, server) = (inner.clone(), server.clone());
+                let guid = gid_hex(id.writer_gid);
                 tokio::spawn(async move {
                     let resp = match kind {
-                        Trigger::Abort => abort_call(&inner),
-                        Trigger::StopPlan => stop_call(&inner).await,
+                        Trigger::Abort => abort_call(&inner, guid),
+                        Trigger::StopPlan => stop_call(&inner, guid).await,
                     };
                     if let Err(e) = server.async_send_response(id, resp).await {
                         tracing::warn!("{}: trigger response: {e:?}", inner.name);
@@ -967,14 +1330,35 @@ async fn trigger_service(inner: Arc<Inner>, server: TriggerServer, kind: Trigger
                 });
             }
             Err(e) => {
+                let delay = errors.next_delay();
                 tracing::warn!("{}: trigger request: {e:?}", inner.name);
-                tokio::time::sleep(Duration::from_millis(100)).await;
+                tokio::time::sleep(delay).await;
             }
         }
     }
 }
 
-fn abort_call(inner: &Inner) -> TriggerResponse {
+fn abort_call(inner: &Inner, guid: String) -> TriggerResponse {
+    let client = Client {
+        source: Source::Abort,
+        guid,
+        name: String::new(),
+        own_request_id: None,
+    };
+    let mut r = audit_base(inner, &client, "ABORT".into(), "", epoch_now());
+    let resp = send_abort(inner);
+    if resp.success {
+        r.action = Action::Forwarded;
+        r.outcome = Some(Outcome::Success);
+        r.info = resp.message.clone();
+    } else {
+        r.reason = resp.message.clone();
+    }
+    audit(inner, r);
+    resp
+}
+
+fn send_abort(inner: &Inner) -> TriggerResponse {
     // IMC Abort has no reply: success means it was handed to a connected link
     // (VehicleState then shows ERROR, PlanControlState BLOCKED).
     let (connected, known) = {
@@ -1003,20 +1387,21 @@ fn abort_call(inner: &Inner) -> TriggerResponse {
     }
 }
 
-async fn stop_call(inner: &Inner) -> TriggerResponse {
+async fn stop_call(inner: &Inner, guid: String) -> TriggerResponse {
     let pc = msg::PlanControl {
         op: msg::PlanControl::OP_STOP,
         header: now_header(""),
         ..Default::default()
     };
-    let imc_pc = imc::PlanControl {
-        r#type: imc::PlanControlType::REQUEST,
-        op: imc::PlanControlOp::STOP,
-        ..Default::default()
+    let client = Client {
+        source: Source::StopPlan,
+        guid,
+        name: String::new(),
+        own_request_id: None,
     };
-    let timeout_s = inner.shared().live.request_timeout_s;
-    let wait = Duration::try_from_secs_f64(timeout_s).unwrap_or(Duration::from_secs(15));
-    let r = outcome_response(inner, &pc, wait, inner.link.plan_control(imc_pc)).await;
+    let wait = service_wait(inner, 0.0);
+    let s = submit(inner, client.clone(), &pc, wait).await;
+    let r = response_of(inner, &pc, &client, s);
     TriggerResponse {
         success: r.success,
         message: r.info,

@@ -16,10 +16,11 @@
 //! Per member it subscribes `/<vehicle>/imc/estimated_state` (best effort, so it
 //! matches any telemetry writer), `imc/vehicle_state`, `imc/plan_control_state`
 //! and `link` (latched), `imc/plan_control_reply` (Reliable depth 50), and
-//! publishes its requests on `/<vehicle>/imc/plan_control` (Reliable depth 50).
+//! publishes its requests on `/<vehicle>/imc/plan_control_request` (Reliable depth 50).
 
 use std::collections::{HashMap, HashSet};
 use std::future::Future;
+use std::sync::Arc;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use futures::{StreamExt, pin_mut};
@@ -35,6 +36,7 @@ use tracing::{info, warn};
 use crate::formation::controller::Phase;
 use crate::geo::Wgs84;
 use crate::ros::RosType;
+use crate::ros::backoff::ReceiveBackoff;
 use crate::ros::msg::{
     EstimatedState, FormationEvent, FormationStatus, LinkState, LoadMissionRequest,
     LoadMissionResponse, PlanControl, PlanControlState, TeamMemberRequest, TeamMemberResponse,
@@ -47,6 +49,7 @@ use crate::ros::viz_types::{MarkerArray, TFMessage};
 
 use super::autostart::{AutoAction, Autostart, AutostartOptions};
 use super::core::{Core, CoreOptions};
+use super::inbox::Inbox;
 use super::journal::{Outcome, Summary};
 use super::markers::MarkerView;
 use super::timing::LoopTiming;
@@ -134,6 +137,9 @@ pub struct RunResult {
     pub summary: Option<Summary>,
 }
 
+/// Most messages queued from the subscriptions (see [`Inbox`]).
+pub const INBOX_CAPACITY: usize = 4096;
+
 enum Inbound {
     Estimated(String, EstimatedState),
     Vehicle(String, VehicleState),
@@ -141,6 +147,13 @@ enum Inbound {
     Reply(String, PlanControl),
     Link(String, LinkState),
     MapOrigin(NavSatFix),
+}
+
+impl Inbound {
+    /// Telemetry may be dropped under a flood (the next sample supersedes it); replies not.
+    fn is_telemetry(&self) -> bool {
+        !matches!(self, Inbound::Reply(..))
+    }
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -193,7 +206,7 @@ fn subscribe<M: DeserializeOwned + RosType + Send + Sync + 'static>(
     base_ns: &str,
     base: &str,
     qos: ros2_client::QosProfile,
-    tx: mpsc::UnboundedSender<Inbound>,
+    tx: std::sync::Weak<Inbox<Inbound>>,
     wrap: fn(String, M) -> Inbound,
 ) -> Result<(), CoordinatorError> {
     let ns = if base_ns.is_empty() {
@@ -213,27 +226,58 @@ fn subscribe<M: DeserializeOwned + RosType + Send + Sync + 'static>(
     tokio::spawn(async move {
         let stream = sub.async_stream();
         pin_mut!(stream);
+        let mut errors = ReceiveBackoff::default();
         while let Some(r) = stream.next().await {
             match r {
                 Ok((m, _info)) => {
-                    if tx.send(wrap(vehicle.clone(), m)).is_err() {
+                    errors.reset();
+                    let Some(inbox) = tx.upgrade() else {
                         return; // the node has stopped
+                    };
+                    if !inbox.push(wrap(vehicle.clone(), m)) && inbox.dropped().is_power_of_two() {
+                        warn!(
+                            "inbound flood: {} old telemetry samples dropped so far",
+                            inbox.dropped()
+                        );
                     }
                 }
-                // A sample that does not decode is dropped; the stream goes on.
-                Err(e) => warn!("{vehicle}: bad sample on {base}: {e:?}"),
+                // A sample that does not decode is dropped; the stream goes on, backing
+                // off while the errors persist.
+                Err(e) => {
+                    warn!("{vehicle}: bad sample on {base}: {e:?}");
+                    tokio::time::sleep(errors.next_delay()).await;
+                }
             }
         }
     });
     Ok(())
 }
 
+/// Most operator operations (service calls) queued for the loop; more are refused.
+pub const OPS_CAPACITY: usize = 16;
+const BUSY: &str = "formation_coordinator: too many operations pending, try again";
+
+fn busy_trigger() -> TriggerResponse {
+    TriggerResponse {
+        success: false,
+        message: BUSY.into(),
+    }
+}
+
+fn busy_member() -> TeamMemberResponse {
+    TeamMemberResponse {
+        success: false,
+        message: BUSY.into(),
+    }
+}
+
 fn serve<Req, Resp, F>(
     node: &mut Node,
     name: &str,
     type_name: ServiceTypeName,
-    ops: mpsc::UnboundedSender<Op>,
+    ops: mpsc::Sender<Op>,
     make: F,
+    busy: fn() -> Resp,
 ) -> Result<(), CoordinatorError>
 where
     Req: ros2_client::Message + Clone + Send + Sync + 'static,
@@ -251,19 +295,32 @@ where
         .map_err(|e| create_err(format!("service {NAMESPACE}/{name}"), e))?;
     let name = name.to_owned();
     tokio::spawn(async move {
+        let mut errors = ReceiveBackoff::default();
         loop {
             let (id, req) = match server.async_receive_request().await {
-                Ok(x) => x,
+                Ok(x) => {
+                    errors.reset();
+                    x
+                }
                 Err(e) => {
                     warn!("service {name}: bad request: {e:?}");
+                    tokio::time::sleep(errors.next_delay()).await;
                     continue;
                 }
             };
             let (tx, rx) = oneshot::channel();
-            if ops.send(make(req, tx)).is_err() {
-                return;
-            }
-            let Ok(resp) = rx.await else { return };
+            let resp = match ops.try_send(make(req, tx)) {
+                Ok(()) => match rx.await {
+                    Ok(resp) => resp,
+                    Err(_) => return,
+                },
+                // Bounded: an operation beyond the queue is refused, not queued.
+                Err(mpsc::error::TrySendError::Full(_)) => {
+                    warn!("service {name}: refused, {OPS_CAPACITY} operations already pending");
+                    busy()
+                }
+                Err(mpsc::error::TrySendError::Closed(_)) => return,
+            };
             if let Err(e) = server.async_send_response(id, resp).await {
                 warn!("service {name}: cannot send the response: {e:?}");
             }
@@ -280,9 +337,8 @@ pub struct Coordinator {
     status: Publisher<FormationStatus>,
     events: Publisher<FormationEvent>,
     members: HashMap<String, MemberIo>,
-    inbound_tx: mpsc::UnboundedSender<Inbound>,
-    inbound: mpsc::UnboundedReceiver<Inbound>,
-    ops: mpsc::UnboundedReceiver<Op>,
+    inbound: Arc<Inbox<Inbound>>,
+    ops: mpsc::Receiver<Op>,
     auto: Option<Autostart>,
     seen: std::cell::RefCell<HashMap<String, tokio::time::Instant>>,
     timing: LoopTiming,
@@ -311,7 +367,7 @@ const MARKERS_PERIOD_S: f64 = 0.5;
 fn subscribe_map_origin(
     node: &mut Node,
     frames: &FrameNames,
-    tx: mpsc::UnboundedSender<Inbound>,
+    tx: std::sync::Weak<Inbox<Inbound>>,
 ) -> Result<(), CoordinatorError> {
     let topic_text = format!("/{}map_origin", frames.prefix);
     let name = Name::parse(&topic_text).map_err(|e| create_err(topic_text.clone(), e))?;
@@ -327,9 +383,10 @@ fn subscribe_map_origin(
         while let Some(r) = stream.next().await {
             match r {
                 Ok((m, _)) => {
-                    if tx.send(Inbound::MapOrigin(m)).is_err() {
+                    let Some(inbox) = tx.upgrade() else {
                         return;
-                    }
+                    };
+                    inbox.push(Inbound::MapOrigin(m));
                 }
                 Err(e) => warn!("bad sample on {topic_text}: {e:?}"),
             }
@@ -362,7 +419,7 @@ impl Coordinator {
         tokio::spawn(spinner.spin());
         let status = publisher(&mut node, NAMESPACE, "status", qos::telemetry())?;
         let events = publisher(&mut node, NAMESPACE, "events", qos::commands())?;
-        let (ops_tx, ops) = mpsc::unbounded_channel();
+        let (ops_tx, ops) = mpsc::channel(OPS_CAPACITY);
         let trigger = |t: Trigger| move |_: TriggerRequest, tx| Op::Trigger(t, tx);
         let std_trigger = || ServiceTypeName::new("std_srvs", "Trigger");
         serve(
@@ -371,6 +428,10 @@ impl Coordinator {
             ServiceTypeName::new(crate::ros::msg::PACKAGE, "LoadMission"),
             ops_tx.clone(),
             |r: LoadMissionRequest, tx| Op::Load(r.mission_yaml, tx),
+            || LoadMissionResponse {
+                success: false,
+                errors: vec![BUSY.into()],
+            },
         )?;
         serve(
             &mut node,
@@ -378,6 +439,7 @@ impl Coordinator {
             std_trigger(),
             ops_tx.clone(),
             trigger(Trigger::Prepare),
+            busy_trigger,
         )?;
         serve(
             &mut node,
@@ -385,6 +447,7 @@ impl Coordinator {
             std_trigger(),
             ops_tx.clone(),
             trigger(Trigger::Start),
+            busy_trigger,
         )?;
         serve(
             &mut node,
@@ -392,6 +455,7 @@ impl Coordinator {
             std_trigger(),
             ops_tx.clone(),
             trigger(Trigger::Abort),
+            busy_trigger,
         )?;
         serve(
             &mut node,
@@ -399,6 +463,7 @@ impl Coordinator {
             std_trigger(),
             ops_tx.clone(),
             trigger(Trigger::Replan),
+            busy_trigger,
         )?;
         let member_type = || ServiceTypeName::new(crate::ros::msg::PACKAGE, "TeamMember");
         serve(
@@ -407,6 +472,7 @@ impl Coordinator {
             member_type(),
             ops_tx.clone(),
             |r: TeamMemberRequest, tx| Op::Member(false, r.vehicle, tx),
+            busy_member,
         )?;
         serve(
             &mut node,
@@ -414,11 +480,12 @@ impl Coordinator {
             member_type(),
             ops_tx,
             |r: TeamMemberRequest, tx| Op::Member(true, r.vehicle, tx),
+            busy_member,
         )?;
-        let (inbound_tx, inbound) = mpsc::unbounded_channel();
+        let inbound = Arc::new(Inbox::new(INBOX_CAPACITY, Inbound::is_telemetry));
         tf::check_prefix(&opts.frame_prefix).map_err(|e| create_err("frame prefix", e))?;
         let frames = FrameNames::new(&opts.frame_prefix);
-        subscribe_map_origin(&mut node, &frames, inbound_tx.clone())?;
+        subscribe_map_origin(&mut node, &frames, Arc::downgrade(&inbound))?;
         let viz = Viz {
             markers: publisher(&mut node, NAMESPACE, "markers", qos::latched())?,
             tf_static: publisher(&mut node, "/", "tf_static", qos::tf_static())?,
@@ -440,7 +507,6 @@ impl Coordinator {
             status,
             events,
             members: HashMap::new(),
-            inbound_tx,
             inbound,
             ops,
             auto: None,
@@ -508,7 +574,7 @@ impl Coordinator {
                 continue;
             }
             let node = &mut self.node;
-            let tx = &self.inbound_tx;
+            let tx = &Arc::downgrade(&self.inbound);
             subscribe::<EstimatedState>(
                 node,
                 &v,
@@ -554,15 +620,26 @@ impl Coordinator {
                 tx.clone(),
                 Inbound::Link,
             )?;
-            let plan_control =
-                publisher(node, &format!("/{v}/imc"), "plan_control", qos::commands())?;
+            let plan_control = publisher(
+                node,
+                &format!("/{v}/imc"),
+                "plan_control_request",
+                qos::commands(),
+            )?;
             let path = publisher(node, &format!("{NAMESPACE}/{v}"), "path", qos::latched())?;
+            // Replies to us are the ones the bridge routes to this writer (request identity).
+            let gid = ros2_client::Gid::from(plan_control.guid());
+            let bytes = gid.as_bytes();
+            self.core.set_request_writer(
+                &v,
+                crate::ros::bridge::requests::guid_hex(&bytes[..bytes.len().min(16)]),
+            );
             self.members.insert(v, MemberIo { plan_control, path });
         }
         Ok(())
     }
 
-    /// The bridge of `vehicle` listens: its `imc/plan_control` reader has been
+    /// The bridge of `vehicle` listens: its `imc/plan_control_request` reader has been
     /// discovered for at least [`LISTEN_SETTLE`] (a reader is announced before
     /// the reliable match completes; a request published in between is lost).
     /// DDS names of the topics that have a discovered reader, from one scan of
@@ -588,7 +665,7 @@ impl Coordinator {
     ) -> bool {
         let present = topics
             .get_or_init(|| Self::read_topics(participant))
-            .contains(&format!("rt/{vehicle}/imc/plan_control"));
+            .contains(&format!("rt/{vehicle}/imc/plan_control_request"));
         let mut seen = seen.borrow_mut();
         if !present {
             seen.remove(vehicle);
