@@ -127,23 +127,42 @@ pub fn governance_xml() -> String {
 fn rules(role: Role) -> (Vec<&'static str>, Vec<&'static str>, Vec<&'static str>) {
     // Every node publishes its graph information and log.
     let graph = ["ros_discovery_info", "rt/rosout", "rt/parameter_events"];
+    // Every node serves its own parameter services: it answers `rr/*` and reads `rq/*`.
     match role {
         Role::Coordinator | Role::Operator => (
             vec![],
-            [&graph[..], &["rt/*", "rq/*", "rr/formation/*"]].concat(),
+            [&graph[..], &["rt/*", "rq/*", "rr/*"]].concat(),
             vec!["*"],
         ),
         Role::Bridge => (
-            // A bridge never commands: not another vehicle's requests, no service calls.
-            vec!["rt/*/imc/plan_control", "rq/*"],
-            [&graph[..], &["rt/*", "rr/*"]].concat(),
+            // A bridge never commands: only its telemetry, replies and events
+            // (an allow list: RustDDS 0.15 applies deny rules to reading too).
+            vec![],
+            [
+                &graph[..],
+                &[
+                    "rt/*/imc/estimated_state",
+                    "rt/*/imc/vehicle_state",
+                    "rt/*/imc/plan_control_state",
+                    "rt/*/imc/plan_control_reply",
+                    "rt/*/imc/raw",
+                    "rt/*/imc/audit",
+                    "rt/*/fix",
+                    "rt/*/odom",
+                    "rt/*/link",
+                    "rt/diagnostics",
+                    "rt/formation/events",
+                    "rr/*",
+                ],
+            ]
+            .concat(),
             vec!["*"],
         ),
         Role::Viewer => (
+            // No topic but the graph's, no service call: it reads only.
             vec![],
-            graph.to_vec(),
-            // Telemetry and replies only; not the service requests of others.
-            vec!["ros_discovery_info", "rt/*", "rr/*"],
+            [&graph[..], &["rr/*"]].concat(),
+            vec!["*"],
         ),
     }
 }
@@ -432,10 +451,10 @@ mod tests {
         let publish = &c[c.find("<publish>").unwrap()..c.find("</publish>").unwrap()];
         assert!(publish.contains("<topic>rt/*</topic>") && publish.contains("<topic>rq/*</topic>"));
         let b = permissions_xml("/team/bridge", Role::Bridge, "a", "b");
-        let deny = &b[b.find("<deny_rule>").unwrap()..b.find("</deny_rule>").unwrap()];
-        assert!(deny.contains("rt/*/imc/plan_control") && deny.contains("rq/*"));
-        // The deny rule comes first: DDS Security applies the first matching rule.
-        assert!(b.find("<deny_rule>").unwrap() < b.find("<allow_rule>").unwrap());
+        let publish = &b[b.find("<publish>").unwrap()..b.find("</publish>").unwrap()];
+        assert!(publish.contains("<topic>rt/*/fix</topic>"));
+        assert!(!publish.contains("<topic>rt/*</topic>") && !publish.contains("rq/"));
+        assert!(!publish.contains("plan_control<"), "{publish}");
     }
 
     #[test]
