@@ -10,6 +10,7 @@
 #   imc_bag record --all                      started before the mission
 #   formation_coordinator --mission config/missions/demo.yaml --autostart (headless)
 #   team_view                                 live terminal view (--headless: plain log)
+#   formation_console                         the operator console in the browser (URL printed)
 # and writes OUT_DIR (default demo-out/<UTC timestamp>/):
 #   bag/          rosbag2 bag (MCAP) of every topic of the run
 #   figures/      SVG and PNG figures (imc_bag plot) and run_data.json
@@ -20,7 +21,8 @@
 #
 # Environment: ROS_DOMAIN_ID (default: a random domain, so parallel runs do not
 # meet), DEMO_TIME_LIMIT (coordinator time limit, s, default 150),
-# DEMO_PROFILE=debug (build and run the debug binaries: quicker to build).
+# DEMO_PROFILE=debug (build and run the debug binaries: quicker to build),
+# DEMO_CONSOLE (the console's listen address, default 127.0.0.1:8080; "off" = none).
 set -uo pipefail
 cd "$(dirname "$0")/.." || exit 1
 ROOT=$(pwd)
@@ -69,7 +71,7 @@ if [ "$BUILD" = 1 ]; then
   fi
   log "build done in $(( $(date +%s) - t0 )) s"
 fi
-for b in lauv_sim imc_bridge imc_bag formation_coordinator team_view; do
+for b in lauv_sim imc_bridge imc_bag formation_coordinator team_view formation_console; do
   if [ ! -x "$BIN/$b" ]; then
     log "VERDICT: FAIL ($BIN/$b missing; build first)"
     exit 1
@@ -127,7 +129,22 @@ if ! kill -0 "$SIM_PID" 2>/dev/null; then
 fi
 "$BIN/imc_bridge" --vehicles config/demo/vehicles.yaml >"$OUT/logs/imc_bridge.log" 2>&1 &
 PIDS+=($!)
+CONSOLE=${DEMO_CONSOLE:-127.0.0.1:8080}
+if [ "$CONSOLE" != off ]; then
+  # The operator console watches the run; it is not part of the verdict (a busy
+  # port only costs the console).
+  "$BIN/formation_console" --localhost --listen "$CONSOLE" >"$OUT/logs/formation_console.log" 2>&1 &
+  PIDS+=($!)
+fi
 sleep 1
+if [ "$CONSOLE" != off ]; then
+  url=$(grep -m1 -o 'http://[^ ]*' "$OUT/logs/formation_console.log" 2>/dev/null)
+  if [ -n "$url" ]; then
+    log "operator console: open $url"
+  else
+    log "operator console did not start (see $OUT/logs/formation_console.log)"
+  fi
+fi
 log "lauv_sim (3 vehicles), imc_bridge (3 nodes) and the recorder are up; starting the coordinator (mission config/missions/demo.yaml, lauv-2 stops for 15 s at t=40 s)"
 "$BIN/formation_coordinator" --mission config/missions/demo.yaml --autostart \
   --summary "$OUT/summary.json" --time-limit "$TIME_LIMIT" \

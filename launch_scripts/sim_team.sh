@@ -13,9 +13,11 @@
 #   --vehicles FILE   imc_bridge team file, same vehicles (default config/vehicles.yaml)
 #   --mission FILE    also start formation_coordinator --mission FILE
 #   --autostart       with --mission: the coordinator prepares and starts the mission
+#   --console ADDR    formation_console listen address (default 127.0.0.1:8080)
+#   --no-console      do not start the operator console
 #   --log-dir DIR     logs (default log/sim_team/<UTC time>): lauv_sim.log,
-#                     imc_bridge.log, formation_coordinator.log, lsf/ (the sims'
-#                     DUNE-like logs), pids
+#                     imc_bridge.log, formation_coordinator.log,
+#                     formation_console.log, lsf/ (the sims' DUNE-like logs), pids
 #   --no-build        use the binaries as they are (IMC_ROS2_BIN, else target/debug)
 #
 # DDS stays on loopback unless ROS_AUTOMATIC_DISCOVERY_RANGE is set to something
@@ -29,8 +31,9 @@ MISSION=""
 AUTOSTART=0
 LOG_DIR=$ROOT/log/sim_team/$(date -u +%Y%m%dT%H%M%SZ)
 BUILD=1
+CONSOLE=127.0.0.1:8080
 
-usage() { sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
 
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -38,6 +41,8 @@ while [ $# -gt 0 ]; do
   --vehicles) VEHICLES=${2:?--vehicles needs a file}; shift 2 ;;
   --mission) MISSION=${2:?--mission needs a file}; shift 2 ;;
   --autostart) AUTOSTART=1; shift ;;
+  --console) CONSOLE=${2:?--console needs an address}; shift 2 ;;
+  --no-console) CONSOLE=""; shift ;;
   --log-dir) LOG_DIR=${2:?--log-dir needs a folder}; shift 2 ;;
   --no-build) BUILD=0; shift ;;
   -h | --help) usage; exit 0 ;;
@@ -56,11 +61,12 @@ if [ "$ROS_AUTOMATIC_DISCOVERY_RANGE" = LOCALHOST ]; then LOCAL_FLAG=(--localhos
 BIN=${IMC_ROS2_BIN:-$ROOT/target/debug}
 if [ "$BUILD" = 1 ]; then
   BINS=(--bin lauv_sim --bin imc_bridge)
+  if [ -n "$CONSOLE" ]; then BINS+=(--bin formation_console); fi
   if [ -n "$MISSION" ]; then BINS+=(--bin formation_coordinator); fi
   echo "sim_team.sh: building ${BINS[*]}"
   (cd "$ROOT" && cargo build -q "${BINS[@]}")
 fi
-for b in lauv_sim imc_bridge ${MISSION:+formation_coordinator}; do
+for b in lauv_sim imc_bridge ${MISSION:+formation_coordinator} ${CONSOLE:+formation_console}; do
   [ -x "$BIN/$b" ] || { echo "sim_team.sh: $BIN/$b not found (build it, or set IMC_ROS2_BIN)" >&2; exit 2; }
 done
 
@@ -115,6 +121,18 @@ if [ -n "$MISSION" ]; then
   if [ "$AUTOSTART" = 1 ]; then COORD+=(--autostart); fi
   if [ "$ROS_AUTOMATIC_DISCOVERY_RANGE" = LOCALHOST ]; then COORD+=(--localhost); fi
   start formation_coordinator "${COORD[@]}"
+fi
+if [ -n "$CONSOLE" ]; then
+  CONSOLE_ARGS=(--listen "$CONSOLE")
+  if [ "$ROS_AUTOMATIC_DISCOVERY_RANGE" = LOCALHOST ]; then CONSOLE_ARGS+=(--localhost); fi
+  start formation_console "${CONSOLE_ARGS[@]}"
+  url=""
+  for _ in $(seq 50); do
+    url=$(grep -m1 -o 'http://[^ ]*' "$LOG_DIR/formation_console.log" 2>/dev/null || true)
+    [ -n "$url" ] && break
+    sleep 0.2
+  done
+  echo "sim_team.sh: operator console: open ${url:-(not started yet, see $LOG_DIR/formation_console.log)}"
 fi
 echo "sim_team.sh: running (DDS range $ROS_AUTOMATIC_DISCOVERY_RANGE, domain ${ROS_DOMAIN_ID:-0}); Ctrl-C stops"
 

@@ -230,9 +230,10 @@ async fn page_state_preview_import_and_commands_over_http() {
     assert_eq!(h["last_mission"]["name"], json!("demo"));
     let (_, snap) = http_json(addr, "GET", "/api/state", &[], None).await;
     let cmds = snap["commands"].as_array().unwrap();
-    assert_eq!(cmds.len(), 2, "{cmds:?}");
-    assert_eq!(cmds[1]["action"], json!("load"));
-    assert_eq!(cmds[1]["ok"], json!(true));
+    assert_eq!(cmds.len(), 3, "{cmds:?}"); // abort, refused load, load
+    assert_eq!(cmds[2]["action"], json!("load"));
+    assert_eq!(cmds[1]["ok"], json!(false));
+    assert_eq!(cmds[2]["ok"], json!(true));
 }
 
 #[tokio::test]

@@ -216,8 +216,14 @@ fn sim_team_sh_starts_a_team_and_stops_it_on_ctrl_c() {
     std::fs::write(&vehicles_file, vehicles).unwrap();
     let bin_dir = Path::new(env!("CARGO_BIN_EXE_lauv_sim")).parent().unwrap();
     assert!(bin_dir.join("imc_bridge").exists());
+    let console_port = free_port();
     let child = Command::new(root().join("launch_scripts/sim_team.sh"))
-        .args(["--no-build", "--team"])
+        .args([
+            "--no-build",
+            "--console",
+            &format!("127.0.0.1:{console_port}"),
+        ])
+        .arg("--team")
         .arg(&team_file)
         .arg("--vehicles")
         .arg(&vehicles_file)
@@ -265,7 +271,13 @@ fn sim_team_sh_starts_a_team_and_stops_it_on_ctrl_c() {
         .lines()
         .filter_map(|l| l.split_whitespace().nth(1).map(String::from))
         .collect();
-    assert_eq!(pids.len(), 2, "{pids:?}");
+    assert_eq!(pids.len(), 3, "sims, bridges, console: {pids:?}");
+    // The operator console serves on the address given and printed its URL.
+    let console_log = std::fs::read_to_string(logs.join("formation_console.log")).unwrap();
+    assert!(
+        console_log.contains(&format!("open http://127.0.0.1:{console_port}/")),
+        "{console_log}"
+    );
     Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
