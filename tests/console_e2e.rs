@@ -160,7 +160,12 @@ async fn operator_draws_loads_flies_aborts_and_sees_a_link_cut() {
         .js(
             r#"const v = S.snap.vehicles.find((x) => x.name === 'lauv_1');
                const r = document.getElementById('plan-map').getBoundingClientRect();
-               return [[0, 20], [0, 50], [30, 50]].map(([e, n]) => {
+               const wps = [[0, 20], [0, 50], [30, 50]];
+               // Every point on the map with a margin (a real operator zooms too).
+               planMap.fit(wps.map(([e, n]) => [v.pos[0] + e, v.pos[1] + n])
+                 .concat(S.snap.vehicles.map((x) => x.pos)));
+               drawPlan();
+               return wps.map(([e, n]) => {
                  const p = planMap.px([v.pos[0] + e, v.pos[1] + n]);
                  return [Math.round(p[0] - r.width / 2), Math.round(p[1] - r.height / 2)];
                });"#,
@@ -346,4 +351,148 @@ async fn operator_draws_loads_flies_aborts_and_sees_a_link_cut() {
     b.quit().await;
     let _ = stop_tx.send(());
     let _ = tokio::time::timeout(Duration::from_secs(10), coord).await;
+}
+
+/// Benchmark (run by hand, not a timed test: nothing is asserted on speed):
+/// 20 simulated vehicles flying a formation with the coordinator's status at
+/// 10 Hz; one browser on the Execute view. Prints the WebSocket bytes per second
+/// to that client (yardstick: the /formation/status CDR bytes per second the
+/// same run publishes) and the page's frame time from the Performance API
+/// (yardstick: the 16.7 ms budget of a 60 Hz display).
+///
+/// `cargo test --test console_e2e -- --ignored --nocapture bench_`
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+#[ignore = "benchmark: run by hand"]
+async fn bench_20_vehicles_websocket_bytes_and_frame_time() {
+    use imc_ros2::ros::coordinator::AutostartOptions;
+    if !browser_available() {
+        return;
+    }
+    let d = dds_domain::lease();
+    let mut yaml = String::from("name: bench20\nteam:\n  - { name: lauv_1, role: master }\n");
+    for i in 2..=20 {
+        let k = (i / 2) as f64 * 20.0;
+        let east = if i % 2 == 0 { k } else { -k };
+        yaml += &format!("  - {{ name: lauv_{i}, role: slave, east: {east}, north: 0.0 }}\n");
+    }
+    yaml += "waypoints:\n  - { lat: 41.18518, lon: -8.7062 }\n  - { lat: 41.18608, lon: -8.7062 }\n\
+             speed: 1.0\nconstraints:\n  epsilon: { metres: 8.0 }\n  d_min: 5.0\n";
+    let mission = Mission::from_yaml(&yaml).unwrap();
+    mission.validate().unwrap();
+    let _team = SimulatedTeam::start(
+        create_context(DdsSettings::localhost(d)).unwrap(),
+        &mission,
+        30.0,
+    )
+    .await
+    .unwrap();
+    let y = yaml.clone();
+    let coord = tokio::spawn(async move {
+        let ctx = create_context(DdsSettings::localhost(d)).unwrap();
+        let opts = CoordinatorOptions {
+            mission: Some(y),
+            autostart: Some(AutostartOptions {
+                ready_timeout: 120.0,
+                prepare_timeout: 240.0,
+                time_limit: Some(400.0),
+            }),
+            ..CoordinatorOptions::default()
+        };
+        Coordinator::new(&ctx, opts)
+            .unwrap()
+            .run(std::future::pending())
+            .await
+    });
+    let console_ctx = create_context(DdsSettings::localhost(d)).unwrap();
+    let state = new_state();
+    let clock: Arc<dyn Fn() -> f64 + Send + Sync> = Arc::new(unix_now);
+    let commands = ConsoleNode::start(&console_ctx, state.clone(), clock.clone()).unwrap();
+    let st = state.clone();
+    tokio::spawn(async move {
+        loop {
+            tokio::time::sleep(Duration::from_millis(200)).await;
+            lock(&st).update(unix_now());
+        }
+    });
+    let (addr, server) = start_server(
+        state.clone(),
+        imc_ros2::console::auth::Access::Open,
+        commands,
+        clock,
+        200,
+    )
+    .await;
+    let ros_ctx = create_context(DdsSettings::localhost(d)).unwrap();
+    let view = ViewNode::start(&ros_ctx).unwrap();
+    let b = Browser::start(1400, 900).await;
+    b.goto(&format!("http://{addr}/#execute")).await;
+    b.wait_js(
+        "RUNNING with 20 vehicles",
+        Duration::from_secs(400),
+        "return document.getElementById('phase').dataset.phase === 'RUNNING' && S.snap.vehicles.length === 20;",
+    )
+    .await;
+    let bytes = server.ws_bytes();
+    let window = Duration::from_secs(30);
+    let stats0 = b
+        .js(
+            "return Object.assign({}, window.__consoleStats, {rafGaps: []});",
+            json!([]),
+        )
+        .await;
+    let b0 = bytes.load(std::sync::atomic::Ordering::Relaxed);
+    let s0 = view.state().statuses_received();
+    let t0 = std::time::Instant::now();
+    b.js(
+        "window.__consoleStats.rafGaps = []; return true;",
+        json!([]),
+    )
+    .await;
+    tokio::time::sleep(window).await;
+    let dt = t0.elapsed().as_secs_f64();
+    let b1 = bytes.load(std::sync::atomic::Ordering::Relaxed);
+    let s1 = view.state().statuses_received();
+    let stats1 = b.js("return window.__consoleStats;", json!([])).await;
+    b.screenshot(&artefacts().join("bench-20-vehicles.png"))
+        .await;
+    let status = view
+        .state()
+        .snapshot(std::time::Instant::now())
+        .0
+        .status
+        .unwrap();
+    let status_cdr = cdr_encoding::to_vec::<_, byteorder::LittleEndian>(&status)
+        .unwrap()
+        .len() as f64;
+    let status_hz = (s1 - s0) as f64 / dt;
+    let ws_bps = (b1 - b0) as f64 / dt;
+    let frames = stats1["frames"].as_f64().unwrap() - stats0["frames"].as_f64().unwrap();
+    let render = stats1["renderMs"].as_f64().unwrap() - stats0["renderMs"].as_f64().unwrap();
+    let mut gaps: Vec<f64> = stats1["rafGaps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|v| v.as_f64())
+        .collect();
+    gaps.sort_by(f64::total_cmp);
+    let p95 = gaps.get(gaps.len() * 95 / 100).copied().unwrap_or(f64::NAN);
+    println!(
+        "BENCH console 20 vehicles, {dt:.1} s window, phase {}:\n  \
+         WebSocket to one client: {:.1} kB/s ({:.1} updates/s); yardstick /formation/status: \
+         {:.1} kB/s ({status_hz:.1} Hz x {status_cdr:.0} B CDR) -> ratio {:.1}\n  \
+         page frame (render) time: mean {:.2} ms, max {:.2} ms over {frames:.0} frames \
+         ({:.1} frames/s); yardstick 16.7 ms (60 Hz) -> mean/budget {:.2}; rAF interval p95 {p95:.1} ms",
+        status.phase,
+        ws_bps / 1000.0,
+        (stats1["updates"].as_f64().unwrap() - stats0["updates"].as_f64().unwrap()) / dt,
+        status_hz * status_cdr / 1000.0,
+        ws_bps / (status_hz * status_cdr),
+        render / frames.max(1.0),
+        stats1["renderMsMax"].as_f64().unwrap(),
+        frames / dt,
+        render / frames.max(1.0) / 16.7,
+    );
+    assert_no_page_errors(&b).await;
+    b.quit().await;
+    coord.abort();
 }

@@ -88,7 +88,7 @@ class MapView {
     for (const p of points) { x0 = Math.min(x0, p[0]); x1 = Math.max(x1, p[0]); y0 = Math.min(y0, p[1]); y1 = Math.max(y1, p[1]); }
     const [w, h] = this.size();
     this.cx = (x0 + x1) / 2; this.cy = (y0 + y1) / 2;
-    this.scale = Math.min(20, Math.max(0.05, 0.7 * Math.min(w / Math.max(x1 - x0, 20), h / Math.max(y1 - y0, 20))));
+    this.scale = Math.min(20, Math.max(0.05, 0.8 * Math.min(w / Math.max(x1 - x0, 150), h / Math.max(y1 - y0, 150))));
     this.fitted = true; this.dirty = true;
   }
   hitWaypoint(x, y) {
