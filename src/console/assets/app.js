@@ -427,14 +427,14 @@ function drawChart() {
   let yMax = 1; names.forEach((n) => S.series[n].forEach((q) => { if (q[0] >= t0) yMax = Math.max(yMax, q[1] * 1.1, q[2] * 1.2); }));
   const X = (t) => 30 + (t - t0) / 120 * (w - 40), Y = (v) => h - 18 - v / yMax * (h - 28);
   let out = `<line class="axis" x1="30" y1="${h - 18}" x2="${w - 10}" y2="${h - 18}"/><line class="axis" x1="30" y1="8" x2="30" y2="${h - 18}"/>`;
-  out += `<text x="2" y="14" class="small">${fmt(yMax, 0)} m</text><text x="${w - 80}" y="${h - 4}" class="small">last 120 s</text>`;
+  out += `<text x="2" y="14" class="small">${fmt(yMax, 0)} m</text><text x="${w - 230}" y="${h - 4}" class="small">solid: error, dashed: epsilon; last 120 s</text>`;
   names.forEach((n, i) => {
     const s = S.series[n].filter((q) => q[0] >= t0); const c = COLORS[i % COLORS.length];
     if (s.length > 1) {
       out += `<polyline fill="none" stroke="${c}" stroke-width="1.5" points="${s.map((q) => X(q[0]).toFixed(1) + ',' + Y(q[1]).toFixed(1)).join(' ')}"/>`;
       out += `<polyline fill="none" stroke="${c}" stroke-dasharray="4 3" points="${s.map((q) => X(q[0]).toFixed(1) + ',' + Y(q[2]).toFixed(1)).join(' ')}"/>`;
     }
-    out += `<text x="${40 + i * 90}" y="16" fill="${c}" class="small">${esc(n)} (dashed: eps)</text>`;
+    out += `<text x="${40 + i * 70}" y="16" fill="${c}" class="small">${esc(n)}</text>`;
   });
   svg.innerHTML = out;
 }
@@ -442,7 +442,7 @@ function drawChart() {
 // ---------- tables and header ----------
 function renderTeamTable() {
   const tb = $('team-table').tBodies[0]; const snap = S.snap;
-  const members = snap.status ? snap.status.members.map((m) => m.name) : [];
+  const members = snap.status ? snap.status.members.filter((m) => m.role === 'slave').map((m) => m.name) : [];
   tb.innerHTML = snap.vehicles.map((v) => {
     const inTeam = members.includes(v.name);
     const btn = !inTeam ? '' : v.detached ? `<button data-attach="${esc(v.name)}">Attach</button>` : `<button data-detach="${esc(v.name)}">Detach</button>`;

@@ -333,7 +333,7 @@ async fn execute(node: &Node, c: &Clients, calls: &[RosCall]) -> CommandReply {
                 };
                 call(node, client, name, TriggerRequest::default())
                     .await
-                    .map(|r| (r.success, format!("{name}: {}", r.message)))
+                    .map(|r| (r.success, r.message))
             }
             RosCall::Detach(v) | RosCall::Attach(v) => {
                 let (client, name) = if matches!(rc, RosCall::Detach(_)) {
