@@ -88,7 +88,7 @@ class MapView {
     for (const p of points) { x0 = Math.min(x0, p[0]); x1 = Math.max(x1, p[0]); y0 = Math.min(y0, p[1]); y1 = Math.max(y1, p[1]); }
     const [w, h] = this.size();
     this.cx = (x0 + x1) / 2; this.cy = (y0 + y1) / 2;
-    this.scale = Math.min(20, Math.max(0.05, 0.7 * Math.min(w / Math.max(x1 - x0, 20), h / Math.max(y1 - y0, 20))));
+    this.scale = Math.min(20, Math.max(0.05, 0.8 * Math.min(w / Math.max(x1 - x0, 150), h / Math.max(y1 - y0, 150))));
     this.fitted = true; this.dirty = true;
   }
   hitWaypoint(x, y) {
@@ -427,14 +427,14 @@ function drawChart() {
   let yMax = 1; names.forEach((n) => S.series[n].forEach((q) => { if (q[0] >= t0) yMax = Math.max(yMax, q[1] * 1.1, q[2] * 1.2); }));
   const X = (t) => 30 + (t - t0) / 120 * (w - 40), Y = (v) => h - 18 - v / yMax * (h - 28);
   let out = `<line class="axis" x1="30" y1="${h - 18}" x2="${w - 10}" y2="${h - 18}"/><line class="axis" x1="30" y1="8" x2="30" y2="${h - 18}"/>`;
-  out += `<text x="2" y="14" class="small">${fmt(yMax, 0)} m</text><text x="${w - 80}" y="${h - 4}" class="small">last 120 s</text>`;
+  out += `<text x="2" y="14" class="small">${fmt(yMax, 0)} m</text><text x="${w - 230}" y="${h - 4}" class="small">solid: error, dashed: epsilon; last 120 s</text>`;
   names.forEach((n, i) => {
     const s = S.series[n].filter((q) => q[0] >= t0); const c = COLORS[i % COLORS.length];
     if (s.length > 1) {
       out += `<polyline fill="none" stroke="${c}" stroke-width="1.5" points="${s.map((q) => X(q[0]).toFixed(1) + ',' + Y(q[1]).toFixed(1)).join(' ')}"/>`;
       out += `<polyline fill="none" stroke="${c}" stroke-dasharray="4 3" points="${s.map((q) => X(q[0]).toFixed(1) + ',' + Y(q[2]).toFixed(1)).join(' ')}"/>`;
     }
-    out += `<text x="${40 + i * 90}" y="16" fill="${c}" class="small">${esc(n)} (dashed: eps)</text>`;
+    out += `<text x="${40 + i * 70}" y="16" fill="${c}" class="small">${esc(n)}</text>`;
   });
   svg.innerHTML = out;
 }
@@ -442,7 +442,7 @@ function drawChart() {
 // ---------- tables and header ----------
 function renderTeamTable() {
   const tb = $('team-table').tBodies[0]; const snap = S.snap;
-  const members = snap.status ? snap.status.members.map((m) => m.name) : [];
+  const members = snap.status ? snap.status.members.filter((m) => m.role === 'slave').map((m) => m.name) : [];
   tb.innerHTML = snap.vehicles.map((v) => {
     const inTeam = members.includes(v.name);
     const btn = !inTeam ? '' : v.detached ? `<button data-attach="${esc(v.name)}">Attach</button>` : `<button data-detach="${esc(v.name)}">Detach</button>`;
