@@ -63,9 +63,10 @@ CHECK="the launch file is installed"
 check test -f install/imc_ros2/share/imc_ros2/launch/bridge.launch.py
 
 # The install space as a user sources it: its Python path comes first.
+export AMENT_PREFIX_PATH="$VENV"
 set +u
 # shellcheck disable=SC1091
-AMENT_PREFIX_PATH="$VENV" source install/setup.bash
+source install/setup.bash
 set -u
 CHECK="rclpy finds both packages in the install space and imports the interfaces from it"
 check env WS="$WS" "$VENV/bin/python" - <<'PY'

@@ -65,6 +65,7 @@ fn scripts() -> Vec<PathBuf> {
         "demo.sh",
         "demo_check.sh",
         "soak.sh",
+        "colcon_check.sh",
     ]
     .iter()
     .map(|s| root().join("launch_scripts").join(s))
