@@ -410,16 +410,22 @@ impl RosArgs {
     }
 
     /// A `tracing_subscriber::EnvFilter` directive string for `--log-level`, if
-    /// given (it replaces `RUST_LOG`): `info,rustdds=error`.
+    /// given (it replaces `RUST_LOG`): the level (default info when only loggers
+    /// are named), the DDS stack (`rustdds`, ROS's "external libraries") kept at
+    /// error unless named, then each `logger:=level` (`a.b` = target `a::b`).
     pub fn log_filter(&self) -> Option<String> {
         if self.log_level.is_none() && self.logger_levels.is_empty() {
             return None;
         }
-        let mut parts: Vec<String> = self
-            .log_level
-            .map(|l| l.tracing_level().to_string())
-            .into_iter()
-            .collect();
+        let level = self.log_level.unwrap_or(LogSeverity::Info);
+        let mut parts = vec![level.tracing_level().to_string()];
+        if !self
+            .logger_levels
+            .iter()
+            .any(|(t, _)| t.starts_with("rustdds"))
+        {
+            parts.push("rustdds=error".into());
+        }
         parts.extend(
             self.logger_levels
                 .iter()

@@ -249,11 +249,14 @@ fn malformed_parameters_are_rejected() {
 fn log_levels() {
     let r = ros(&["--log-level", "DEBUG"]);
     assert_eq!(r.log_level, Some(LogSeverity::Debug));
-    assert_eq!(r.log_filter().as_deref(), Some("debug"));
+    assert_eq!(r.log_filter().as_deref(), Some("debug,rustdds=error"));
     let r = ros(&["--log-level", "warn", "--log-level", "rustdds:=fatal"]);
     assert_eq!(r.log_filter().as_deref(), Some("warn,rustdds=error"));
     let r = ros(&["--log-level", "imc_ros2.link:=debug"]);
-    assert_eq!(r.log_filter().as_deref(), Some("imc_ros2::link=debug"));
+    assert_eq!(
+        r.log_filter().as_deref(),
+        Some("info,rustdds=error,imc_ros2::link=debug")
+    );
     assert_eq!(ros(&[]).log_filter(), None);
     for bad in ["verbose", "", "x:=loud", ":=info", "a b:=info"] {
         assert!(
