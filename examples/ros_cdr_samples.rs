@@ -558,6 +558,9 @@ fn samples() -> anyhow::Result<Vec<String>> {
                         mesh_use_embedded_materials: true,
                     },
                 ],
+            },
+        )?,
+        line(
             "std_msgs/msg/String",
             &StdString {
                 data: r#"{"time":1765500000.5,"vehicle":"lauv_1","action":"forwarded"}"#.into(),

@@ -121,7 +121,10 @@ fn main() -> ExitCode {
         }
     };
     // The view owns the terminal: by default even the DDS stack's warnings are off.
-    init_logging_with(ros.log_filter().as_deref(), "warn,rustdds=off,ros2_client=off");
+    init_logging_with(
+        ros.log_filter().as_deref(),
+        "warn,rustdds=off,ros2_client=off",
+    );
     let rt = match tokio::runtime::Runtime::new() {
         Ok(rt) => rt,
         Err(e) => {
