@@ -14,6 +14,7 @@ const DDS_EXECUTABLES: [(&str, &[&str]); 4] = [
     (env!("CARGO_BIN_EXE_formation_coordinator"), &[]),
     (env!("CARGO_BIN_EXE_team_view"), &[]),
     (env!("CARGO_BIN_EXE_imc_bag"), &["record"]),
+    (env!("CARGO_BIN_EXE_formation_console"), &[]),
 ];
 
 fn run(exe: &str, args: &[&str]) -> Output {

@@ -188,6 +188,25 @@ async fn page_state_preview_import_and_commands_over_http() {
         "a refused command reached the ROS side"
     );
 
+    // A page of another site (the browser says so in Origin) is refused, even
+    // on loopback without a token, and nothing reaches the ROS side.
+    let (code, _) = http_json(
+        addr,
+        "POST",
+        "/api/command",
+        &[("Origin", "http://evil.example")],
+        Some(&json!({"action": "load", "mission": demo_json()})),
+    )
+    .await;
+    assert_eq!(code, 401);
+    assert!(
+        rx.try_recv().is_err(),
+        "a cross-site command reached the ROS side"
+    );
+    let own = format!("http://{addr}");
+    let (code, _) = http_json(addr, "GET", "/api/state", &[("Origin", own.as_str())], None).await;
+    assert_eq!(code, 200, "the console's own page is refused");
+
     // A valid Load reaches it once, with the client's address; its reply
     // comes back to this client.
     let ros = tokio::spawn(async move {

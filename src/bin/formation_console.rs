@@ -10,7 +10,8 @@ use imc_ros2::console::auth::Access;
 use imc_ros2::console::state::{ConsoleState, Projection};
 use imc_ros2::console::web::{PageConfig, Server, lock};
 use imc_ros2::ros::console::ConsoleNode;
-use imc_ros2::ros::participant::{DdsSettings, RosEnv, create_context};
+use imc_ros2::cli::{DdsArgs, init_logging};
+use imc_ros2::ros::participant::create_context;
 
 /// The operator console: a web page to plan a formation mission on a map (the
 /// slaves' paths, lead-in points and the coordinator's validation drawn while
@@ -44,12 +45,8 @@ struct Args {
     /// Live updates per second sent to each browser.
     #[arg(long, value_name = "HZ", default_value_t = 5.0)]
     push_hz: f64,
-    /// ROS domain id (overrides ROS_DOMAIN_ID).
-    #[arg(long, value_name = "N")]
-    domain_id: Option<u16>,
-    /// Keep DDS on loopback (as ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).
-    #[arg(long)]
-    localhost: bool,
+    #[command(flatten)]
+    dds: DdsArgs,
 }
 
 fn unix_now() -> f64 {
@@ -91,7 +88,7 @@ async fn run(args: Args) -> anyhow::Result<()> {
         check_tile_url(t)?;
     }
     let access = Access::for_bind(args.listen, args.token.clone())?;
-    let settings = DdsSettings::resolve(&RosEnv::from_process(), args.domain_id, args.localhost)?;
+    let settings = args.dds.settings(None, false)?;
     let context = create_context(settings)?;
     let state = Arc::new(Mutex::new(ConsoleState::new(origin)));
     let clock: Arc<dyn Fn() -> f64 + Send + Sync> = Arc::new(unix_now);
@@ -140,14 +137,7 @@ async fn run(args: Args) -> anyhow::Result<()> {
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
-                tracing_subscriber::EnvFilter::new("info,rustdds=off,ros2_client=off")
-            }),
-        )
-        .init();
+    init_logging("info,rustdds=off,ros2_client=off");
     let rt = match tokio::runtime::Runtime::new() {
         Ok(rt) => rt,
         Err(e) => {

@@ -100,6 +100,47 @@ pub fn presented_token<'a>(
     query?.split('&').find_map(|kv| kv.strip_prefix("token="))
 }
 
+/// Whether a request may come from a page other than the console's own.
+///
+/// Without a token ([`Access::Open`], loopback) anything that can make the
+/// operator's browser send a request could command the team: a page of any other
+/// site (cross-site `fetch`/form posts, WebSocket) or a DNS-rebound name. So a
+/// request is taken only when its `Host` is a loopback name or address (`127.x`,
+/// `localhost`, `[::1]`, with any port) and, when the browser says where the page
+/// came from (`Origin`), that origin is `http://<the same Host>`. With a token the
+/// token proves the client, and only the `Origin` rule applies.
+pub fn same_origin(access: &Access, host: Option<&str>, origin: Option<&str>) -> bool {
+    if let Some(origin) = origin {
+        let Some(host) = host else {
+            return false;
+        };
+        if !origin.eq_ignore_ascii_case(&format!("http://{host}")) {
+            return false;
+        }
+    }
+    match access {
+        Access::Token(_) => true,
+        Access::Open => host.is_some_and(is_loopback_host),
+    }
+}
+
+/// `127.x.y.z[:port]`, `localhost[:port]` or `[::1][:port]`.
+fn is_loopback_host(host: &str) -> bool {
+    let name = if let Some(rest) = host.strip_prefix('[') {
+        match rest.split_once(']') {
+            Some((inside, port)) if port.is_empty() || port.starts_with(':') => inside,
+            _ => return false,
+        }
+    } else {
+        host.split(':').next().unwrap_or("")
+    };
+    if name.eq_ignore_ascii_case("localhost") {
+        return true;
+    }
+    name.parse::<std::net::IpAddr>()
+        .is_ok_and(|ip| ip.is_loopback())
+}
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]
@@ -137,5 +178,23 @@ mod tests {
         assert_eq!(presented_token(Some("Bearer abc"), None), Some("abc"));
         assert_eq!(presented_token(None, Some("a=1&token=xyz")), Some("xyz"));
         assert_eq!(presented_token(Some("Basic abc"), Some("b=2")), None);
+    }
+
+    #[test]
+    fn only_the_consoles_own_page_on_a_loopback_host_is_taken_without_a_token() {
+        let open = Access::Open;
+        assert!(same_origin(&open, Some("127.0.0.1:8080"), None));
+        assert!(same_origin(&open, Some("localhost:8080"), Some("http://localhost:8080")));
+        assert!(same_origin(&open, Some("[::1]:8080"), Some("http://[::1]:8080")));
+        // Another site's page, a rebound name, a missing Host.
+        assert!(!same_origin(&open, Some("127.0.0.1:8080"), Some("http://evil.example")));
+        assert!(!same_origin(&open, Some("evil.example:8080"), None));
+        assert!(!same_origin(&open, Some("127.0.0.1.evil.example"), None));
+        assert!(!same_origin(&open, None, None));
+        assert!(!same_origin(&open, None, Some("http://127.0.0.1:8080")));
+        // With a token any Host, but still no foreign page.
+        let token = Access::Token("0123456789abcdef".into());
+        assert!(same_origin(&token, Some("10.0.0.5:8080"), None));
+        assert!(!same_origin(&token, Some("10.0.0.5:8080"), Some("http://evil.example")));
     }
 }

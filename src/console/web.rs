@@ -144,10 +144,13 @@ impl Server {
     }
 
     fn authorised(&self, headers: &HeaderMap, query: Option<&str>) -> bool {
-        let auth = headers
-            .get(header::AUTHORIZATION)
-            .and_then(|v| v.to_str().ok());
-        self.access.allows(presented_token(auth, query))
+        let text = |name| headers.get(name).and_then(|v: &header::HeaderValue| v.to_str().ok());
+        // Cross-site pages and DNS-rebound names first (see `auth::same_origin`).
+        if !super::auth::same_origin(&self.access, text(header::HOST), text(header::ORIGIN)) {
+            return false;
+        }
+        self.access
+            .allows(presented_token(text(header::AUTHORIZATION), query))
     }
 }
 
@@ -286,6 +289,19 @@ async fn api_command(
     if !s.authorised(&headers, q.as_deref()) {
         tracing::warn!(%client, "command refused: no valid access token");
         return unauthorised();
+    }
+    // A JSON content type cannot be sent cross-site without a CORS preflight
+    // (which this server never grants), unlike a form or text/plain post.
+    let json_body = headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|t| t.trim_start().to_ascii_lowercase().starts_with("application/json"));
+    if !json_body {
+        tracing::warn!(%client, "command refused: content type is not application/json");
+        return error(
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            "commands must be sent as application/json",
+        );
     }
     let req: CommandRequest = match parse_body(&body) {
         Ok(r) => r,

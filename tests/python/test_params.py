@@ -146,9 +146,10 @@ def test_descriptions_ranges_and_read_only():
 
 
 def test_set_accepted_takes_the_new_value():
-    r = _set("watchdog.timeout_s", 3.5)
+    # Tightening is accepted (the params file started it at 2.5 s).
+    r = _set("watchdog.timeout_s", 2.0)
     assert r.successful, r.reason
-    assert _get(["watchdog.timeout_s"])[0].double_value == 3.5
+    assert _get(["watchdog.timeout_s"])[0].double_value == 2.0
     r = _set("limits.max_depth_m", 12.0)
     assert r.successful, r.reason
     assert _get(["limits.max_depth_m"])[0].double_value == 12.0
@@ -163,9 +164,16 @@ def test_set_refused_changes_nothing():
     assert not r.successful and "type" in r.reason, r
     r = _set("limits.max_speed_mps", 0.5)
     assert not r.successful and "watchdog.speed_mps" in r.reason, r
+    # Loosening the safety envelope at run time is refused, whoever asks.
+    r = _set("limits.max_speed_mps", 100.0)
+    assert not r.successful and "start-up" in r.reason, r
+    r = _set("watchdog.timeout_s", 60.0)
+    assert not r.successful and "start-up" in r.reason, r
+    r = _set("watchdog.enabled", False)
+    assert not r.successful and "watchdog" in r.reason, r
     r = _set("no_such_parameter", 1)
     assert not r.successful, r
     v = _get(["link", "watchdog.timeout_s", "limits.max_speed_mps"])
     assert v[0].string_value == f"tcp://127.0.0.1:{CTX['port']}"
-    assert v[1].double_value in (2.5, 3.5)
+    assert v[1].double_value in (2.5, 2.0)
     assert v[2].double_value == 3.0

@@ -5,9 +5,12 @@
   <description>
     The two tf2_msgs messages (TFMessage, TF2Error), for an rclpy venv made
     from PyPI wheels only (no ROS install). Not for a ROS 2 workspace.
+    The field lists and constants are those of ROS 2's tf2_msgs (geometry2,
+    BSD-3-Clause), so that the types are wire-identical; the interface is
+    theirs, the packaging ours.
   </description>
   <maintainer email="imc_ros2@example.invalid">imc_ros2 developers</maintainer>
-  <license>MIT OR Apache-2.0</license>
+  <license>BSD-3-Clause</license>
 
   <buildtool_depend>ament_cmake</buildtool_depend>
   <buildtool_depend>rosidl_default_generators</buildtool_depend>

@@ -493,8 +493,11 @@ pub fn check_plan_fence(
             }
             let index = |id: &str| ps.maneuvers.iter().position(|m| m.maneuver_id == id);
             for (k, t) in ps.transitions.iter().enumerate() {
-                if let (Some(a), Some(b)) = (index(&t.source_man), index(&t.dest_man)) {
-                    legs.push((format!("plan_specification[0].transitions[{k}]"), a, b));
+                let field = format!("plan_specification[0].transitions[{k}]");
+                match (index(&t.source_man), index(&t.dest_man)) {
+                    (Some(a), Some(b)) => legs.push((field, a, b)),
+                    // A leg the fence cannot place is not a leg it may let through.
+                    _ => return bad(field, "names a maneuver the plan does not hold".into()),
                 }
             }
         }
@@ -509,7 +512,14 @@ pub fn check_plan_fence(
                     .into(),
             );
         }
-        _ => return Ok(()),
+        // Anything else would pass unchecked: refuse it (validation refuses these shapes
+        // too; this keeps the fence safe on its own).
+        _ => {
+            return bad(
+                "plan_specification".into(),
+                "the fence checks one plan specification or one maneuver per request".into(),
+            );
+        }
     }
     let mut points = Vec::with_capacity(mans.len());
     for (field, id, m) in &mans {

@@ -483,6 +483,9 @@ fn apply_parameter(
     if !live.apply(name, value) {
         return Err(format!("{name} cannot change while the bridge runs"));
     }
+    if let Some(why) = live.loosens(&Live::from_settings(&inner.settings)) {
+        return Err(why);
+    }
     if live.limits.max_speed_mps < inner.settings.watchdog.speed_mps {
         return Err(format!(
             "limits.max_speed_mps {} would be below watchdog.speed_mps {}",

@@ -54,6 +54,42 @@ impl Live {
         }
         true
     }
+
+    /// What in `self` is looser than the start-up values `start` (the operator's
+    /// configuration), if anything. At run time a parameter may only tighten the
+    /// vehicle's safety envelope: any DDS peer can call `set_parameters` (without
+    /// SROS2 nobody is authenticated), so raising a limit, switching the watchdog
+    /// off or lengthening its timeout needs a restart with a new configuration.
+    pub fn loosens(&self, start: &Live) -> Option<String> {
+        let (l, s) = (&self.limits, &start.limits);
+        let limits: [(&str, f64, f64); 8] = [
+            ("limits.max_speed_mps", l.max_speed_mps.into(), s.max_speed_mps.into()),
+            ("limits.max_speed_rpm", l.max_speed_rpm.into(), s.max_speed_rpm.into()),
+            ("limits.max_speed_percent", l.max_speed_percent.into(), s.max_speed_percent.into()),
+            ("limits.max_depth_m", l.max_depth_m.into(), s.max_depth_m.into()),
+            ("limits.max_altitude_m", l.max_altitude_m.into(), s.max_altitude_m.into()),
+            ("limits.max_radius_m", l.max_radius_m.into(), s.max_radius_m.into()),
+            ("limits.max_maneuvers", l.max_maneuvers as f64, s.max_maneuvers as f64),
+            ("limits.max_text_len", l.max_text_len as f64, s.max_text_len as f64),
+        ];
+        for (name, now, at_start) in limits {
+            if now > at_start {
+                return Some(format!(
+                    "{name} {now} is above its start-up value {at_start}: a running bridge only tightens its limits"
+                ));
+            }
+        }
+        if start.watchdog_enabled && !self.watchdog_enabled {
+            return Some("watchdog.enabled: the watchdog cannot be switched off while the bridge runs".into());
+        }
+        if self.watchdog_timeout_s > start.watchdog_timeout_s {
+            return Some(format!(
+                "watchdog.timeout_s {} is above its start-up value {}: a running bridge only shortens it",
+                self.watchdog_timeout_s, start.watchdog_timeout_s
+            ));
+        }
+        None
+    }
 }
 
 const AT_START: &str = "fixed when the node starts (restart the bridge to change it)";
@@ -323,6 +359,25 @@ mod tests {
                 fence: None,
             })
             .unwrap()
+    }
+
+    #[test]
+    fn a_running_bridge_only_tightens_its_safety_settings() {
+        let s = settings();
+        let start = Live::from_settings(&s);
+        let mut tighter = start.clone();
+        assert!(tighter.apply("limits.max_speed_mps", &V::Double(1.0)));
+        assert!(tighter.apply("watchdog.timeout_s", &V::Double(2.0)));
+        assert_eq!(tighter.loosens(&start), None);
+        let mut faster = start.clone();
+        assert!(faster.apply("limits.max_speed_mps", &V::Double(100.0)));
+        assert!(faster.loosens(&start).unwrap().contains("limits.max_speed_mps"));
+        let mut off = start.clone();
+        assert!(off.apply("watchdog.enabled", &V::Boolean(false)));
+        assert!(off.loosens(&start).unwrap().contains("watchdog.enabled"));
+        let mut slow = start.clone();
+        assert!(slow.apply("watchdog.timeout_s", &V::Double(3600.0)));
+        assert!(slow.loosens(&start).unwrap().contains("watchdog.timeout_s"));
     }
 
     #[test]

@@ -161,6 +161,12 @@ impl ConsoleNode {
                     }
                     job = rx.recv() => {
                         let Some(job) = job else { return };
+                        // The web side gave up on it and told the operator it failed:
+                        // it must not run late.
+                        if job.reply.is_closed() {
+                            tracing::warn!(client = %job.client, "command dropped: its caller stopped waiting");
+                            continue;
+                        }
                         let reply = execute(&node, &clients, &job.plan.calls).await;
                         tracing::info!(client = %job.client, ok = reply.ok, "{}", reply.message);
                         let _ = job.reply.send(reply);
@@ -329,7 +335,14 @@ async fn execute(node: &Node, c: &Clients, calls: &[RosCall]) -> CommandReply {
                     "prepare" => &c.prepare,
                     "start" => &c.start,
                     "abort" => &c.abort,
-                    _ => &c.replan,
+                    "replan" => &c.replan,
+                    other => {
+                        return CommandReply {
+                            ok: false,
+                            message: format!("console: no such coordinator trigger {other:?}"),
+                            errors: Vec::new(),
+                        };
+                    }
                 };
                 call(node, client, name, TriggerRequest::default())
                     .await
