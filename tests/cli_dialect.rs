@@ -9,7 +9,7 @@ mod dds_domain;
 use std::process::{Command, Output};
 
 /// (executable, arguments before the flags under test).
-const DDS_EXECUTABLES: [(&str, &[&str]); 4] = [
+const DDS_EXECUTABLES: [(&str, &[&str]); 5] = [
     (env!("CARGO_BIN_EXE_imc_bridge"), &[]),
     (env!("CARGO_BIN_EXE_formation_coordinator"), &[]),
     (env!("CARGO_BIN_EXE_team_view"), &[]),
