@@ -9,6 +9,8 @@
 #
 # Needs Debian's colcon (installed with apt-get when missing and run as root) and
 # the ROS wheels of launch_scripts/setup_rclpy.sh (ament_cmake, rosidl, rclpy).
+# Most of its time is the rosidl build of imc_ros_msgs (cargo reuses target/):
+# 1385 s measured on the shared 2-core machine at load average ~28, nice 19.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
