@@ -46,5 +46,10 @@ fn main() -> anyhow::Result<()> {
     let mut cases = field::reference_cases();
     cases.extend(field::field_cases());
     print!("{}", quality::table(&quality::rows(&cases, seeds)?));
+    println!("\n## Realistic preset: the TC2 scenarios x method x {seeds} seeds\n");
+    let tc2 = quality::rows(&field::tc2_cases(), seeds)?;
+    print!("{}", quality::table(&tc2));
+    println!();
+    print!("{}", quality::d_min_lines(&tc2));
     Ok(())
 }

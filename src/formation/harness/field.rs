@@ -102,6 +102,18 @@ pub fn field_cases() -> Vec<Case> {
     ]
 }
 
+/// The TC2 (collision) scenarios, every member realistic: TC2 must hold d_min in
+/// every method with imperfect vehicles too.
+pub fn tc2_cases() -> Vec<Case> {
+    scenarios::tc2_all()
+        .into_iter()
+        .map(|sc| Case {
+            heavy: vec![false; sc.mission.team.len()],
+            scenario: sc,
+        })
+        .collect()
+}
+
 /// The four reference missions of the method document, all members realistic
 /// (none heavy), started from their lead-in points as in the ideal report.
 pub fn reference_cases() -> Vec<Case> {

@@ -16,6 +16,8 @@ pub struct Row {
     pub scenario: String,
     /// Method variant.
     pub variant: Variant,
+    /// The mission's d_min, m.
+    pub d_min: f64,
     /// One entry per seed.
     pub runs: Vec<Metrics>,
 }
@@ -98,6 +100,10 @@ pub const COLUMNS: &[Column] = &[
         cell: |r| stat(r, 0, |m| Some(f64::from(m.activations()))),
     },
     Column {
+        header: "min sep / d_min",
+        cell: |r| stat(r, 2, |m| (r.d_min > 0.0).then(|| m.min_separation / r.d_min)),
+    },
+    Column {
         header: "finish spread (s)",
         cell: |r| stat(r, 1, |m| m.finish_spread),
     },
@@ -130,6 +136,7 @@ pub fn run_case(case: &Case, variant: Variant, seeds: u64) -> Result<Row, Format
     Ok(Row {
         scenario: case.scenario.name.to_string(),
         variant,
+        d_min: case.scenario.mission.constraints.d_min,
         runs,
     })
 }
@@ -143,6 +150,35 @@ pub fn rows(cases: &[Case], seeds: u64) -> Result<Vec<Row>, FormationError> {
         }
     }
     Ok(out)
+}
+
+/// Whether d_min held in every run of every variant of one scenario: one line per
+/// scenario of `rows` (the worst run of each variant named).
+pub fn d_min_lines(rows: &[Row]) -> String {
+    let mut names: Vec<&str> = Vec::new();
+    for r in rows {
+        if !names.contains(&r.scenario.as_str()) {
+            names.push(&r.scenario);
+        }
+    }
+    let mut out = String::new();
+    for name in names {
+        let of: Vec<&Row> = rows.iter().filter(|r| r.scenario == name).collect();
+        let d_min = of.first().map_or(0.0, |r| r.d_min);
+        let worst: Vec<(Variant, f64)> = of
+            .iter()
+            .map(|r| {
+                let sep = r
+                    .runs
+                    .iter()
+                    .map(|m| m.min_separation)
+                    .fold(f64::INFINITY, f64::min);
+                (r.variant, sep)
+            })
+            .collect();
+        out.push_str(&super::report::d_min_line(name, d_min, &worst));
+    }
+    out
 }
 
 /// The whole table.
