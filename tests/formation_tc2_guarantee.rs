@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used)]
 
 use imc_ros2::formation::controller::EventKind;
-use imc_ros2::formation::harness::{Run, Scenario, Variant, run, scenarios};
+use imc_ros2::formation::harness::{Run, Scenario, Variant, field, quality, run, scenarios};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 
@@ -102,6 +102,27 @@ fn one_conflict_is_at_most_three_strategy_events_and_no_tc1_fight() {
                     "{} {}: strategy during avoidance {s}-{e}: {fights:?}",
                     sc.name,
                     v.label()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn every_method_keeps_d_min_with_realistic_vehicles() {
+    // The TC2 scenarios with every member in lauv_sim's realistic preset (seeded speed
+    // bias and fluctuation, slow start, a shared current): 3 seeds per method.
+    for case in field::tc2_cases() {
+        let d_min = case.scenario.mission.constraints.d_min;
+        for v in Variant::ALL {
+            let row = quality::run_case(&case, v, 3).unwrap();
+            for (seed, m) in row.runs.iter().enumerate() {
+                assert!(
+                    m.min_separation >= d_min,
+                    "{} {v:?} seed {}: {:.2} m < d_min {d_min} m",
+                    case.scenario.name,
+                    seed + 1,
+                    m.min_separation
                 );
             }
         }
