@@ -237,9 +237,10 @@ fn figures_are_written_as_svg_and_png() {
         "the slaves' events are marked"
     );
     assert!(!dist.contains("INFO"), "INFO events are not marked");
-    // Two slave panels make the figure taller than one would.
+    // Two slaves make the figure taller than one would: per slave a distance panel
+    // and its TC1 error / epsilon panel (460 px together).
     let (_, h) = png_size(&std::fs::read(out.join("distance_to_master.png")).unwrap());
-    assert_eq!(h, 60 + 2 * 280);
+    assert_eq!(h, 60 + 2 * 460);
 }
 
 #[test]

@@ -90,7 +90,8 @@ async fn plans_leaving_the_area_are_rejected_and_a_vehicle_outside_is_parked() {
     let pcs = peer.collect::<PlanControlState>("/lauv_f/imc/plan_control_state", qos::latched());
     let events = peer.collect::<FormationEvent>("/formation/events", qos::commands());
     let replies = peer.collect::<PlanControl>("/lauv_f/imc/plan_control_reply", qos::commands());
-    let requests = peer.publisher::<PlanControl>("/lauv_f/imc/plan_control", qos::commands());
+    let requests =
+        peer.publisher::<PlanControl>("/lauv_f/imc/plan_control_request", qos::commands());
     let client = peer
         .node
         .create_client::<PlanControlRequest, PlanControlResponse>(

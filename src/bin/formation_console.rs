@@ -6,11 +6,11 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use clap::Parser;
+use imc_ros2::cli::{DdsArgs, init_logging};
 use imc_ros2::console::auth::Access;
 use imc_ros2::console::state::{ConsoleState, Projection};
 use imc_ros2::console::web::{PageConfig, Server, lock};
 use imc_ros2::ros::console::ConsoleNode;
-use imc_ros2::cli::{DdsArgs, init_logging};
 use imc_ros2::ros::participant::create_context;
 
 /// The operator console: a web page to plan a formation mission on a map (the

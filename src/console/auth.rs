@@ -184,10 +184,22 @@ mod tests {
     fn only_the_consoles_own_page_on_a_loopback_host_is_taken_without_a_token() {
         let open = Access::Open;
         assert!(same_origin(&open, Some("127.0.0.1:8080"), None));
-        assert!(same_origin(&open, Some("localhost:8080"), Some("http://localhost:8080")));
-        assert!(same_origin(&open, Some("[::1]:8080"), Some("http://[::1]:8080")));
+        assert!(same_origin(
+            &open,
+            Some("localhost:8080"),
+            Some("http://localhost:8080")
+        ));
+        assert!(same_origin(
+            &open,
+            Some("[::1]:8080"),
+            Some("http://[::1]:8080")
+        ));
         // Another site's page, a rebound name, a missing Host.
-        assert!(!same_origin(&open, Some("127.0.0.1:8080"), Some("http://evil.example")));
+        assert!(!same_origin(
+            &open,
+            Some("127.0.0.1:8080"),
+            Some("http://evil.example")
+        ));
         assert!(!same_origin(&open, Some("evil.example:8080"), None));
         assert!(!same_origin(&open, Some("127.0.0.1.evil.example"), None));
         assert!(!same_origin(&open, None, None));
@@ -195,6 +207,10 @@ mod tests {
         // With a token any Host, but still no foreign page.
         let token = Access::Token("0123456789abcdef".into());
         assert!(same_origin(&token, Some("10.0.0.5:8080"), None));
-        assert!(!same_origin(&token, Some("10.0.0.5:8080"), Some("http://evil.example")));
+        assert!(!same_origin(
+            &token,
+            Some("10.0.0.5:8080"),
+            Some("http://evil.example")
+        ));
     }
 }

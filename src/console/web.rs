@@ -144,7 +144,11 @@ impl Server {
     }
 
     fn authorised(&self, headers: &HeaderMap, query: Option<&str>) -> bool {
-        let text = |name| headers.get(name).and_then(|v: &header::HeaderValue| v.to_str().ok());
+        let text = |name| {
+            headers
+                .get(name)
+                .and_then(|v: &header::HeaderValue| v.to_str().ok())
+        };
         // Cross-site pages and DNS-rebound names first (see `auth::same_origin`).
         if !super::auth::same_origin(&self.access, text(header::HOST), text(header::ORIGIN)) {
             return false;
@@ -295,7 +299,11 @@ async fn api_command(
     let json_body = headers
         .get(header::CONTENT_TYPE)
         .and_then(|v| v.to_str().ok())
-        .is_some_and(|t| t.trim_start().to_ascii_lowercase().starts_with("application/json"));
+        .is_some_and(|t| {
+            t.trim_start()
+                .to_ascii_lowercase()
+                .starts_with("application/json")
+        });
     if !json_body {
         tracing::warn!(%client, "command refused: content type is not application/json");
         return error(

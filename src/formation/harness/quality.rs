@@ -101,7 +101,11 @@ pub const COLUMNS: &[Column] = &[
     },
     Column {
         header: "min sep / d_min",
-        cell: |r| stat(r, 2, |m| (r.d_min > 0.0).then(|| m.min_separation / r.d_min)),
+        cell: |r| {
+            stat(r, 2, |m| {
+                (r.d_min > 0.0).then(|| m.min_separation / r.d_min)
+            })
+        },
     },
     Column {
         header: "finish spread (s)",

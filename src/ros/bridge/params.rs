@@ -63,14 +63,46 @@ impl Live {
     pub fn loosens(&self, start: &Live) -> Option<String> {
         let (l, s) = (&self.limits, &start.limits);
         let limits: [(&str, f64, f64); 8] = [
-            ("limits.max_speed_mps", l.max_speed_mps.into(), s.max_speed_mps.into()),
-            ("limits.max_speed_rpm", l.max_speed_rpm.into(), s.max_speed_rpm.into()),
-            ("limits.max_speed_percent", l.max_speed_percent.into(), s.max_speed_percent.into()),
-            ("limits.max_depth_m", l.max_depth_m.into(), s.max_depth_m.into()),
-            ("limits.max_altitude_m", l.max_altitude_m.into(), s.max_altitude_m.into()),
-            ("limits.max_radius_m", l.max_radius_m.into(), s.max_radius_m.into()),
-            ("limits.max_maneuvers", l.max_maneuvers as f64, s.max_maneuvers as f64),
-            ("limits.max_text_len", l.max_text_len as f64, s.max_text_len as f64),
+            (
+                "limits.max_speed_mps",
+                l.max_speed_mps.into(),
+                s.max_speed_mps.into(),
+            ),
+            (
+                "limits.max_speed_rpm",
+                l.max_speed_rpm.into(),
+                s.max_speed_rpm.into(),
+            ),
+            (
+                "limits.max_speed_percent",
+                l.max_speed_percent.into(),
+                s.max_speed_percent.into(),
+            ),
+            (
+                "limits.max_depth_m",
+                l.max_depth_m.into(),
+                s.max_depth_m.into(),
+            ),
+            (
+                "limits.max_altitude_m",
+                l.max_altitude_m.into(),
+                s.max_altitude_m.into(),
+            ),
+            (
+                "limits.max_radius_m",
+                l.max_radius_m.into(),
+                s.max_radius_m.into(),
+            ),
+            (
+                "limits.max_maneuvers",
+                l.max_maneuvers as f64,
+                s.max_maneuvers as f64,
+            ),
+            (
+                "limits.max_text_len",
+                l.max_text_len as f64,
+                s.max_text_len as f64,
+            ),
         ];
         for (name, now, at_start) in limits {
             if now > at_start {
@@ -80,7 +112,10 @@ impl Live {
             }
         }
         if start.watchdog_enabled && !self.watchdog_enabled {
-            return Some("watchdog.enabled: the watchdog cannot be switched off while the bridge runs".into());
+            return Some(
+                "watchdog.enabled: the watchdog cannot be switched off while the bridge runs"
+                    .into(),
+            );
         }
         if self.watchdog_timeout_s > start.watchdog_timeout_s {
             return Some(format!(
@@ -371,7 +406,12 @@ mod tests {
         assert_eq!(tighter.loosens(&start), None);
         let mut faster = start.clone();
         assert!(faster.apply("limits.max_speed_mps", &V::Double(100.0)));
-        assert!(faster.loosens(&start).unwrap().contains("limits.max_speed_mps"));
+        assert!(
+            faster
+                .loosens(&start)
+                .unwrap()
+                .contains("limits.max_speed_mps")
+        );
         let mut off = start.clone();
         assert!(off.apply("watchdog.enabled", &V::Boolean(false)));
         assert!(off.loosens(&start).unwrap().contains("watchdog.enabled"));
