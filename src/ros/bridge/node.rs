@@ -878,7 +878,11 @@ async fn forward(
             None,
         );
     }
-    let mut imc_pc = match checked(inner, request) {
+    // The bridge's own park request (watchdog, geofence breach) holds the vehicle where it
+    // is - which after a breach is outside the area: the fence must not refuse the safe
+    // state. Every other check (limits, well-formedness) still applies to it.
+    let fenced = client.source != Source::Watchdog;
+    let mut imc_pc = match checked(inner, request, fenced) {
         Ok(p) => p,
         Err(e) => {
             return (
@@ -936,10 +940,18 @@ async fn forward(
     (submitted, Some(imc_id))
 }
 
-fn checked(inner: &Inner, pc: &msg::PlanControl) -> Result<imc::PlanControl, RequestError> {
+/// Validates a request (limits, then the fence when `fenced`) and converts it to IMC.
+fn checked(
+    inner: &Inner,
+    pc: &msg::PlanControl,
+    fenced: bool,
+) -> Result<imc::PlanControl, RequestError> {
     let limits = inner.shared().live.limits.clone();
     validate::check_plan_control(pc, &limits)
         .and_then(|()| {
+            if !fenced {
+                return Ok(());
+            }
             let position = inner.shared().translator.position();
             fence::check_plan_fence(pc, &inner.settings.fence, position)
         })
