@@ -754,7 +754,8 @@ async fn colliding_request_ids_reach_their_own_senders_and_every_command_is_audi
         "{me} not named in {lines:#?}"
     );
     let deadline = std::time::Instant::now() + WAIT;
-    while audit.len() < 4 && std::time::Instant::now() < deadline {
+    // Every journal line is also published; the subscriber may still be receiving.
+    while audit.len() < lines.len() && std::time::Instant::now() < deadline {
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
     let published: Vec<serde_json::Value> = audit
@@ -762,6 +763,13 @@ async fn colliding_request_ids_reach_their_own_senders_and_every_command_is_audi
         .iter()
         .map(|m| serde_json::from_str(&m.data).unwrap())
         .collect();
-    assert_eq!(published, lines);
+    // The same records as the journal (the topic may deliver two commands finished at
+    // the same moment in the other order).
+    let sorted = |v: &[serde_json::Value]| {
+        let mut t: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+        t.sort();
+        t
+    };
+    assert_eq!(sorted(&published), sorted(&lines));
     sim.shutdown().await;
 }
