@@ -78,6 +78,8 @@ fn the_scanner_finds_names_and_skips_other_trees() {
         named_docs("see `docs/imc-protocol.md` section 3, and docs/architecture.md."),
         ["docs/imc-protocol.md", "docs/architecture.md"]
     );
-    assert!(named_docs("/work/shared/docs/style.md and ../docs/x.md").is_empty());
+    // Paths into other trees (absolute, or up from the repository) are not ours.
+    let other_trees = ["/elsewhere/", "docs/a.md and ../", "docs/b.md"].concat();
+    assert!(named_docs(&other_trees).is_empty());
     assert!(named_docs("docs/").is_empty());
 }
