@@ -12,7 +12,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::requests::Source;
+use super::requests::{Client, Source, participant_of};
 
 /// What the bridge did with a command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -79,6 +79,37 @@ pub struct AuditRecord {
 }
 
 impl AuditRecord {
+    /// The record of a command of `client` to `vehicle` that arrived at `received` (s since
+    /// the epoch), as rejected until the caller says how it ended; `nodes` are the ROS
+    /// nodes of the sender's participant (from the [`Graph`]).
+    pub fn arrived(
+        vehicle: &str,
+        client: &Client,
+        nodes: Vec<String>,
+        op: String,
+        plan_id: &str,
+        received: f64,
+    ) -> AuditRecord {
+        AuditRecord {
+            time: received,
+            received,
+            vehicle: vehicle.to_string(),
+            source: client.source,
+            client_guid: client.guid.clone(),
+            participant: participant_of(&client.guid),
+            nodes,
+            client: client.name.clone(),
+            client_request_id: client.own_request_id,
+            imc_request_id: None,
+            op,
+            plan_id: plan_id.to_string(),
+            action: Action::Rejected,
+            reason: String::new(),
+            outcome: None,
+            info: String::new(),
+        }
+    }
+
     /// The JSON line (no newline).
     pub fn to_line(&self) -> String {
         // Plain data: serialisation cannot fail; keep a line anyway if it ever does.
@@ -180,6 +211,34 @@ mod tests {
             outcome: Some(Outcome::Success),
             info: "plan started".into(),
         }
+    }
+
+    #[test]
+    fn a_record_starts_as_the_clients_rejected_command() {
+        let client = Client {
+            source: Source::Topic,
+            guid: "01".repeat(16),
+            name: "formation_coordinator".into(),
+            own_request_id: Some(3),
+        };
+        let nodes = vec!["/formation/formation_coordinator".to_string()];
+        let r = AuditRecord::arrived(
+            "lauv_1",
+            &client,
+            nodes,
+            op_name(0),
+            "formation_lauv_1",
+            1_765_500_001.0,
+        );
+        let expected = AuditRecord {
+            time: 1_765_500_001.0,
+            imc_request_id: None,
+            action: Action::Rejected,
+            outcome: None,
+            info: String::new(),
+            ..record()
+        };
+        assert_eq!(r, expected);
     }
 
     #[test]

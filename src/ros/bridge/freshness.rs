@@ -120,6 +120,39 @@ impl CoordinatorClock {
     }
 }
 
+/// What the node does with a request from the coordinator's channel, given the
+/// [`Verdict`] on it after it has `waited` since it arrived.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Judged {
+    /// Forward it (fresh, or no coordinator status came within [`JUDGE_WAIT`]).
+    Forward,
+    /// Drop it without a reply; the text says why (for the log and the audit trail).
+    Drop(String),
+    /// No coordinator status yet: ask again after [`JUDGE_POLL`].
+    Wait,
+}
+
+/// How often a request waiting for a first coordinator status is judged again.
+pub const JUDGE_POLL: Duration = Duration::from_millis(50);
+
+/// Turns a [`Verdict`] on request `request_id` into what the node does with it.
+pub fn decide(verdict: Verdict, waited: Duration, request_id: u16) -> Judged {
+    match verdict {
+        Verdict::Fresh => Judged::Forward,
+        Verdict::Stale { age_s } => Judged::Drop(format!(
+            "imc/plan_control_request {request_id} dropped: {age_s:.1} s old on the coordinator's \
+             clock (a replay of its history to this restarted bridge)"
+        )),
+        Verdict::Future { ahead_s } => Judged::Drop(format!(
+            "imc/plan_control_request {request_id} dropped: stamped {ahead_s:.1} s ahead of the \
+             coordinator's clock"
+        )),
+        // Without a coordinator status nothing can be judged: forward after the wait.
+        Verdict::Unknown if waited >= JUDGE_WAIT => Judged::Forward,
+        Verdict::Unknown => Judged::Wait,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]
@@ -199,5 +232,29 @@ mod tests {
             Verdict::Future { ahead_s } if (ahead_s - 600.0).abs() < 1e-6
         ));
         assert_eq!(c.judge(T + 1.0, t0), Verdict::Fresh);
+    }
+
+    #[test]
+    fn verdicts_become_actions() {
+        assert_eq!(decide(Verdict::Fresh, Duration::ZERO, 3), Judged::Forward);
+        let Judged::Drop(why) = decide(Verdict::Stale { age_s: 20.04 }, Duration::ZERO, 3) else {
+            panic!("a stale request is dropped");
+        };
+        assert!(
+            why.starts_with("imc/plan_control_request 3 dropped: 20.0 s old"),
+            "{why}"
+        );
+        let Judged::Drop(why) = decide(Verdict::Future { ahead_s: 600.0 }, Duration::ZERO, 4)
+        else {
+            panic!("a request from the future is dropped");
+        };
+        assert!(why.contains("stamped 600.0 s ahead"), "{why}");
+        // Unknown: wait for a status, but not for ever.
+        assert_eq!(decide(Verdict::Unknown, Duration::ZERO, 3), Judged::Wait);
+        assert_eq!(
+            decide(Verdict::Unknown, JUDGE_WAIT - JUDGE_POLL, 3),
+            Judged::Wait
+        );
+        assert_eq!(decide(Verdict::Unknown, JUDGE_WAIT, 3), Judged::Forward);
     }
 }

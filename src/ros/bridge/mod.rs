@@ -3,6 +3,10 @@
 //! with acknowledgement. See `docs/ros-interface.md` for the topics, services,
 //! frames and QoS.
 //!
+//! * [`submission`]: the decisions of the one command entry point (what may reach the
+//!   vehicle, how a request ended, its audit record), pure.
+//! * [`answers`]: what each interface (topic, services) answers, pure.
+//! * [`park`]: how the bridge parks its vehicle on its own (watchdog, breach), pure.
 //! * [`audit`]: the audit trail (JSON Lines journal and `/<v>/imc/audit`).
 //! * [`config`]: YAML configuration and CLI-resolved node settings.
 //! * [`validate`]: pure request validation.
@@ -15,16 +19,19 @@
 //!   to the client that sent the request, the in-flight limit.
 //! * [`status`]: LinkState / diagnostics messages from the link state.
 //! * [`translate`]: pure IMC packet -> published messages (also used offline).
-//! * [`node`]: the async node (publishers, services, loops).
+//! * [`node`]: the async node (publishers, services, loops): wiring only.
 
+pub mod answers;
 pub mod audit;
 pub mod config;
 pub mod fence;
 pub mod freshness;
 pub mod node;
 pub mod params;
+pub mod park;
 pub mod requests;
 pub mod status;
+pub mod submission;
 pub mod translate;
 pub mod validate;
 pub mod watchdog;

@@ -1,7 +1,11 @@
 //! The async bridge node: creates the ROS entities of one vehicle and runs its
 //! loops (telemetry, link state and diagnostics, services, coordinator channel,
-//! watchdog). Every loop only moves messages; decisions are in the pure modules
-//! (`translate`, `validate`, `watchdog`, `status`).
+//! watchdog). Every loop only moves messages; decisions are in the pure modules:
+//! [`super::translate`] (packets to messages), [`super::submission`] (what may reach
+//! the vehicle and how a request ended), [`super::answers`] (what each interface
+//! replies), [`super::park`] (how to park), [`super::watchdog`], [`super::fence`]
+//! (breach), [`super::freshness`] (replays), [`super::requests`] (ids and routing),
+//! [`super::params`] (run-time changes), [`super::status`] (diagnostics).
 
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
@@ -13,7 +17,7 @@ use serde::Serialize;
 use tokio::task::JoinHandle;
 
 use crate::imc;
-use crate::link::{self, LinkError, LinkHandle, RequestOutcome};
+use crate::link::{self, LinkHandle};
 use crate::ros::RosType;
 use crate::ros::convert::RequestError;
 use crate::ros::msg;
@@ -28,19 +32,19 @@ use crate::ros::viz_types::TFMessage;
 
 use crate::ros::backoff::ReceiveBackoff;
 
+use super::answers;
 use super::audit::{self, Action, AuditRecord, Graph, Journal, Outcome};
-use super::config::{NodeSettings, ParkAction};
-use super::fence::{self, BreachMonitor};
-use super::freshness::{CoordinatorClock, JUDGE_WAIT, Verdict};
+use super::config::NodeSettings;
+use super::fence::BreachMonitor;
+use super::freshness::{self, CoordinatorClock, JUDGE_POLL, Judged};
 use super::params::{self, Live};
-use super::requests::{Client, Refusal, RequestIds, Source, guid_hex};
+use super::park::{self, PARK_PLAN_ID, Reason};
+use super::requests::{Client, Refusal, RequestIds, Source, guid_hex, participant_of};
 use super::status::{self, BridgeFacts};
+use super::submission::{self, Submitted};
 use super::translate::{Output, Translator};
 use super::validate;
 use super::watchdog::Watchdog;
-
-/// Plan id of the StationKeeping plan the watchdog starts.
-pub const PARK_PLAN_ID: &str = "imc_bridge_park";
 
 /// Errors creating a bridge node.
 #[derive(Debug, thiserror::Error)]
@@ -432,26 +436,8 @@ fn audit_base(
     plan_id: &str,
     received: f64,
 ) -> AuditRecord {
-    let participant = participant_of(&client.guid);
-    let nodes = inner.shared().graph.nodes(&participant);
-    AuditRecord {
-        time: epoch_now(),
-        received,
-        vehicle: inner.name.clone(),
-        source: client.source,
-        client_guid: client.guid.clone(),
-        participant,
-        nodes,
-        client: client.name.clone(),
-        client_request_id: client.own_request_id,
-        imc_request_id: None,
-        op,
-        plan_id: plan_id.to_string(),
-        action: Action::Rejected,
-        reason: String::new(),
-        outcome: None,
-        info: String::new(),
-    }
+    let nodes = inner.shared().graph.nodes(&participant_of(&client.guid));
+    AuditRecord::arrived(&inner.name, client, nodes, op, plan_id, received)
 }
 
 /// Appends `r` to the journal and publishes it on `imc/audit`.
@@ -479,21 +465,7 @@ fn apply_parameter(
     value: &ros2_client::ParameterValue,
 ) -> Result<(), String> {
     let mut sh = inner.shared();
-    let mut live = sh.live.clone();
-    if !live.apply(name, value) {
-        return Err(format!("{name} cannot change while the bridge runs"));
-    }
-    if let Some(why) = live.loosens(&Live::from_settings(&inner.settings)) {
-        return Err(why);
-    }
-    if live.limits.max_speed_mps < inner.settings.watchdog.speed_mps {
-        return Err(format!(
-            "limits.max_speed_mps {} would be below watchdog.speed_mps {}",
-            live.limits.max_speed_mps, inner.settings.watchdog.speed_mps
-        ));
-    }
-    let timeout = Duration::try_from_secs_f64(live.watchdog_timeout_s)
-        .map_err(|e| format!("watchdog.timeout_s: {e}"))?;
+    let (live, timeout) = sh.live.changed(name, value, &inner.settings)?;
     sh.watchdog.set_timeout(timeout);
     sh.live = live;
     tracing::info!("{}: parameter {name} set to {value:?}", inner.name);
@@ -544,7 +516,8 @@ fn on_packet(inner: &Arc<Inner>, pkt: &imc::Packet) {
             }
             Output::PlanControlReply(mut m) => {
                 // Rewritten for the client whose request it answers (request identity).
-                let to_us = addressed_to_bridge(inner, &pkt.header, vehicle);
+                let to_us =
+                    answers::addressed_to_bridge(&pkt.header, inner.link.own_imc_id(), vehicle);
                 inner.shared().ids.route(&mut m, to_us);
                 publish(&p.plan_control_reply, "plan_control_reply", m)
             }
@@ -613,13 +586,6 @@ fn publish_static_once(inner: &Inner, t: &TfPubs, stamp: Time) {
     );
 }
 
-/// The packet is addressed to the bridge, or to anyone from the vehicle itself (the
-/// link's rule for replies).
-fn addressed_to_bridge(inner: &Inner, h: &imc::Header, vehicle: Option<u16>) -> bool {
-    h.dst == inner.link.own_imc_id()
-        || ((h.dst == imc::addr::NULL || h.dst == imc::addr::BROADCAST) && vehicle == Some(h.src))
-}
-
 // ---------------------------------------------------------- link + diagnostics
 
 async fn link_loop(inner: Arc<Inner>) {
@@ -663,7 +629,11 @@ async fn link_loop(inner: Arc<Inner>) {
                     if sh.live.watchdog_enabled { sh.watchdog.poll(Instant::now()) } else { None }
                 };
                 if let Some(trip) = trip {
-                    park_watchdog(&inner, trip.silent_for_s);
+                    let reason = Reason::CoordinatorLost {
+                        status_topic: inner.settings.watchdog.status_topic.clone(),
+                        silent_for_s: trip.silent_for_s,
+                    };
+                    park(&inner, &reason);
                 }
             }
         }
@@ -688,62 +658,19 @@ fn fence_check(inner: &Arc<Inner>) {
             .on_position(&inner.settings.fence, p, executing, &plan_id, PARK_PLAN_ID)
     };
     if let Some(b) = breach {
-        let text = format!(
-            "vehicle at {:.6}, {:.6} is {:.0} m outside its operating area while executing",
-            b.position.lat_deg(),
-            b.position.lon_deg(),
-            b.outside_by_m
-        );
-        park(inner, text, msg::FormationEvent::GEOFENCE_BREACH);
+        park(inner, &Reason::GeofenceBreach(b));
     }
 }
 
-/// The watchdog fired: park the vehicle and say so.
-fn park_watchdog(inner: &Arc<Inner>, silent_for_s: f64) {
-    let text = format!(
-        "coordinator status {} silent for {silent_for_s:.1} s during its mission",
-        inner.settings.watchdog.status_topic
-    );
-    park(inner, text, msg::FormationEvent::COORDINATOR_LOST);
-}
-
-/// Parks the vehicle (the watchdog's action) and says why: log, rosout, event.
-fn park(inner: &Arc<Inner>, why: String, kind: u8) {
-    let w = &inner.settings.watchdog;
+/// Parks the vehicle (the watchdog's action, decided by [`park::decide`]) and says why:
+/// log, rosout, event, diagnostics.
+fn park(inner: &Arc<Inner>, reason: &Reason) {
     let position = inner.shared().translator.position();
-    let (request, what) = match (w.action, position) {
-        (ParkAction::StationKeeping, Some(p)) => (
-            msg::PlanControl {
-                r#type: msg::PlanControl::TYPE_REQUEST,
-                op: msg::PlanControl::OP_START,
-                plan_id: PARK_PLAN_ID.into(),
-                maneuver: vec![msg::Maneuver::station_keeping(msg::StationKeeping {
-                    lat: p.lat,
-                    lon: p.lon,
-                    z: 0.0,
-                    z_units: msg::StationKeeping::Z_UNITS_DEPTH,
-                    radius: w.radius_m,
-                    duration: 0,
-                    speed: w.speed_mps,
-                    speed_units: msg::StationKeeping::SPEED_UNITS_METERS_PS,
-                    custom: String::new(),
-                })],
-                header: now_header(""),
-                ..Default::default()
-            },
-            format!("station keeping at {:.6}, {:.6}", p.lat_deg(), p.lon_deg()),
-        ),
-        _ => (
-            msg::PlanControl {
-                r#type: msg::PlanControl::TYPE_REQUEST,
-                op: msg::PlanControl::OP_STOP,
-                header: now_header(""),
-                ..Default::default()
-            },
-            "plan stopped".to_string(),
-        ),
-    };
-    let text = format!("{why}: {what}");
+    let park::Park {
+        request,
+        text,
+        event_kind: kind,
+    } = park::decide(reason, &inner.settings.watchdog, position, now_header(""));
     tracing::warn!("{}: {text}", inner.name);
     ros2_client::rosout!(inner.logger, ros2_client::ros2::LogLevel::Warn, "{text}");
     inner.shared().facts.parked = Some(text.clone());
@@ -774,39 +701,6 @@ fn park(inner: &Arc<Inner>, why: String, kind: u8) {
 
 // ------------------------------------------------- the one command entry point
 
-/// How a [`submit`]ted request ended.
-enum Submitted {
-    /// The vehicle gave a final reply (SUCCESS or FAILURE).
-    Replied(RequestOutcome<imc::PlanControl>),
-    /// Not sent: invalid, over the in-flight limit, or a duplicate of the client's own id.
-    Rejected(String),
-    /// Sent under `request_id` (IMC), no final reply in time.
-    TimedOut {
-        /// IMC request id.
-        request_id: u16,
-        /// Transmissions.
-        attempts: u32,
-        /// Why.
-        info: String,
-    },
-    /// The link to the vehicle is down (not sent, or lost).
-    Link(String),
-}
-
-impl Submitted {
-    fn info(&self) -> String {
-        match self {
-            Submitted::Replied(o) => o.final_reply.info.to_string_lossy().into_owned(),
-            Submitted::Rejected(i) | Submitted::Link(i) | Submitted::TimedOut { info: i, .. } => {
-                i.clone()
-            }
-        }
-    }
-}
-
-/// Longest `client` name of a topic request, characters.
-pub const MAX_CLIENT_NAME: usize = 64;
-
 /// **The** way a PlanControl reaches this bridge's vehicle: submits `request` on behalf of
 /// `client` and waits at most `wait` for its final reply.
 ///
@@ -817,7 +711,8 @@ pub const MAX_CLIENT_NAME: usize = 64;
 /// (never the caller's id, see [`super::requests`]), binds it to `client` so the vehicle's
 /// replies published on `imc/plan_control_reply` carry the client's own id and identity,
 /// enforces the per-vehicle limit of requests in flight, and forwards the request with
-/// acknowledgement and retries. The caller turns the result into its interface's answer.
+/// acknowledgement and retries. The caller turns the result into its interface's answer
+/// ([`super::answers`]). The decisions are [`super::submission`]'s; this is their order.
 ///
 /// Every submission is recorded in the audit trail ([`super::audit`]) when it ends.
 async fn submit(
@@ -834,30 +729,7 @@ async fn submit(
         epoch_now(),
     );
     let (result, imc_id) = forward(inner, client, request, wait).await;
-    record.imc_request_id = imc_id;
-    match &result {
-        Submitted::Replied(o) => {
-            record.action = Action::Forwarded;
-            record.outcome = Some(if o.final_reply.r#type == imc::PlanControlType::SUCCESS {
-                Outcome::Success
-            } else {
-                Outcome::Failure
-            });
-            record.info = o.final_reply.info.to_string_lossy().into_owned();
-        }
-        Submitted::Rejected(why) => record.reason = why.clone(),
-        Submitted::TimedOut { info, .. } => {
-            record.action = Action::Forwarded;
-            record.outcome = Some(Outcome::Timeout);
-            record.info = info.clone();
-        }
-        Submitted::Link(why) if imc_id.is_some() => {
-            record.action = Action::Forwarded;
-            record.outcome = Some(Outcome::Link);
-            record.info = why.clone();
-        }
-        Submitted::Link(why) => record.reason = why.clone(),
-    }
+    result.audit(&mut record, imc_id);
     audit(inner, record);
     result
 }
@@ -869,31 +741,16 @@ async fn forward(
     request: &msg::PlanControl,
     wait: Duration,
 ) -> (Submitted, Option<u16>) {
-    if client.name.chars().count() > MAX_CLIENT_NAME {
+    if let Err(refusal) = submission::check_client_name(&client) {
         inner.shared().facts.rejected_requests += 1;
-        return (
-            Submitted::Rejected(format!(
-                "rejected by imc_bridge: client: longer than {MAX_CLIENT_NAME} characters"
-            )),
-            None,
-        );
+        return (refusal, None);
     }
-    // The bridge's own park request (watchdog, geofence breach) holds the vehicle where it
-    // is - which after a breach is outside the area: the fence must not refuse the safe
-    // state. Every other check (limits, well-formedness) still applies to it.
-    let fenced = client.source != Source::Watchdog;
-    let mut imc_pc = match checked(inner, request, fenced) {
+    let mut imc_pc = match checked(inner, request, submission::fenced(client.source)) {
         Ok(p) => p,
-        Err(e) => {
-            return (
-                Submitted::Rejected(format!("rejected by imc_bridge: {e}")),
-                None,
-            );
-        }
+        Err(e) => return (submission::invalid(&e), None),
     };
     if !inner.link.state().borrow().connected {
-        let why = "imc_bridge: the link to the vehicle is not connected";
-        return (Submitted::Link(why.into()), None);
+        return (submission::not_connected(), None);
     }
     let imc_id = {
         let mut sh = inner.shared();
@@ -902,7 +759,6 @@ async fn forward(
             Err(refusal) => {
                 sh.facts.rejected_requests += 1;
                 drop(sh);
-                let text = format!("rejected by imc_bridge: {refusal}");
                 if matches!(refusal, Refusal::TooMany { .. }) {
                     ros2_client::rosout!(
                         inner.logger,
@@ -910,60 +766,40 @@ async fn forward(
                         "request refused: {refusal}"
                     );
                 }
-                return (Submitted::Rejected(text), None);
+                return (submission::refused(&refusal), None);
             }
         }
     };
     imc_pc.request_id = imc_id;
     let result = tokio::time::timeout(wait, inner.link.plan_control(imc_pc)).await;
     inner.shared().ids.finish(imc_id, Instant::now());
-    let submitted = match result {
-        Ok(Ok(outcome)) => Submitted::Replied(outcome),
-        Ok(Err(LinkError::Timeout {
-            request_id,
-            attempts,
-        })) => Submitted::TimedOut {
-            request_id,
-            attempts,
-            info: format!("imc_bridge: no reply from the vehicle after {attempts} attempts"),
-        },
-        Ok(Err(e)) => Submitted::Link(format!("imc_bridge: {e}")),
-        Err(_) => Submitted::TimedOut {
-            request_id: imc_id,
-            attempts: 0,
-            info: format!(
-                "imc_bridge: no final reply within {:.1} s",
-                wait.as_secs_f64()
-            ),
-        },
-    };
-    (submitted, Some(imc_id))
+    (
+        submission::from_link(result.ok(), imc_id, wait),
+        Some(imc_id),
+    )
 }
 
-/// Validates a request (limits, then the fence when `fenced`) and converts it to IMC.
+/// [`submission::check_request`] on the live limits and the vehicle's last position;
+/// a refusal is counted and said on rosout.
 fn checked(
     inner: &Inner,
     pc: &msg::PlanControl,
     fenced: bool,
 ) -> Result<imc::PlanControl, RequestError> {
-    let limits = inner.shared().live.limits.clone();
-    validate::check_plan_control(pc, &limits)
-        .and_then(|()| {
-            if !fenced {
-                return Ok(());
-            }
-            let position = inner.shared().translator.position();
-            fence::check_plan_fence(pc, &inner.settings.fence, position)
-        })
-        .and_then(|()| imc::PlanControl::try_from(pc))
-        .inspect_err(|e| {
+    let (limits, position) = {
+        let sh = inner.shared();
+        (sh.live.limits.clone(), sh.translator.position())
+    };
+    submission::check_request(pc, &limits, &inner.settings.fence, position, fenced).inspect_err(
+        |e| {
             inner.shared().facts.rejected_requests += 1;
             ros2_client::rosout!(
                 inner.logger,
                 ros2_client::ros2::LogLevel::Warn,
                 "request rejected: {e}"
             );
-        })
+        },
+    )
 }
 
 /// A DDS GUID as `client_guid` text.
@@ -1029,30 +865,6 @@ async fn coordinator_loop(
     }
 }
 
-/// A FAILURE reply the bridge publishes itself for a request it could not deliver,
-/// addressed to `client` (its own id and identity).
-fn bridge_failure(
-    req: &msg::PlanControl,
-    client: &Client,
-    request_id: u16,
-    info: String,
-) -> msg::PlanControl {
-    msg::PlanControl {
-        header: now_header(""),
-        r#type: msg::PlanControl::TYPE_FAILURE,
-        op: req.op,
-        request_id: client.own_request_id.unwrap_or(request_id),
-        plan_id: req.plan_id.clone(),
-        flags: req.flags,
-        plan_specification: Vec::new(),
-        maneuver: Vec::new(),
-        arg_name: String::new(),
-        info,
-        client: client.name.clone(),
-        client_guid: client.guid.clone(),
-    }
-}
-
 fn publish_failure(inner: &Inner, req: &msg::PlanControl, client: &Client, info: String) {
     tracing::warn!(
         "{}: imc/plan_control_request {} of {:?} failed: {info}",
@@ -1060,7 +872,7 @@ fn publish_failure(inner: &Inner, req: &msg::PlanControl, client: &Client, info:
         req.request_id,
         client.name
     );
-    let reply = bridge_failure(req, client, 0, info);
+    let reply = answers::bridge_failure(req, client, 0, info, now_header(""));
     publish(&inner.pubs.plan_control_reply, "plan_control_reply", reply);
 }
 
@@ -1071,28 +883,15 @@ async fn fresh(inner: &Inner, pc: &msg::PlanControl) -> Result<(), String> {
     let arrived = Instant::now();
     loop {
         let verdict = inner.shared().clock.judge(stamp, arrived);
-        let text = match verdict {
-            Verdict::Fresh => return Ok(()),
-            Verdict::Stale { age_s } => format!(
-                "imc/plan_control_request {} dropped: {age_s:.1} s old on the coordinator's \
-                 clock (a replay of its history to this restarted bridge)",
-                pc.request_id
-            ),
-            Verdict::Future { ahead_s } => format!(
-                "imc/plan_control_request {} dropped: stamped {ahead_s:.1} s ahead of the \
-                 coordinator's clock",
-                pc.request_id
-            ),
-            // No status to judge by (yet): wait a little for one, else forward.
-            Verdict::Unknown if arrived.elapsed() >= JUDGE_WAIT => return Ok(()),
-            Verdict::Unknown => {
-                tokio::time::sleep(Duration::from_millis(50)).await;
-                continue;
+        match freshness::decide(verdict, arrived.elapsed(), pc.request_id) {
+            Judged::Forward => return Ok(()),
+            Judged::Wait => tokio::time::sleep(JUDGE_POLL).await,
+            Judged::Drop(text) => {
+                tracing::warn!("{}: {text}", inner.name);
+                ros2_client::rosout!(inner.logger, ros2_client::ros2::LogLevel::Warn, "{text}");
+                return Err(text);
             }
-        };
-        tracing::warn!("{}: {text}", inner.name);
-        ros2_client::rosout!(inner.logger, ros2_client::ros2::LogLevel::Warn, "{text}");
-        return Err(text);
+        }
     }
 }
 
@@ -1113,22 +912,20 @@ async fn coordinator_request(inner: &Inner, pc: msg::PlanControl, client: Client
         sh.facts.parked = None;
     }
     let wait = service_wait(inner, 0.0);
-    match submit(inner, client.clone(), &pc, wait).await {
-        // The vehicle's replies were published (routed to the client) by the telemetry loop.
-        Submitted::Replied(_) => {}
-        Submitted::TimedOut {
-            request_id, info, ..
-        } => {
-            let reply = bridge_failure(&pc, &client, request_id, info);
-            publish(&inner.pubs.plan_control_reply, "plan_control_reply", reply);
-        }
-        other => publish_failure(inner, &pc, &client, other.info()),
+    let s = submit(inner, client.clone(), &pc, wait).await;
+    if !matches!(s, Submitted::Replied(_) | Submitted::TimedOut { .. }) {
+        tracing::warn!(
+            "{}: imc/plan_control_request {} of {:?} failed: {}",
+            inner.name,
+            pc.request_id,
+            client.name,
+            s.info()
+        );
     }
-}
-
-/// The participant part (GUID prefix, 24 hex digits) of a `client_guid`.
-fn participant_of(guid: &str) -> String {
-    guid.get(..24).unwrap_or(guid).to_string()
+    // The vehicle's replies were published (routed to the client) by the telemetry loop.
+    if let Some(reply) = answers::topic_answer(&pc, &client, &s, now_header("")) {
+        publish(&inner.pubs.plan_control_reply, "plan_control_reply", reply);
+    }
 }
 
 async fn status_loop(inner: Arc<Inner>, statuses: ros2_client::Subscription<msg::FormationStatus>) {
@@ -1201,50 +998,8 @@ async fn plan_control_service(inner: Arc<Inner>, server: PcServer) {
     }
 }
 
-fn response_failure(
-    error: u8,
-    info: String,
-    request_id: u16,
-    attempts: u32,
-) -> msg::PlanControlResponse {
-    msg::PlanControlResponse {
-        success: false,
-        error,
-        r#type: msg::PlanControl::TYPE_FAILURE,
-        info,
-        request_id,
-        attempts,
-        replies: Vec::new(),
-    }
-}
-
-fn response_from(outcome: RequestOutcome<imc::PlanControl>) -> msg::PlanControlResponse {
-    let last = &outcome.final_reply;
-    msg::PlanControlResponse {
-        success: last.r#type == imc::PlanControlType::SUCCESS,
-        error: msg::PlanControlResponse::ERROR_NONE,
-        r#type: last.r#type.into(),
-        info: last.info.to_string_lossy().into_owned(),
-        request_id: outcome.request_id,
-        attempts: outcome.attempts,
-        replies: outcome
-            .replies
-            .iter()
-            .map(|r| msg::PlanControl {
-                header: now_header(""),
-                ..msg::PlanControl::from(r)
-            })
-            .collect(),
-    }
-}
-
 fn service_wait(inner: &Inner, timeout: f64) -> Duration {
-    let wait = if timeout > 0.0 {
-        timeout
-    } else {
-        inner.shared().live.request_timeout_s
-    };
-    Duration::try_from_secs_f64(wait).unwrap_or(Duration::from_secs(15))
+    submission::wait_for(timeout, inner.shared().live.request_timeout_s)
 }
 
 /// Runs one `plan_control` service call; always returns (never hangs).
@@ -1253,29 +1008,12 @@ async fn plan_control_call(
     req: msg::PlanControlRequest,
     client: Client,
 ) -> msg::PlanControlResponse {
-    let pc = msg::PlanControl {
-        header: now_header(""),
-        r#type: msg::PlanControl::TYPE_REQUEST,
-        op: req.op,
-        request_id: 0,
-        plan_id: req.plan_id,
-        flags: req.flags,
-        plan_specification: req.plan_specification,
-        maneuver: req.maneuver,
-        arg_name: String::new(),
-        info: String::new(),
-        client: String::new(),
-        client_guid: String::new(),
-    };
-    if !req.timeout.is_finite() || !(0.0..=3600.0).contains(&req.timeout) {
+    if let Err(refusal) = answers::check_service_timeout(req.timeout) {
         inner.shared().facts.rejected_requests += 1;
-        let info = format!(
-            "rejected by imc_bridge: timeout: {} s outside [0, 3600]",
-            req.timeout
-        );
-        return response_failure(msg::PlanControlResponse::ERROR_REJECTED, info, 0, 0);
+        return refusal;
     }
     let wait = service_wait(inner, req.timeout);
+    let pc = answers::plan_control_of(req, now_header(""));
     response_of(
         inner,
         &pc,
@@ -1292,31 +1030,14 @@ fn response_of(
     client: &Client,
     s: Submitted,
 ) -> msg::PlanControlResponse {
-    match s {
-        Submitted::Replied(outcome) => response_from(outcome),
-        Submitted::Rejected(info) => {
-            tracing::warn!("{}: plan_control rejected: {info}", inner.name);
-            response_failure(msg::PlanControlResponse::ERROR_REJECTED, info, 0, 0)
-        }
-        Submitted::TimedOut {
-            request_id,
-            attempts,
-            info,
-        } => {
-            publish(
-                &inner.pubs.plan_control_reply,
-                "plan_control_reply",
-                bridge_failure(pc, client, request_id, info.clone()),
-            );
-            response_failure(
-                msg::PlanControlResponse::ERROR_TIMEOUT,
-                info,
-                request_id,
-                attempts,
-            )
-        }
-        Submitted::Link(info) => response_failure(msg::PlanControlResponse::ERROR_LINK, info, 0, 0),
+    if let Submitted::Rejected(info) = &s {
+        tracing::warn!("{}: plan_control rejected: {info}", inner.name);
     }
+    let (response, reply) = answers::service_answer(pc, client, &s, now_header(""));
+    if let Some(reply) = reply {
+        publish(&inner.pubs.plan_control_reply, "plan_control_reply", reply);
+    }
+    response
 }
 
 #[derive(Clone, Copy)]
@@ -1381,11 +1102,8 @@ fn send_abort(inner: &Inner) -> TriggerResponse {
         let s = s.borrow();
         (s.connected, s.vehicle_imc_id.is_some())
     };
-    if !connected || !known {
-        return TriggerResponse {
-            success: false,
-            message: "imc_bridge: vehicle not connected or its IMC address unknown".into(),
-        };
+    if let Err(refusal) = answers::check_abort(connected, known) {
+        return refusal;
     }
     match inner.link.send(imc::Message::Abort(imc::Abort {})) {
         Ok(()) => {

@@ -127,6 +127,36 @@ impl Live {
     }
 }
 
+impl Live {
+    /// The live values after the accepted `set_parameters` of `name` to `value` (the
+    /// table checked its type and range), with the watchdog timeout to set; `Err` refuses
+    /// a change that is not a run-time parameter, loosens the start-up configuration
+    /// `settings` ([`Live::loosens`]) or breaks a cross-check (nothing changes then).
+    pub fn changed(
+        &self,
+        name: &str,
+        value: &V,
+        settings: &NodeSettings,
+    ) -> Result<(Live, std::time::Duration), String> {
+        let mut live = self.clone();
+        if !live.apply(name, value) {
+            return Err(format!("{name} cannot change while the bridge runs"));
+        }
+        if let Some(why) = live.loosens(&Live::from_settings(settings)) {
+            return Err(why);
+        }
+        if live.limits.max_speed_mps < settings.watchdog.speed_mps {
+            return Err(format!(
+                "limits.max_speed_mps {} would be below watchdog.speed_mps {}",
+                live.limits.max_speed_mps, settings.watchdog.speed_mps
+            ));
+        }
+        let timeout = std::time::Duration::try_from_secs_f64(live.watchdog_timeout_s)
+            .map_err(|e| format!("watchdog.timeout_s: {e}"))?;
+        Ok((live, timeout))
+    }
+}
+
 const AT_START: &str = "fixed when the node starts (restart the bridge to change it)";
 
 fn f(from: f64, to: f64) -> Range {
@@ -394,6 +424,32 @@ mod tests {
                 fence: None,
             })
             .unwrap()
+    }
+
+    #[test]
+    fn a_change_is_checked_against_the_start_and_the_park_speed() {
+        let s = settings();
+        let start = Live::from_settings(&s);
+        let (live, timeout) = start
+            .changed("watchdog.timeout_s", &V::Double(2.5), &s)
+            .unwrap();
+        assert_eq!(timeout, std::time::Duration::from_millis(2500));
+        assert_eq!(live.watchdog_timeout_s, 2.5);
+        assert_eq!(live.limits, start.limits);
+        // Read-only, looser than at start, or below the park speed: refused.
+        let e = start
+            .changed("link", &V::String("x".into()), &s)
+            .unwrap_err();
+        assert!(e.contains("cannot change"), "{e}");
+        let e = start
+            .changed("limits.max_speed_mps", &V::Double(100.0), &s)
+            .unwrap_err();
+        assert!(e.contains("start-up value"), "{e}");
+        let below = f64::from(s.watchdog.speed_mps) / 2.0;
+        let e = start
+            .changed("limits.max_speed_mps", &V::Double(below), &s)
+            .unwrap_err();
+        assert!(e.contains("below watchdog.speed_mps"), "{e}");
     }
 
     #[test]

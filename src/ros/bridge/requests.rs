@@ -91,6 +91,11 @@ pub fn guid_hex(bytes: &[u8]) -> String {
     })
 }
 
+/// The participant part (GUID prefix, 24 hex digits) of a `client_guid`.
+pub fn participant_of(guid: &str) -> String {
+    guid.get(..24).unwrap_or(guid).to_string()
+}
+
 /// Why a request gets no id.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum Refusal {
@@ -280,6 +285,13 @@ mod tests {
     }
 
     const START: u8 = msg::PlanControl::OP_START;
+
+    #[test]
+    fn the_participant_is_the_guid_prefix() {
+        assert_eq!(participant_of(&"01".repeat(16)), "01".repeat(12));
+        assert_eq!(participant_of("short"), "short");
+        assert_eq!(participant_of(""), "");
+    }
 
     #[test]
     fn topic_and_service_requests_with_the_same_id_in_flight_reach_their_own_clients() {
