@@ -1,10 +1,12 @@
 //! The formation controller: a sans-IO state machine (quinn-proto style).
 //!
 //! The caller feeds observations with [`Controller::handle_input`], calls
-//! [`Controller::tick`] at the loop rate (the thesis: 5 Hz), drains
-//! [`Controller::poll_command`] (PlanControl requests to send) and
+//! [`Controller::tick`] at the loop rate (the thesis: 5 Hz) and at
+//! [`Controller::poll_timeout`] (the earliest timer: a link timeout, the end of a master
+//! wait, ...), drains [`Controller::poll_command`] (PlanControl requests to send) and
 //! [`Controller::poll_event`], and reads [`Controller::status`]. Time is always an
-//! argument; nothing here reads a clock or does IO.
+//! argument ([`Time`], see `docs/architecture.md`, "Time"); nothing here reads a clock
+//! or does IO.
 //!
 //! # Invariants
 //!
@@ -36,6 +38,7 @@ mod stopped;
 mod supervise;
 mod tc1;
 mod tc2;
+mod timers;
 mod types;
 mod update;
 
@@ -83,6 +86,8 @@ pub struct Controller {
     requests: VecDeque<RequestRecord>,
     status: Status,
     started_at: Option<Time>,
+    /// The time of the last [`Controller::tick`].
+    last_tick: Option<Time>,
     skew_reported: bool,
     origin: Wgs84,
     cos_origin: f64,
@@ -131,6 +136,7 @@ impl Controller {
             requests: VecDeque::with_capacity(REQUEST_HISTORY),
             status,
             started_at: None,
+            last_tick: None,
             skew_reported: false,
             origin,
             cos_origin: origin.lat.cos(),
@@ -405,8 +411,19 @@ impl Controller {
         supervise::handle_input(self, input, now);
     }
 
+    /// When the controller must be [`tick`](Self::tick)ed next even if no observation
+    /// arrives: the earliest of its timers (link timeout, plan-stopped grace, the end of a
+    /// master wait, the next allowed speed change, the infeasibility duration, TC2's
+    /// release dwell and re-planning period) after the last tick; `None` when no timer
+    /// runs or the mission is over. A tick at this time acts on the timer; observations
+    /// still call for a tick at the loop rate (they change progress and TC1 errors).
+    pub fn poll_timeout(&self) -> Option<Time> {
+        timers::poll_timeout(self, self.last_tick)
+    }
+
     /// Run the control loop once at `now`.
     pub fn tick(&mut self, now: Time) {
+        self.last_tick = Some(now);
         update::derive(self, now);
         supervise::tick(self, now);
         if self.phase == Phase::Running {
