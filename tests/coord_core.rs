@@ -202,6 +202,51 @@ fn requests_wait_for_the_bridge_and_fail_when_nobody_answers() {
 }
 
 #[test]
+fn the_core_wakes_at_each_requests_timeout() {
+    let opts = CoreOptions {
+        bridge_timeout: 5.0,
+        reply_timeout: 8.0,
+        telemetry_timeout: 3.0,
+    };
+    let mut core = Core::new(opts);
+    assert_eq!(core.poll_timeout(), None, "no mission, no timer");
+    core.load_mission(&base(), T0).unwrap();
+    // Held LOAD of lauv_2 (since T0); the sent one of lauv_1 (at T0 + 1).
+    core.poll_requests(T0 + 1.0, |v| v == "lauv_1");
+    let held = core.poll_timeout().unwrap();
+    assert!((held - (T0 + 5.0)).abs() < 1e-6, "{held}");
+    // Just before the bridge timeout nothing fails; at the deadline the held one does.
+    core.tick(held - 0.01);
+    assert_eq!(
+        core.summary(Outcome::Running, held)
+            .unwrap()
+            .requests
+            .failed,
+        0
+    );
+    core.tick(held);
+    assert_eq!(
+        core.summary(Outcome::Running, held)
+            .unwrap()
+            .requests
+            .failed,
+        1
+    );
+    // Next: the sent LOAD's reply timeout.
+    let sent = core.poll_timeout().unwrap();
+    assert!((sent - (T0 + 9.0)).abs() < 1e-6, "{sent}");
+    core.tick(sent);
+    assert_eq!(
+        core.summary(Outcome::Running, sent)
+            .unwrap()
+            .requests
+            .failed,
+        2
+    );
+    assert_eq!(core.poll_timeout(), None);
+}
+
+#[test]
 fn start_skew_is_the_spread_of_the_start_acknowledgements() {
     let mut core = Core::new(CoreOptions::default());
     core.load_mission(&base(), T0).unwrap();

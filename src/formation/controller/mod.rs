@@ -38,7 +38,7 @@ mod stopped;
 mod supervise;
 mod tc1;
 mod tc2;
-mod timers;
+pub(crate) mod timers;
 mod types;
 mod update;
 

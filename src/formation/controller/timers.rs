@@ -13,8 +13,9 @@ use super::tc2::{RELEASE_DWELL, REPLAN_PERIOD};
 use super::types::{Behaviour, Phase, Time, WaitReason};
 use crate::formation::mission::{Method, Role};
 
-/// The first `t` with `t - since > limit` (`strict`) or `t - since >= limit`.
-fn due(since: Time, limit: f64, strict: bool) -> Option<Time> {
+/// The first `t` with `t - since > limit` (`strict`) or `t - since >= limit`; `None`
+/// if that is not a finite time. (Also the coordinator core's timers.)
+pub(crate) fn due(since: Time, limit: f64, strict: bool) -> Option<Time> {
     let holds = |t: Time| {
         if strict {
             t - since > limit
@@ -114,6 +115,7 @@ pub(super) fn poll_timeout(c: &Controller, last_tick: Option<Time>) -> Option<Ti
 
 #[cfg(test)]
 mod tests {
+    #![allow(clippy::unwrap_used)]
     use super::*;
 
     #[test]

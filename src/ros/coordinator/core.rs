@@ -16,6 +16,7 @@
 
 use std::collections::HashMap;
 
+use crate::formation::controller::timers::due;
 use crate::formation::controller::{EventKind, Input, OpMode, Phase, ReplyType, Status};
 use crate::formation::request::{Command, CommandKind, MemberId, PlanOp};
 use crate::formation::{Controller, Mission};
@@ -620,6 +621,27 @@ impl Core {
         }
         l.held = keep;
         out
+    }
+
+    /// When [`tick`](Self::tick) must run next even if nothing arrives: the earliest of
+    /// the controller's [`poll_timeout`](Controller::poll_timeout), a held request's
+    /// bridge timeout, a sent request's reply timeout and a member's telemetry going
+    /// stale; `None` without a mission or a running timer. (The loop still ticks at its
+    /// rate: every tick publishes the status the bridges' watchdogs wait for.)
+    pub fn poll_timeout(&self) -> Option<f64> {
+        let l = self.loaded.as_ref()?;
+        let o = &self.opts;
+        let held = l.held.iter().map(|h| due(h.since, o.bridge_timeout, true));
+        let sent = l.sent.values().map(|s| due(s.at, o.reply_timeout, true));
+        let stale = l.watch.iter().filter(|w| w.link_fed).map(|w| {
+            w.last_telemetry
+                .and_then(|t| due(t, o.telemetry_timeout, true))
+        });
+        held.chain(sent)
+            .chain(stale)
+            .chain([l.controller.poll_timeout()])
+            .flatten()
+            .min_by(f64::total_cmp)
     }
 
     /// One loop turn at `now`: request timeouts, link supervision, the controller

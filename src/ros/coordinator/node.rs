@@ -844,6 +844,15 @@ impl Coordinator {
         }
     }
 
+    /// [`Self::tick`] now, its duration recorded in the loop timing.
+    fn timed_tick(&mut self, clock: std::time::Instant) -> Option<Outcome> {
+        let start = clock.elapsed().as_secs_f64();
+        let finished = self.tick(epoch_now());
+        let took = clock.elapsed().as_secs_f64() - start;
+        self.timing.record(start, took);
+        finished
+    }
+
     fn tick(&mut self, now: f64) -> Option<Outcome> {
         let status = self.core.tick(now);
         if let Err(e) = self.status.publish(status) {
@@ -889,6 +898,10 @@ impl Coordinator {
         pin_mut!(shutdown);
         let mut outcome = None;
         loop {
+            // Between loop ticks, sleep until the core's earliest deadline (a link
+            // timeout, the end of a master wait, ...) rather than waiting for the next
+            // tick to notice it.
+            let deadline = deadline_instant(self.core.poll_timeout(), epoch_now());
             tokio::select! {
                 _ = &mut shutdown => break,
                 Some(m) = self.inbound.recv() => {
@@ -898,11 +911,13 @@ impl Coordinator {
                 }
                 Some(op) = self.ops.recv() => self.handle_op(op, epoch_now()),
                 _ = ticker.tick() => {
-                    let start = clock.elapsed().as_secs_f64();
-                    let finished = self.tick(epoch_now());
-                    let took = clock.elapsed().as_secs_f64() - start;
-                    self.timing.record(start, took);
-                    if let Some(o) = finished {
+                    if let Some(o) = self.timed_tick(clock) {
+                        outcome = Some(o);
+                        break;
+                    }
+                }
+                _ = sleep_until_some(deadline) => {
+                    if let Some(o) = self.timed_tick(clock) {
                         outcome = Some(o);
                         break;
                     }
@@ -954,6 +969,21 @@ impl Coordinator {
             s.loop_timing = Some(self.timing.summary());
         }
         RunResult { outcome, summary }
+    }
+}
+
+/// The runtime instant of a deadline `at` on the core's clock (s since the epoch), given
+/// that clock reads `now`: the IO edge between the two clocks. An overdue deadline is now.
+fn deadline_instant(at: Option<f64>, now: f64) -> Option<tokio::time::Instant> {
+    let wait = Duration::try_from_secs_f64((at? - now).max(0.0)).ok()?;
+    tokio::time::Instant::now().checked_add(wait)
+}
+
+/// Sleeps until `deadline`; never wakes without one.
+async fn sleep_until_some(deadline: Option<tokio::time::Instant>) {
+    match deadline {
+        Some(d) => tokio::time::sleep_until(d).await,
+        None => std::future::pending().await,
     }
 }
 
