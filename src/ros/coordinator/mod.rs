@@ -14,6 +14,7 @@
 //! * [`autostart`]: the headless driver (prepare, start, end).
 //! * [`scenario`]: mission files with an optional `faults:` section.
 //! * [`timing`]: control-loop tick durations for the summary.
+//! * [`clock`]: the node's time - monotonic, on the epoch scale read once at start.
 //! * [`node`]: the ROS node (DDS IO around the core).
 //!
 //! # Heartbeat
@@ -23,6 +24,7 @@
 //! for longer than its timeout.
 
 pub mod autostart;
+pub mod clock;
 pub mod convert;
 pub mod core;
 pub mod envelope;

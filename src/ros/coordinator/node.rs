@@ -21,7 +21,7 @@
 use std::collections::{HashMap, HashSet};
 use std::future::Future;
 use std::sync::Arc;
-use std::time::{Duration, SystemTime, UNIX_EPOCH};
+use std::time::Duration;
 
 use futures::{StreamExt, pin_mut};
 use ros2_client::{
@@ -48,6 +48,7 @@ use crate::ros::tf::{self, FrameNames};
 use crate::ros::viz_types::{MarkerArray, TFMessage};
 
 use super::autostart::{AutoAction, Autostart, AutostartOptions};
+use super::clock::MissionClock;
 use super::core::{Core, CoreOptions};
 use super::inbox::Inbox;
 use super::journal::{Outcome, Summary};
@@ -173,13 +174,6 @@ enum Op {
 struct MemberIo {
     plan_control: Publisher<PlanControl>,
     path: Publisher<Path>,
-}
-
-/// Wall clock, s since the Unix epoch (the controller's time base in the node).
-pub fn epoch_now() -> f64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0.0, |d| d.as_secs_f64())
 }
 
 fn topic_name(namespace: &str, base: &str) -> Result<Name, CoordinatorError> {
@@ -344,6 +338,8 @@ pub struct Coordinator {
     timing: LoopTiming,
     participant: rustdds::DomainParticipant,
     viz: Viz,
+    /// The time given to the core (see [`super::clock`]).
+    clock: MissionClock,
 }
 
 /// The TF and marker output.
@@ -514,9 +510,10 @@ impl Coordinator {
             timing,
             participant: context.domain_participant(),
             viz,
+            clock: MissionClock::started_now(),
         };
         if let Some(text) = c.opts.mission.clone() {
-            let now = epoch_now();
+            let now = c.clock.now();
             c.load(&text, now).map_err(CoordinatorError::Mission)?;
             if let Some(a) = c.opts.autostart {
                 c.auto = Some(Autostart::new(a, now));
@@ -847,7 +844,7 @@ impl Coordinator {
     /// [`Self::tick`] now, its duration recorded in the loop timing.
     fn timed_tick(&mut self, clock: std::time::Instant) -> Option<Outcome> {
         let start = clock.elapsed().as_secs_f64();
-        let finished = self.tick(epoch_now());
+        let finished = self.tick(self.clock.now());
         let took = clock.elapsed().as_secs_f64() - start;
         self.timing.record(start, took);
         finished
@@ -901,15 +898,19 @@ impl Coordinator {
             // Between loop ticks, sleep until the core's earliest deadline (a link
             // timeout, the end of a master wait, ...) rather than waiting for the next
             // tick to notice it.
-            let deadline = deadline_instant(self.core.poll_timeout(), epoch_now());
+            let deadline = self
+                .core
+                .poll_timeout()
+                .and_then(|t| self.clock.instant_of(t))
+                .map(tokio::time::Instant::from_std);
             tokio::select! {
                 _ = &mut shutdown => break,
                 Some(m) = self.inbound.recv() => {
-                    let now = epoch_now();
+                    let now = self.clock.now();
                     self.handle_inbound(m, now);
                     self.flush(now);
                 }
-                Some(op) = self.ops.recv() => self.handle_op(op, epoch_now()),
+                Some(op) = self.ops.recv() => self.handle_op(op, self.clock.now()),
                 _ = ticker.tick() => {
                     if let Some(o) = self.timed_tick(clock) {
                         outcome = Some(o);
@@ -942,7 +943,7 @@ impl Coordinator {
                 let t = tokio::time::Instant::now();
                 if summary.is_none() && (self.core.outstanding_requests() == 0 || t >= settle_until)
                 {
-                    summary = Some(self.core.summary(summary_outcome, epoch_now()));
+                    summary = Some(self.core.summary(summary_outcome, self.clock.now()));
                 }
                 if summary.is_some() && t >= linger_until {
                     break;
@@ -955,28 +956,21 @@ impl Coordinator {
                 tokio::select! {
                     _ = tokio::time::sleep_until(until) => {}
                     Some(m) = self.inbound.recv() => {
-                        let now = epoch_now();
+                        let now = self.clock.now();
                         self.handle_inbound(m, now);
                         self.flush(now);
                     }
-                    _ = ticker.tick() => { self.tick(epoch_now()); }
+                    _ = ticker.tick() => { self.tick(self.clock.now()); }
                 }
             }
         }
         let mut summary =
-            summary.unwrap_or_else(|| self.core.summary(summary_outcome, epoch_now()));
+            summary.unwrap_or_else(|| self.core.summary(summary_outcome, self.clock.now()));
         if let Some(s) = summary.as_mut() {
             s.loop_timing = Some(self.timing.summary());
         }
         RunResult { outcome, summary }
     }
-}
-
-/// The runtime instant of a deadline `at` on the core's clock (s since the epoch), given
-/// that clock reads `now`: the IO edge between the two clocks. An overdue deadline is now.
-fn deadline_instant(at: Option<f64>, now: f64) -> Option<tokio::time::Instant> {
-    let wait = Duration::try_from_secs_f64((at? - now).max(0.0)).ok()?;
-    tokio::time::Instant::now().checked_add(wait)
 }
 
 /// Sleeps until `deadline`; never wakes without one.
