@@ -53,6 +53,44 @@ async fn assert_no_page_errors(b: &Browser) {
     assert!(severe.is_empty(), "browser console errors: {severe:?}");
 }
 
+/// The console of a test: its ROS node on its own participant in domain `d`, its state
+/// updated every 200 ms, and the server on a free loopback port (open access).
+struct Console {
+    state: Arc<Mutex<imc_ros2::console::state::ConsoleState>>,
+    addr: std::net::SocketAddr,
+    server: imc_ros2::console::web::Server,
+    /// Keeps the console node's participant for the test's duration.
+    _ctx: ros2_client::Context,
+}
+
+async fn start_console(d: u16) -> Console {
+    let ctx = create_context(DdsSettings::localhost(d)).unwrap();
+    let state = new_state();
+    let clock: Arc<dyn Fn() -> f64 + Send + Sync> = Arc::new(unix_now);
+    let commands = ConsoleNode::start(&ctx, state.clone(), clock.clone()).unwrap();
+    let st = state.clone();
+    tokio::spawn(async move {
+        loop {
+            tokio::time::sleep(Duration::from_millis(200)).await;
+            lock(&st).update(unix_now());
+        }
+    });
+    let (addr, server) = start_server(
+        state.clone(),
+        imc_ros2::console::auth::Access::Open,
+        commands,
+        clock,
+        200,
+    )
+    .await;
+    Console {
+        state,
+        addr,
+        server,
+        _ctx: ctx,
+    }
+}
+
 /// Latest plan state of every vehicle (the bridges' latched topic).
 fn watch_plan_states(
     ctx: &ros2_client::Context,
@@ -116,25 +154,12 @@ async fn operator_draws_loads_flies_aborts_and_sees_a_link_cut() {
         .await
     });
     // The console: its ROS node on its own participant, the server on a free port.
-    let console_ctx = create_context(DdsSettings::localhost(d)).unwrap();
-    let state = new_state();
-    let clock: Arc<dyn Fn() -> f64 + Send + Sync> = Arc::new(unix_now);
-    let commands = ConsoleNode::start(&console_ctx, state.clone(), clock.clone()).unwrap();
-    let st = state.clone();
-    tokio::spawn(async move {
-        loop {
-            tokio::time::sleep(Duration::from_millis(200)).await;
-            lock(&st).update(unix_now());
-        }
-    });
-    let (addr, _server) = start_server(
-        state.clone(),
-        imc_ros2::console::auth::Access::Open,
-        commands,
-        clock,
-        200,
-    )
-    .await;
+    let Console {
+        state,
+        addr,
+        server: _server,
+        _ctx,
+    } = start_console(d).await;
     // The ROS side as a test sees it: /formation/status and the plan states.
     let ros_ctx = create_context(DdsSettings::localhost(d)).unwrap();
     let view = ViewNode::start(&ros_ctx).unwrap();
@@ -403,25 +428,9 @@ async fn bench_20_vehicles_websocket_bytes_and_frame_time() {
             .run(std::future::pending())
             .await
     });
-    let console_ctx = create_context(DdsSettings::localhost(d)).unwrap();
-    let state = new_state();
-    let clock: Arc<dyn Fn() -> f64 + Send + Sync> = Arc::new(unix_now);
-    let commands = ConsoleNode::start(&console_ctx, state.clone(), clock.clone()).unwrap();
-    let st = state.clone();
-    tokio::spawn(async move {
-        loop {
-            tokio::time::sleep(Duration::from_millis(200)).await;
-            lock(&st).update(unix_now());
-        }
-    });
-    let (addr, server) = start_server(
-        state.clone(),
-        imc_ros2::console::auth::Access::Open,
-        commands,
-        clock,
-        200,
-    )
-    .await;
+    let Console {
+        addr, server, _ctx, ..
+    } = start_console(d).await;
     let ros_ctx = create_context(DdsSettings::localhost(d)).unwrap();
     let view = ViewNode::start(&ros_ctx).unwrap();
     let b = Browser::start(1400, 900).await;

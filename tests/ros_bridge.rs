@@ -16,7 +16,6 @@ use imc_ros2::ros::qos;
 use imc_ros2::ros::std_types::*;
 use imc_ros2::sim::faults::Fault;
 use ros_common::*;
-use ros2_client::{Name, ServiceMapping, ServiceTypeName};
 
 const WAIT: Duration = Duration::from_secs(20);
 
@@ -26,68 +25,6 @@ fn metres_between(a: (f64, f64), b: (f64, f64)) -> f64 {
         Wgs84::from_degrees(b.0, b.1, 0.0),
     );
     d.north.hypot(d.east)
-}
-
-/// A Goto a short way north-east of the start, at the surface.
-fn goto_near_start(north_m: f64, east_m: f64, speed: f32) -> Maneuver {
-    let p = geo::displace(
-        Wgs84::from_degrees(START.0, START.1, 0.0),
-        Ned::new(north_m, east_m, 0.0),
-    );
-    Maneuver::goto(Goto {
-        timeout: 600,
-        lat: p.lat,
-        lon: p.lon,
-        z: 0.0,
-        z_units: Goto::Z_UNITS_DEPTH,
-        speed,
-        speed_units: Goto::SPEED_UNITS_METERS_PS,
-        roll: -1.0,
-        pitch: -1.0,
-        yaw: -1.0,
-        custom: String::new(),
-    })
-}
-
-type PcClient = ros2_client::Client<PlanControlRequest, PlanControlResponse>;
-type TriggerClient = ros2_client::Client<TriggerRequest, TriggerResponse>;
-
-fn pc_client(peer: &mut Peer, vehicle: &str) -> PcClient {
-    peer.node
-        .create_client::<PlanControlRequest, PlanControlResponse>(
-            ServiceMapping::Enhanced,
-            &Name::new(&format!("/{vehicle}"), "plan_control").unwrap(),
-            &ServiceTypeName::new("imc_ros_msgs", "PlanControl"),
-            qos::service(),
-            qos::service(),
-        )
-        .unwrap()
-}
-
-fn trigger_client(peer: &mut Peer, vehicle: &str, service: &str) -> TriggerClient {
-    peer.node
-        .create_client::<TriggerRequest, TriggerResponse>(
-            ServiceMapping::Enhanced,
-            &Name::new(&format!("/{vehicle}"), service).unwrap(),
-            &ServiceTypeName::new("std_srvs", "Trigger"),
-            qos::service(),
-            qos::service(),
-        )
-        .unwrap()
-}
-
-async fn call<Q: ros2_client::Message + Clone + 'static, S: ros2_client::Message + 'static>(
-    peer: &Peer,
-    client: &ros2_client::Client<Q, S>,
-    req: Q,
-) -> S {
-    tokio::time::timeout(WAIT, client.wait_for_service(&peer.node))
-        .await
-        .expect("service not discovered");
-    tokio::time::timeout(Duration::from_secs(40), client.async_call_service(req))
-        .await
-        .expect("service call hung")
-        .unwrap()
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
@@ -285,26 +222,11 @@ async fn a_plan_sent_through_the_service_is_executed_and_stopped() {
     })
     .await;
 
-    let spec = PlanSpecification {
-        plan_id: "square".into(),
-        start_man_id: "wp1".into(),
-        maneuvers: vec![
-            PlanManeuver {
-                maneuver_id: "wp1".into(),
-                data: goto_near_start(200.0, 0.0, 1.5),
-            },
-            PlanManeuver {
-                maneuver_id: "wp2".into(),
-                data: goto_near_start(200.0, 200.0, 1.5),
-            },
-        ],
-        transitions: vec![PlanTransition {
-            source_man: "wp1".into(),
-            dest_man: "wp2".into(),
-            conditions: "ManeuverIsDone".into(),
-        }],
-        ..Default::default()
-    };
+    let spec = two_maneuver_plan(
+        "square",
+        goto_near_start(200.0, 0.0, 1.5),
+        goto_near_start(200.0, 200.0, 1.5),
+    );
     let resp = call(
         &peer,
         &client,

@@ -10,7 +10,6 @@ mod ros_common;
 
 use std::time::Duration;
 
-use imc_ros2::geo::{self, Ned, Wgs84};
 use imc_ros2::imc::{self, Message};
 use imc_ros2::link::{self, LinkConfig};
 use imc_ros2::ros::bridge::fence::{AreaConfig, CircleConfig, FenceConfig};
@@ -18,32 +17,11 @@ use imc_ros2::ros::msg::*;
 use imc_ros2::ros::qos;
 use imc_ros2::ros::std_types::*;
 use ros_common::*;
-use ros2_client::{Name, ServiceMapping, ServiceTypeName};
 
 const WAIT: Duration = Duration::from_secs(30);
 
-fn near_start(north_m: f64, east_m: f64) -> Wgs84 {
-    geo::displace(
-        Wgs84::from_degrees(START.0, START.1, 0.0),
-        Ned::new(north_m, east_m, 0.0),
-    )
-}
-
 fn goto(north_m: f64, east_m: f64) -> Maneuver {
-    let p = near_start(north_m, east_m);
-    Maneuver::goto(Goto {
-        timeout: 600,
-        lat: p.lat,
-        lon: p.lon,
-        z: 0.0,
-        z_units: Goto::Z_UNITS_DEPTH,
-        speed: 1.5,
-        speed_units: Goto::SPEED_UNITS_METERS_PS,
-        roll: -1.0,
-        pitch: -1.0,
-        yaw: -1.0,
-        custom: String::new(),
-    })
+    goto_near_start(north_m, east_m, 1.5)
 }
 
 /// A circle whose centre is 100 m south of the start and whose edge is 5 m
@@ -65,18 +43,6 @@ fn fence() -> FenceConfig {
     }
 }
 
-type PcClient = ros2_client::Client<PlanControlRequest, PlanControlResponse>;
-
-async fn call(peer: &Peer, client: &PcClient, req: PlanControlRequest) -> PlanControlResponse {
-    tokio::time::timeout(WAIT, client.wait_for_service(&peer.node))
-        .await
-        .expect("service not discovered");
-    tokio::time::timeout(Duration::from_secs(40), client.async_call_service(req))
-        .await
-        .expect("service call hung")
-        .unwrap()
-}
-
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn plans_leaving_the_area_are_rejected_and_a_vehicle_outside_is_parked() {
     let d = domain();
@@ -92,16 +58,7 @@ async fn plans_leaving_the_area_are_rejected_and_a_vehicle_outside_is_parked() {
     let replies = peer.collect::<PlanControl>("/lauv_f/imc/plan_control_reply", qos::commands());
     let requests =
         peer.publisher::<PlanControl>("/lauv_f/imc/plan_control_request", qos::commands());
-    let client = peer
-        .node
-        .create_client::<PlanControlRequest, PlanControlResponse>(
-            ServiceMapping::Enhanced,
-            &Name::new("/lauv_f", "plan_control").unwrap(),
-            &ServiceTypeName::new("imc_ros_msgs", "PlanControl"),
-            qos::service(),
-            qos::service(),
-        )
-        .unwrap();
+    let client = pc_client(&mut peer, "lauv_f");
     let fixes = peer.collect::<NavSatFix>("/lauv_f/fix", qos::telemetry());
     pcs.wait_for("vehicle ready", WAIT, |s| {
         s.state == PlanControlState::STATE_READY
@@ -110,26 +67,7 @@ async fn plans_leaving_the_area_are_rejected_and_a_vehicle_outside_is_parked() {
     fixes.wait_for("a position", WAIT, |_| true).await;
 
     // Service: the second maneuver is 200 m north, outside.
-    let spec = PlanSpecification {
-        plan_id: "out".into(),
-        start_man_id: "wp1".into(),
-        maneuvers: vec![
-            PlanManeuver {
-                maneuver_id: "wp1".into(),
-                data: goto(-50.0, 0.0),
-            },
-            PlanManeuver {
-                maneuver_id: "wp2".into(),
-                data: goto(200.0, 0.0),
-            },
-        ],
-        transitions: vec![PlanTransition {
-            source_man: "wp1".into(),
-            dest_man: "wp2".into(),
-            conditions: "ManeuverIsDone".into(),
-        }],
-        ..Default::default()
-    };
+    let spec = two_maneuver_plan("out", goto(-50.0, 0.0), goto(200.0, 0.0));
     let r = call(
         &peer,
         &client,

@@ -6,15 +6,24 @@
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use imc_ros2::geo::{self, Ned, Wgs84};
 use imc_ros2::imc::{Packet, StreamDecoder};
 use imc_ros2::link::{self, LinkHandle};
 use imc_ros2::ros::RosType;
 use imc_ros2::ros::bridge::config::{BridgeDefaults, VehicleConfig as BridgeVehicle};
 use imc_ros2::ros::bridge::{BridgeNode, NodeSettings};
+use imc_ros2::ros::msg::{
+    Goto, Maneuver, PlanControlRequest, PlanControlResponse, PlanManeuver, PlanSpecification,
+    PlanTransition,
+};
 use imc_ros2::ros::participant::{DdsSettings, create_context};
+use imc_ros2::ros::qos;
+use imc_ros2::ros::std_types::{TriggerRequest, TriggerResponse};
 use imc_ros2::sim::config::VehicleConfig as SimVehicle;
 use imc_ros2::sim::team::SimHandle;
-use ros2_client::{Context, Name, Node, NodeName, NodeOptions, QosProfile};
+use ros2_client::{
+    Context, Name, Node, NodeName, NodeOptions, QosProfile, ServiceMapping, ServiceTypeName,
+};
 use serde::de::DeserializeOwned;
 use tokio::io::AsyncReadExt;
 
@@ -208,4 +217,105 @@ impl<T: Clone> Collected<T> {
             tokio::time::sleep(Duration::from_millis(50)).await;
         }
     }
+}
+
+/// A point `north_m`, `east_m` from the simulator's start, at the surface.
+pub fn near_start(north_m: f64, east_m: f64) -> Wgs84 {
+    geo::displace(
+        Wgs84::from_degrees(START.0, START.1, 0.0),
+        Ned::new(north_m, east_m, 0.0),
+    )
+}
+
+/// A Goto to [`near_start`]`(north_m, east_m)` at `speed` m/s, at the surface.
+pub fn goto_near_start(north_m: f64, east_m: f64, speed: f32) -> Maneuver {
+    let p = near_start(north_m, east_m);
+    Maneuver::goto(Goto {
+        timeout: 600,
+        lat: p.lat,
+        lon: p.lon,
+        z: 0.0,
+        z_units: Goto::Z_UNITS_DEPTH,
+        speed,
+        speed_units: Goto::SPEED_UNITS_METERS_PS,
+        roll: -1.0,
+        pitch: -1.0,
+        yaw: -1.0,
+        custom: String::new(),
+    })
+}
+
+/// Plan `plan_id`: maneuver `wp1` (`first`), then `wp2` (`second`) when it is done.
+pub fn two_maneuver_plan(plan_id: &str, first: Maneuver, second: Maneuver) -> PlanSpecification {
+    PlanSpecification {
+        plan_id: plan_id.into(),
+        start_man_id: "wp1".into(),
+        maneuvers: vec![
+            PlanManeuver {
+                maneuver_id: "wp1".into(),
+                data: first,
+            },
+            PlanManeuver {
+                maneuver_id: "wp2".into(),
+                data: second,
+            },
+        ],
+        transitions: vec![PlanTransition {
+            source_man: "wp1".into(),
+            dest_man: "wp2".into(),
+            conditions: "ManeuverIsDone".into(),
+        }],
+        ..Default::default()
+    }
+}
+
+/// A client of a bridge's `plan_control` service.
+pub type PcClient = ros2_client::Client<PlanControlRequest, PlanControlResponse>;
+/// A client of a bridge's `abort` / `stop_plan` service.
+pub type TriggerClient = ros2_client::Client<TriggerRequest, TriggerResponse>;
+
+/// How long a service waits to be discovered.
+pub const SERVICE_DISCOVERY: Duration = Duration::from_secs(30);
+/// How long a discovered service call may take at most.
+pub const SERVICE_CALL: Duration = Duration::from_secs(40);
+
+/// A client of `/<vehicle>/plan_control`.
+pub fn pc_client(peer: &mut Peer, vehicle: &str) -> PcClient {
+    peer.node
+        .create_client::<PlanControlRequest, PlanControlResponse>(
+            ServiceMapping::Enhanced,
+            &Name::new(&format!("/{vehicle}"), "plan_control").unwrap(),
+            &ServiceTypeName::new("imc_ros_msgs", "PlanControl"),
+            qos::service(),
+            qos::service(),
+        )
+        .unwrap()
+}
+
+/// A client of `/<vehicle>/<service>` (`std_srvs/Trigger`).
+pub fn trigger_client(peer: &mut Peer, vehicle: &str, service: &str) -> TriggerClient {
+    peer.node
+        .create_client::<TriggerRequest, TriggerResponse>(
+            ServiceMapping::Enhanced,
+            &Name::new(&format!("/{vehicle}"), service).unwrap(),
+            &ServiceTypeName::new("std_srvs", "Trigger"),
+            qos::service(),
+            qos::service(),
+        )
+        .unwrap()
+}
+
+/// Calls a service once it is discovered; panics if it is not, or the call hangs.
+pub async fn call<Q: ros2_client::Message + Clone + 'static, S: ros2_client::Message + 'static>(
+    peer: &Peer,
+    client: &ros2_client::Client<Q, S>,
+    req: Q,
+) -> S {
+    tokio::time::timeout(SERVICE_DISCOVERY, client.wait_for_service(&peer.node))
+        .await
+        .expect("service not discovered");
+    tokio::time::timeout(SERVICE_CALL, client.async_call_service(req))
+        .await
+        .expect("service call hung")
+        .unwrap()
 }
