@@ -138,6 +138,11 @@ fn mission_of(
     Ok(m)
 }
 
+/// The mission file to load, or the refusal when it cannot be written.
+fn yaml_of(m: &Mission) -> Result<String, CommandReply> {
+    mission_to_yaml(m).map_err(CommandReply::refused)
+}
+
 /// Decides what `req` does in `state` at `now`: the ROS calls, or why not.
 pub fn plan_command(
     req: &CommandRequest,
@@ -169,7 +174,7 @@ pub fn plan_command(
     let (calls, mission) = match req.action {
         Action::Load => {
             let m = mission_of(req, state, now)?;
-            (vec![RosCall::LoadMission(mission_to_yaml(&m))], Some(m))
+            (vec![RosCall::LoadMission(yaml_of(&m)?)], Some(m))
         }
         Action::Replan => {
             let m = mission_of(req, state, now)?;
@@ -186,7 +191,7 @@ pub fn plan_command(
             if busy {
                 calls.push(RosCall::Trigger("replan"));
             }
-            calls.push(RosCall::LoadMission(mission_to_yaml(&m)));
+            calls.push(RosCall::LoadMission(yaml_of(&m)?));
             (calls, Some(m))
         }
         Action::Prepare => (vec![RosCall::Trigger("prepare")], None),

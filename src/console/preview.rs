@@ -141,12 +141,22 @@ pub fn preview(mission: &Mission, proj: &Projection) -> Preview {
             estimated_duration = Some(m.path.length() / mission.speed);
         }
     }
+    let yaml = match mission_to_yaml(mission) {
+        Ok(y) => y,
+        Err(message) => {
+            errors.push(FieldError {
+                field: MISSION_FIELD.into(),
+                message,
+            });
+            String::new()
+        }
+    };
     Preview {
         valid: errors.is_empty(),
         errors,
         members,
         estimated_duration,
-        yaml: mission_to_yaml(mission),
+        yaml,
     }
 }
 
@@ -169,10 +179,14 @@ pub fn preview_json(value: serde_json::Value, proj: &Projection) -> Preview {
 }
 
 /// The mission as YAML in the project's mission format (what
-/// `config/missions/*.yaml` hold and `load_mission` takes).
-pub fn mission_to_yaml(m: &Mission) -> String {
-    let body = serde_yaml::to_string(m).unwrap_or_default();
-    format!("# Formation mission written by formation_console.\n{body}")
+/// `config/missions/*.yaml` hold and `load_mission` takes); `Err` says why it cannot be
+/// written (never an empty file in its place).
+pub fn mission_to_yaml(m: &Mission) -> Result<String, String> {
+    let body =
+        serde_yaml::to_string(m).map_err(|e| format!("mission cannot be written as YAML: {e}"))?;
+    Ok(format!(
+        "# Formation mission written by formation_console.\n{body}"
+    ))
 }
 
 /// Parses a mission file (import). A `faults:` section (simulated faults of a

@@ -216,13 +216,42 @@ fn parse_body<T: serde::de::DeserializeOwned>(body: &Bytes) -> Result<T, Respons
         .map_err(|e| error(StatusCode::BAD_REQUEST, &format!("bad request: {e}")))
 }
 
-async fn api_state(State(s): State<Server>, headers: HeaderMap, RawQuery(q): RawQuery) -> Response {
-    if !s.authorised(&headers, q.as_deref()) {
+/// The read-only API's shape: 401 unless authorised, else the JSON `respond` makes.
+fn authorised_json<T: Serialize>(
+    s: &Server,
+    headers: &HeaderMap,
+    query: Option<&str>,
+    respond: impl FnOnce(&Server) -> T,
+) -> Response {
+    if !s.authorised(headers, query) {
         return unauthorised();
     }
-    let now = s.now();
-    let snap = s.lock().snapshot(now);
-    json(&snap)
+    json(&respond(s))
+}
+
+/// [`authorised_json`] for a request with a JSON body: 401, then 413/400 for a body that
+/// is too large or not a `B`, else the JSON `respond` makes of it.
+fn authorised_body_json<B: serde::de::DeserializeOwned, T: Serialize>(
+    s: &Server,
+    headers: &HeaderMap,
+    query: Option<&str>,
+    body: &Bytes,
+    respond: impl FnOnce(&Server, B) -> T,
+) -> Response {
+    if !s.authorised(headers, query) {
+        return unauthorised();
+    }
+    match parse_body(body) {
+        Ok(req) => json(&respond(s, req)),
+        Err(e) => e,
+    }
+}
+
+async fn api_state(State(s): State<Server>, headers: HeaderMap, RawQuery(q): RawQuery) -> Response {
+    authorised_json(&s, &headers, q.as_deref(), |s| {
+        let now = s.now();
+        s.lock().snapshot(now)
+    })
 }
 
 async fn api_history(
@@ -230,11 +259,7 @@ async fn api_history(
     headers: HeaderMap,
     RawQuery(q): RawQuery,
 ) -> Response {
-    if !s.authorised(&headers, q.as_deref()) {
-        return unauthorised();
-    }
-    let h = s.lock().history();
-    json(&h)
+    authorised_json(&s, &headers, q.as_deref(), |s| s.lock().history())
 }
 
 async fn api_preview(
@@ -243,15 +268,16 @@ async fn api_preview(
     RawQuery(q): RawQuery,
     body: Bytes,
 ) -> Response {
-    if !s.authorised(&headers, q.as_deref()) {
-        return unauthorised();
-    }
-    let req: MissionRequest = match parse_body(&body) {
-        Ok(r) => r,
-        Err(e) => return e,
-    };
-    let origin = s.lock().origin();
-    json(&preview_json(req.mission, &origin))
+    authorised_body_json(
+        &s,
+        &headers,
+        q.as_deref(),
+        &body,
+        |s, req: MissionRequest| {
+            let origin = s.lock().origin();
+            preview_json(req.mission, &origin)
+        },
+    )
 }
 
 async fn api_import(
@@ -260,14 +286,18 @@ async fn api_import(
     RawQuery(q): RawQuery,
     body: Bytes,
 ) -> Response {
-    if !s.authorised(&headers, q.as_deref()) {
-        return unauthorised();
-    }
-    let req: ImportRequest = match parse_body(&body) {
-        Ok(r) => r,
-        Err(e) => return e,
-    };
-    let reply = match mission_from_yaml(&req.yaml) {
+    authorised_body_json(
+        &s,
+        &headers,
+        q.as_deref(),
+        &body,
+        |_, req: ImportRequest| import_reply(&req.yaml),
+    )
+}
+
+/// The answer to an import: the mission, or every error of the file.
+fn import_reply(yaml: &str) -> ImportReply {
+    match mission_from_yaml(yaml) {
         Ok((m, notes)) => ImportReply {
             mission: Some(m),
             errors: Vec::new(),
@@ -278,8 +308,7 @@ async fn api_import(
             errors,
             notes: Vec::new(),
         },
-    };
-    json(&reply)
+    }
 }
 
 async fn api_command(
