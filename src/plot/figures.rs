@@ -134,6 +134,22 @@ fn draw_error<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) ->
     PlotError::Draw(e.to_string())
 }
 
+/// The legend every panel draws: a framed, lightly opaque box of the series labels.
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    font_size: u32,
+    position: SeriesLabelPosition,
+) -> Result<(), PlotError> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, font_size))
+        .position(position)
+        .draw()
+        .map_err(draw_error)
+}
+
 fn colour(data: &RunData, vehicle: &str) -> RGBColor {
     let mut names: Vec<&str> = data
         .vehicles
@@ -281,14 +297,7 @@ fn trajectories<DB: DrawingBackend>(
             *row += 1;
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 14))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(draw_error)?;
+    legend(&mut chart, 14, SeriesLabelPosition::UpperLeft)?;
     Ok(())
 }
 
@@ -444,14 +453,7 @@ fn distance<DB: DrawingBackend>(
                     + Text::new(event.label(), (3, dy), (FONT, 12))])
                 .map_err(draw_error)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 12))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(draw_error)?;
+        legend(&mut chart, 12, SeriesLabelPosition::UpperRight)?;
         error_panel(&lower, member, t.clone(), &violated)?;
     }
     Ok(())
@@ -535,14 +537,7 @@ fn error_panel<DB: DrawingBackend>(
         .map_err(draw_error)?
         .label("TC1 error / epsilon")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 12))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(draw_error)?;
+    legend(&mut chart, 12, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }
 
@@ -593,14 +588,7 @@ fn time_series<DB: DrawingBackend>(
                 PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(width))
             });
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 14))
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()
-        .map_err(draw_error)?;
+    legend(&mut chart, 14, SeriesLabelPosition::LowerRight)?;
     Ok(())
 }
 
