@@ -39,8 +39,8 @@ use imc_ros2::ros::bridge::BridgeNode;
 use imc_ros2::ros::bridge::config::{BridgeDefaults, VehicleConfig};
 use imc_ros2::ros::msg::EstimatedState;
 use imc_ros2::ros::participant::{DdsSettings, create_context};
-use imc_ros2::ros::soak::{ProcReading, load_average, percentile, read_proc};
 use imc_ros2::ros::{RosType, qos};
+use imc_ros2_dev::soak::{ProcReading, load_average, percentile, read_proc};
 use ros2_client::{Name, NodeName, NodeOptions};
 
 fn epoch_now() -> f64 {

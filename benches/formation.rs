@@ -4,7 +4,7 @@
 #![allow(missing_docs)]
 
 use criterion::{BenchmarkId, Criterion, black_box, criterion_group, criterion_main};
-use imc_ros2::formation::harness::team::{feed_formation, started_grid};
+use imc_ros2_dev::harness::team::{feed_formation, started_grid};
 
 fn tick(c: &mut Criterion) {
     let mut g = c.benchmark_group("formation_tick");

@@ -17,7 +17,7 @@
 //! activations are strategy events (CS1..CS5) and collision avoidances (TC2);
 //! finish spread is first to last vehicle completing its mission plan.
 
-use imc_ros2::formation::harness::{field, quality, report, scenarios};
+use imc_ros2_dev::harness::{field, quality, report, scenarios};
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -1,4 +1,4 @@
-//! In-tree random-input driver for the fuzz entry points in `imc_ros2::fuzzing`, for
+//! In-tree random-input driver for the fuzz entry points in `imc_ros2_dev::fuzzing`, for
 //! machines without cargo-fuzz: for each target, for SECONDS, feeds seeded random bytes
 //! and mutations (bit flips, byte edits, truncation, splices) of valid seed inputs, and
 //! reports executions per second. A panic is caught, its input written to
@@ -11,9 +11,9 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use imc_ros2::fuzzing;
 use imc_ros2::imc::json::Catalogue;
 use imc_ros2::imc::{EstimatedState, Header, Heartbeat, Packet, StreamDecoder};
+use imc_ros2_dev::fuzzing;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 

@@ -26,11 +26,11 @@ use anyhow::{Context as _, bail};
 use clap::{Parser, Subcommand};
 use imc_ros2::ros::msg::{EstimatedState, FormationStatus};
 use imc_ros2::ros::participant::{DdsSettings, RosEnv, create_context};
-use imc_ros2::ros::soak::{
+use imc_ros2::ros::{RosType, qos};
+use imc_ros2_dev::soak::{
     FIRST_SIM_ID, LatencyStats, ProcReading, bridge_team_yaml, count_estimated_states,
     load_average, mission_yaml, read_proc, ros_name, sim_team_yaml,
 };
-use imc_ros2::ros::{RosType, qos};
 use ros2_client::{Name, NodeName, NodeOptions};
 use serde::{Deserialize, Serialize};
 

@@ -3,7 +3,7 @@
 #
 #   launch_scripts/fuzz.sh [SECONDS]     # SECONDS per target, default 60
 #
-# Targets (fuzz/fuzz_targets/, all calling imc_ros2::fuzzing): stream_decoder,
+# Targets (fuzz/fuzz_targets/, all calling imc_ros2_dev::fuzzing): stream_decoder,
 # json_line (imc_tool encode), mission_yaml (parse + validate), ros_request
 # (PlanControl CDR + bridge validation), fence_config (bridge geofence YAML +
 # geometry).

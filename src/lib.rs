@@ -12,13 +12,11 @@
 //! * [`plot`]: figures of a run (SVG/PNG) from a bag or a summary.
 //! * [`relay`]: a seeded link-impairment relay (delay, loss, cuts, ...) for rehearsing bad links.
 //! * [`cli`]: the flags and log set-up every executable shares.
-//! * [`fuzzing`]: fuzz entry points (arbitrary bytes into each input-facing function).
 
 pub mod bag;
 pub mod cli;
 pub mod console;
 pub mod formation;
-pub mod fuzzing;
 pub mod geo;
 pub mod imc;
 pub mod link;

@@ -2,7 +2,7 @@
 //! One test per binary: dhat allows one profiler per process.
 #![allow(clippy::unwrap_used)]
 
-use imc_ros2::formation::harness::team::{feed_formation, started_grid};
+use imc_ros2_dev::harness::team::{feed_formation, started_grid};
 
 #[global_allocator]
 static ALLOC: dhat::Alloc = dhat::Alloc;

@@ -4,14 +4,14 @@
 
 use imc_ros2::formation::Controller;
 use imc_ros2::formation::controller::{Input, LastOutcome, OpMode, PlanState, ReplyType};
-use imc_ros2::formation::imc_plan::{
-    plan_control_reply_input, plan_control_state_input, plan_to_imc, vehicle_state_input,
-};
 use imc_ros2::formation::mission::Mission;
 use imc_ros2::formation::request::{CommandKind, PlanOp};
 use imc_ros2::imc::{
     Header, Message, Packet, PlanControl, PlanControlOp, PlanControlState, PlanControlStateState,
     PlanControlType, SpeedUnits, VehicleState, VehicleStateOpMode, ZUnits, decode_packet,
+};
+use imc_ros2_dev::imc_plan::{
+    plan_control_reply_input, plan_control_state_input, plan_to_imc, vehicle_state_input,
 };
 
 fn mission() -> Mission {
@@ -28,7 +28,7 @@ fn load_commands_carry_a_goto_plan_with_transitions() {
         (cmd.op, cmd.kind, cmd.member),
         (PlanOp::Load, CommandKind::Load, 0)
     );
-    let pc = cmd.to_plan_control();
+    let pc = imc_ros2_dev::imc_plan::plan_control(&cmd);
     assert_eq!(pc.r#type, PlanControlType::REQUEST);
     assert_eq!(pc.op, PlanControlOp::LOAD);
     assert_eq!(pc.request_id, cmd.request_id);
@@ -73,7 +73,7 @@ fn stop_and_station_keeping_requests() {
     c.start(1.0).unwrap();
     while c.poll_command().is_some() {}
     c.abort(2.0).unwrap();
-    let stop = c.poll_command().unwrap().to_plan_control();
+    let stop = imc_ros2_dev::imc_plan::plan_control(&c.poll_command().unwrap());
     assert_eq!(stop.op, PlanControlOp::STOP);
     assert!(stop.arg.is_none());
     let spec = imc_ros2::formation::request::wait_plan(

@@ -3,8 +3,8 @@
 //! formation errors the ideal model does not (the point of issue 12).
 #![allow(clippy::unwrap_used)]
 
-use imc_ros2::formation::harness::{Start, Variant, field, quality, run, run_with};
 use imc_ros2::formation::plan::plan_team;
+use imc_ros2_dev::harness::{Start, Variant, field, quality, run, run_with};
 
 #[test]
 fn field_missions_parse_validate_and_plan() {

@@ -3,8 +3,8 @@
 #![allow(clippy::unwrap_used)]
 
 use imc_ros2::formation::controller::{AbortReason, EventKind, Fault, Phase, Strategy};
-use imc_ros2::formation::harness::{Run, Variant, run, scenarios};
 use imc_ros2::formation::request::{CommandKind, PlanOp};
+use imc_ros2_dev::harness::{Run, Variant, run, scenarios};
 
 fn strategies(r: &Run) -> Vec<(f64, Strategy, usize, usize)> {
     r.events_where(|k| matches!(k, EventKind::Strategy { .. }))
@@ -352,8 +352,8 @@ fn the_comparison_table_is_deterministic_and_covers_every_variant() {
         scenarios::master_falls_behind(),
         scenarios::slave_catches_up(),
     ];
-    let a = imc_ros2::formation::harness::report::comparison_table(&sc).unwrap();
-    let b = imc_ros2::formation::harness::report::comparison_table(&sc).unwrap();
+    let a = imc_ros2_dev::harness::report::comparison_table(&sc).unwrap();
+    let b = imc_ros2_dev::harness::report::comparison_table(&sc).unwrap();
     assert_eq!(a, b);
     for label in ["seed", "ours", "speed-sync"] {
         assert_eq!(a.matches(&format!("| {label} |")).count(), 2, "{a}");

@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used)]
 
 use imc_ros2::formation::controller::EventKind;
-use imc_ros2::formation::harness::{Run, Scenario, Variant, field, quality, run, scenarios};
+use imc_ros2_dev::harness::{Run, Scenario, Variant, field, quality, run, scenarios};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 
@@ -131,7 +131,7 @@ fn every_method_keeps_d_min_with_realistic_vehicles() {
 
 #[test]
 fn a_vehicle_setup_is_applied_to_every_vehicle() {
-    use imc_ros2::formation::harness::VehicleSetup;
+    use imc_ros2_dev::harness::VehicleSetup;
     use std::sync::{Arc, Mutex};
     let seen = Arc::new(Mutex::new(Vec::new()));
     let log = seen.clone();

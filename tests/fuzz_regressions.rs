@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use imc_ros2::fuzzing;
+use imc_ros2_dev::fuzzing;
 
 fn run_all(target: &str, f: fn(&[u8])) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -7,17 +7,15 @@
 //! * [`validate`]: method section 7.
 //! * [`plan`]: slave paths, lead-in points, path collision check, duration.
 //! * [`request`]: the PlanControl requests the method sends, in domain form.
-//! * [`imc_plan`]: those requests as IMC messages, IMC observations as inputs.
 //! * [`controller`]: the state machine (phases, behaviours, TC1/TC2, CS1-CS5,
 //!   faults, link loss, team changes, infeasibility, speed synchronisation).
-//! * [`harness`]: scenarios on the simulator's sans-IO vehicles and a virtual
-//!   clock, the comparison report and synthetic teams for benchmarks (the only
-//!   part that uses `sim`).
+//!
+//! The scenario harness (the controller on the simulator's sans-IO vehicles and
+//! a virtual clock), the comparison report and the test-only IMC plan builders live
+//! in the dev crate `imc_ros2_dev` (`crates/imc_ros2_dev`): test rig, not product.
 
 pub mod controller;
 mod error;
-pub mod harness;
-pub mod imc_plan;
 pub mod mission;
 pub mod plan;
 pub mod request;

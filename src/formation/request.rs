@@ -59,6 +59,10 @@ pub struct PlanSpec {
     pub maneuvers: Vec<(String, Maneuver)>,
 }
 
+/// Transition condition text Neptus writes between maneuvers (DUNE ignores it);
+/// the coordinator writes it into every plan it sends.
+pub const MANEUVER_IS_DONE: &str = "ManeuverIsDone";
+
 /// Why the controller sends a request (for events, logs and the harness).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CommandKind {

@@ -17,7 +17,6 @@ pub mod params;
 pub mod participant;
 pub mod qos;
 pub mod security;
-pub mod soak;
 pub mod std_types;
 pub mod tf;
 pub mod view;

@@ -8,8 +8,8 @@ use crate::formation::controller::{
     AbortReason, Behaviour, Event, EventKind, Fault, Input, LastOutcome, OpMode, Phase, PlanState,
     ReplyType, Status, Strategy,
 };
-use crate::formation::imc_plan::MANEUVER_IS_DONE;
 use crate::formation::mission::Role;
+use crate::formation::request::MANEUVER_IS_DONE;
 use crate::formation::request::{Command, CommandKind, Maneuver, MemberId, PlanOp, PlanSpec};
 use crate::geo::{Wgs84, displacement};
 use crate::ros::msg::Maneuver as RosManeuver;

@@ -7,7 +7,7 @@
 
 use super::field::Case;
 use super::{Metrics, Variant, run_with};
-use crate::formation::error::FormationError;
+use imc_ros2::formation::FormationError;
 
 /// The runs of one case and variant.
 #[derive(Debug, Clone, PartialEq)]

@@ -9,17 +9,15 @@ use rand::Rng;
 use rand::rngs::SmallRng;
 
 use super::{Knobs, T0};
-use crate::formation::Controller;
-use crate::formation::controller::{Input, ReplyType};
-use crate::formation::imc_plan::{
-    plan_control_reply_input, plan_control_state_input, vehicle_state_input,
-};
-use crate::formation::request::Command;
-use crate::geo::{Ned, Wgs84, displace};
-use crate::imc::{
+use crate::imc_plan::{plan_control_reply_input, plan_control_state_input, vehicle_state_input};
+use imc_ros2::formation::Controller;
+use imc_ros2::formation::controller::{Input, ReplyType};
+use imc_ros2::formation::request::Command;
+use imc_ros2::geo::{Ned, Wgs84, displace};
+use imc_ros2::imc::{
     Goto, Header, Message, Packet, PlanControl, PlanControlOp, PlanControlType, SpeedUnits, ZUnits,
 };
-use crate::sim::engine::SimVehicle;
+use imc_ros2::sim::engine::SimVehicle;
 
 /// IMC address of the coordinator's bridges (CCU range).
 pub const COORDINATOR_ID: u16 = 0x4001;
@@ -87,7 +85,7 @@ impl Bridge {
                 dst: vehicle_id(v),
                 dst_ent: 0xFF,
             },
-            message: Message::PlanControl(cmd.to_plan_control()),
+            message: Message::PlanControl(crate::imc_plan::plan_control(cmd)),
         };
         self.attempt(v, packet.clone(), t, k, rng);
         self.pending.push(Pending {

@@ -1,7 +1,7 @@
 //! The comparison table of `cargo run --example formation_report`.
 
 use super::{Metrics, Scenario, Variant, run};
-use crate::formation::error::FormationError;
+use imc_ros2::formation::FormationError;
 
 /// Table header (Markdown).
 pub fn header() -> String {

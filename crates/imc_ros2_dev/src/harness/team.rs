@@ -1,10 +1,10 @@
 //! Synthetic teams for benchmarks and allocation tests: a master and `n - 1`
 //! slaves on a grid, heading north, fed positions in perfect formation.
 
-use crate::formation::Controller;
-use crate::formation::controller::Input;
-use crate::formation::mission::{MemberSpec, Mission, Role};
-use crate::geo::{Wgs84, destination};
+use imc_ros2::formation::Controller;
+use imc_ros2::formation::controller::Input;
+use imc_ros2::formation::mission::{MemberSpec, Mission, Role};
+use imc_ros2::geo::{Wgs84, destination};
 
 use super::scenarios::ten_vehicle_mission;
 

@@ -11,10 +11,10 @@ use std::collections::BTreeMap;
 use std::ops::ControlFlow;
 use std::path::Path;
 
-use crate::formation::Mission;
-use crate::formation::plan::plan_team;
-use crate::geo::bearing;
-use crate::imc::lsf::LsfReader;
+use imc_ros2::formation::Mission;
+use imc_ros2::formation::plan::plan_team;
+use imc_ros2::geo::bearing;
+use imc_ros2::imc::lsf::LsfReader;
 
 /// Errors of the soak support.
 #[derive(Debug, thiserror::Error)]
@@ -318,13 +318,14 @@ mod tests {
     fn generated_files_are_accepted_by_the_coordinator_the_simulator_and_the_bridge() {
         for n in [2, 3, 10, 50] {
             let text = mission_yaml(n).unwrap();
-            let mission = crate::ros::coordinator::parse_mission_file(&text)
+            let mission = imc_ros2::ros::coordinator::parse_mission_file(&text)
                 .unwrap()
                 .mission;
             assert_eq!(mission.team.len(), n);
             let plan = plan_team(&mission).unwrap();
-            let team = crate::sim::config::TeamConfig::from_yaml(&sim_team_yaml(&mission).unwrap())
-                .unwrap();
+            let team =
+                imc_ros2::sim::config::TeamConfig::from_yaml(&sim_team_yaml(&mission).unwrap())
+                    .unwrap();
             assert_eq!(team.vehicles.len(), n);
             let mut out = String::new();
             for (i, (v, m)) in team.vehicles.iter().zip(&plan.members).enumerate() {
@@ -341,7 +342,7 @@ mod tests {
                 );
             }
             let bridges =
-                crate::ros::bridge::BridgeFile::from_yaml(&bridge_team_yaml(&out, n).unwrap())
+                imc_ros2::ros::bridge::BridgeFile::from_yaml(&bridge_team_yaml(&out, n).unwrap())
                     .unwrap();
             assert!(bridges.dds.localhost_only);
             let nodes = bridges.node_settings().unwrap();
@@ -354,7 +355,7 @@ mod tests {
 
     #[test]
     fn estimated_states_are_counted_per_source_inside_the_window() {
-        use crate::imc::{EstimatedState, Header, Packet, lsf::LsfWriter};
+        use imc_ros2::imc::{EstimatedState, Header, Packet, lsf::LsfWriter};
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("Data.lsf");
         let mut w = LsfWriter::create(&path).unwrap();
@@ -380,7 +381,7 @@ mod tests {
             src: 1,
             ..Header::default()
         };
-        w.write_packet(&Packet::new(header, crate::imc::Heartbeat::default()))
+        w.write_packet(&Packet::new(header, imc_ros2::imc::Heartbeat::default()))
             .unwrap();
         w.finish().unwrap();
         let counts = count_estimated_states(&path, 10.0, 11.0).unwrap();

@@ -2,16 +2,15 @@
 //! (PlanControl / PlanSpecification / PlanManeuver / PlanTransition / Goto /
 //! StationKeeping), and IMC observations turned into controller inputs.
 
-use super::controller::{Input, LastOutcome, OpMode, PlanState, ReplyType};
-use super::request::{Command, Maneuver, MemberId, PlanOp, PlanSpec};
-use crate::imc::{
+use imc_ros2::formation::controller::{Input, LastOutcome, OpMode, PlanState, ReplyType};
+use imc_ros2::formation::request::{
+    Command, MANEUVER_IS_DONE, Maneuver, MemberId, PlanOp, PlanSpec,
+};
+use imc_ros2::imc::{
     Goto, Message, PlanControl, PlanControlFlags, PlanControlOp, PlanControlState, PlanControlType,
     PlanManeuver, PlanSpecification, PlanTransition, SpeedUnits, StationKeeping, VehicleState,
     ZUnits,
 };
-
-/// Transition condition text Neptus writes (DUNE ignores it).
-pub const MANEUVER_IS_DONE: &str = "ManeuverIsDone";
 
 /// The IMC maneuver message: depth as `z` with `z_units` DEPTH, speed in m/s,
 /// roll/pitch/yaw "don't care" (-1).
@@ -96,21 +95,21 @@ pub fn plan_to_imc(p: &PlanSpec) -> PlanSpecification {
     }
 }
 
-impl Command {
-    /// The IMC PlanControl REQUEST for this command (flags 0; the coordinator
-    /// fills the header with the vehicle's address).
-    pub fn to_plan_control(&self) -> PlanControl {
+/// The IMC PlanControl REQUEST for a command (flags 0; the caller fills the
+/// header with the vehicle's address).
+pub fn plan_control(cmd: &Command) -> PlanControl {
+    {
         PlanControl {
             r#type: PlanControlType::REQUEST,
-            op: match self.op {
+            op: match cmd.op {
                 PlanOp::Start => PlanControlOp::START,
                 PlanOp::Stop => PlanControlOp::STOP,
                 PlanOp::Load => PlanControlOp::LOAD,
             },
-            request_id: self.request_id,
-            plan_id: self.plan_id.as_str().into(),
+            request_id: cmd.request_id,
+            plan_id: cmd.plan_id.as_str().into(),
             flags: PlanControlFlags::default(),
-            arg: self
+            arg: cmd
                 .arg
                 .as_ref()
                 .map(|a| Box::new(Message::PlanSpecification(plan_to_imc(a)))),

@@ -1,10 +1,10 @@
 //! Metrics of a run for the comparison report.
 
 use super::Run;
-use crate::formation::controller::{EventKind, Phase, Status, Strategy};
-use crate::formation::mission::Role;
-use crate::formation::plan::TeamPlan;
-use crate::geo::{Wgs84, destination, haversine_distance};
+use imc_ros2::formation::controller::{EventKind, Phase, Status, Strategy};
+use imc_ros2::formation::mission::Role;
+use imc_ros2::formation::plan::TeamPlan;
+use imc_ros2::geo::{Wgs84, destination, haversine_distance};
 
 /// Figures of one run.
 #[derive(Debug, Clone, Default, PartialEq)]

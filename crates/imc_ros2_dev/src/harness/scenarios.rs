@@ -4,21 +4,21 @@
 //! mid-mission, a lossy network and a 10-vehicle team.
 
 use super::{Action, Knobs, Scenario, Scripted, Start};
-use crate::formation::mission::{
+use imc_ros2::formation::mission::{
     Constraints, Epsilon, MemberSpec, Method, MethodOptions, Mission, Role, SpeedLimits, Waypoint,
 };
-use crate::geo::Ned;
-use crate::sim::faults::Fault;
+use imc_ros2::geo::Ned;
+use imc_ros2::sim::faults::Fault;
 
 fn mission(yaml: &str) -> Mission {
     // The reference files are ours and parsed by a test; a broken one is a bug.
     Mission::from_yaml(yaml).unwrap_or_else(|e| panic!("reference mission: {e}"))
 }
 
-const SLAVE_B: &str = include_str!("../../../config/missions/slave_b_falls_behind.yaml");
-const MASTER_BEHIND: &str = include_str!("../../../config/missions/master_falls_behind.yaml");
-const CATCHES_UP: &str = include_str!("../../../config/missions/slave_catches_up.yaml");
-const MASTER_CATCHES_UP: &str = include_str!("../../../config/missions/master_catches_up.yaml");
+const SLAVE_B: &str = include_str!("../../../../config/missions/slave_b_falls_behind.yaml");
+const MASTER_BEHIND: &str = include_str!("../../../../config/missions/master_falls_behind.yaml");
+const CATCHES_UP: &str = include_str!("../../../../config/missions/slave_catches_up.yaml");
+const MASTER_CATCHES_UP: &str = include_str!("../../../../config/missions/master_catches_up.yaml");
 
 fn stop(vehicle: usize, at: f64, duration: f64) -> Scripted {
     Scripted {

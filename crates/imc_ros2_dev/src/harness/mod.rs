@@ -6,7 +6,7 @@
 //! Deterministic: one seeded RNG, ordered queues, no clock. The same scenario and
 //! variant give the same events, commands and metrics every time.
 //!
-//! (This module depends on `sim` for the vehicles; the controller itself does not.)
+//! (The harness depends on `sim` for the vehicles; the library's `formation` does not.)
 
 mod bridge;
 pub mod field;
@@ -23,15 +23,15 @@ use rand::rngs::SmallRng;
 
 pub use metrics::Metrics;
 
-use super::Controller;
-use super::controller::{Event, EventKind, Input, Phase};
-use super::error::FormationError;
-use super::mission::{Method, MethodOptions, Mission};
-use super::request::{Command, MemberId};
-use crate::geo::{Ned, Wgs84, bearing, displace};
-use crate::sim::engine::{SimVehicle, SimVehicleConfig};
-use crate::sim::faults::Fault as SimFault;
-use crate::sim::profile::VehicleProfile;
+use imc_ros2::formation::Controller;
+use imc_ros2::formation::FormationError;
+use imc_ros2::formation::controller::{Event, EventKind, Input, Phase};
+use imc_ros2::formation::mission::{Method, MethodOptions, Mission};
+use imc_ros2::formation::request::{Command, MemberId};
+use imc_ros2::geo::{Ned, Wgs84, bearing, displace};
+use imc_ros2::sim::engine::{SimVehicle, SimVehicleConfig};
+use imc_ros2::sim::faults::Fault as SimFault;
+use imc_ros2::sim::profile::VehicleProfile;
 
 /// Virtual epoch of every run (any value works; an epoch keeps headers realistic).
 pub const T0: f64 = 1_700_000_000.0;
@@ -227,11 +227,11 @@ impl Variant {
         m.method = opts;
         m.constraints.resume_fraction = match self {
             Variant::Seed => 1.0,
-            _ => super::mission::defaults::resume_fraction(),
+            _ => imc_ros2::formation::mission::defaults::resume_fraction(),
         };
         m.constraints.restore_fraction = match self {
             Variant::Seed => 1.0,
-            _ => super::mission::defaults::restore_fraction(),
+            _ => imc_ros2::formation::mission::defaults::restore_fraction(),
         };
         m
     }
@@ -278,7 +278,7 @@ pub fn run_with(
 ) -> Result<Run, FormationError> {
     let mission = variant.apply(&sc.mission);
     mission.validate()?;
-    let plan = super::plan::plan_team(&mission)?;
+    let plan = imc_ros2::formation::plan::plan_team(&mission)?;
     let k = sc.knobs;
     let mut rng = SmallRng::seed_from_u64(k.seed);
 
@@ -367,8 +367,8 @@ pub fn run_with(
         net.deliver_commands(&mut vehicles, t);
         for (i, v) in vehicles.iter_mut().enumerate() {
             v.step(T0 + t);
-            let ready = v.plan_state() == crate::imc::PlanControlStateState::READY
-                && v.last_outcome() == crate::imc::PlanControlStateLastOutcome::SUCCESS;
+            let ready = v.plan_state() == imc_ros2::imc::PlanControlStateState::READY
+                && v.last_outcome() == imc_ros2::imc::PlanControlStateLastOutcome::SUCCESS;
             if out.start_time.is_some() && ready && !was_ready[i] {
                 finished_at[i] = Some(t);
             }

@@ -4,12 +4,12 @@
 //! tests. None of them may panic, whatever the bytes, except where an oracle (a property
 //! that must hold) is checked, as documented on the function.
 
-use crate::formation::Mission;
-use crate::imc::json::Catalogue;
-use crate::imc::{StreamDecoder, decode_datagram};
-use crate::ros::bridge::config::Limits;
-use crate::ros::cdr::from_cdr_bytes;
-use crate::ros::msg::PlanControl;
+use imc_ros2::formation::Mission;
+use imc_ros2::imc::json::Catalogue;
+use imc_ros2::imc::{StreamDecoder, decode_datagram};
+use imc_ros2::ros::bridge::config::Limits;
+use imc_ros2::ros::cdr::from_cdr_bytes;
+use imc_ros2::ros::msg::PlanControl;
 
 /// The first byte picks a chunk size (1-32); the rest goes into [`StreamDecoder`] whole
 /// and in chunks. Oracle (the only panics here, on purpose): both runs give the same
@@ -70,7 +70,7 @@ pub fn mission_yaml(data: &[u8]) {
 /// own vertices (polygon) or centre (circle), and a one-Goto plan at that point
 /// passes the fence check.
 pub fn fence_config(data: &[u8]) {
-    use crate::ros::bridge::fence::{Area, FenceConfig, check_plan_fence};
+    use imc_ros2::ros::bridge::fence::{Area, FenceConfig, check_plan_fence};
     let text = String::from_utf8_lossy(data);
     let Ok(config) = serde_yaml::from_str::<FenceConfig>(&text) else {
         return;
@@ -81,19 +81,19 @@ pub fn fence_config(data: &[u8]) {
     let Some(area) = &fence.area else {
         return;
     };
-    let own: Vec<crate::geo::Wgs84> = match area {
+    let own: Vec<imc_ros2::geo::Wgs84> = match area {
         Area::Circle { centre, .. } => vec![*centre],
         Area::Polygon { origin, vertices } => vertices
             .iter()
-            .map(|v| crate::geo::displace(*origin, crate::geo::Ned::new(v[0], v[1], 0.0)))
+            .map(|v| imc_ros2::geo::displace(*origin, imc_ros2::geo::Ned::new(v[0], v[1], 0.0)))
             .collect(),
     };
     for (i, p) in own.iter().enumerate() {
         let _ = area.leg_inside(own[0], *p);
-        let _ = area.depth_inside(crate::geo::Wgs84::new(-p.lat, p.lon, 0.0));
+        let _ = area.depth_inside(imc_ros2::geo::Wgs84::new(-p.lat, p.lon, 0.0));
         if i == 0 {
             assert!(area.contains(*p), "an area contains its first point");
-            let goto = crate::ros::msg::Maneuver::goto(crate::ros::msg::Goto {
+            let goto = imc_ros2::ros::msg::Maneuver::goto(imc_ros2::ros::msg::Goto {
                 lat: p.lat,
                 lon: p.lon,
                 ..Default::default()
@@ -113,6 +113,6 @@ pub fn fence_config(data: &[u8]) {
 /// Bytes as the CDR of a ROS `PlanControl` request, then the bridge's validation.
 pub fn ros_request(data: &[u8]) {
     if let Ok(request) = from_cdr_bytes::<PlanControl>(data) {
-        let _ = crate::ros::bridge::validate::check_plan_control(&request, &Limits::default());
+        let _ = imc_ros2::ros::bridge::validate::check_plan_control(&request, &Limits::default());
     }
 }

@@ -4,14 +4,14 @@
 //! DUNE's default position like the DUNE runs of issue 12.
 
 use super::{Action, Knobs, Scenario, Scripted, Start, scenarios};
-use crate::formation::mission::Mission;
-use crate::geo::Wgs84;
-use crate::sim::faults::Fault;
-use crate::sim::profile::{Realism, VehicleProfile};
+use imc_ros2::formation::mission::Mission;
+use imc_ros2::geo::Wgs84;
+use imc_ros2::sim::faults::Fault;
+use imc_ros2::sim::profile::{Realism, VehicleProfile};
 
-const L_TWO: &str = include_str!("../../../config/missions/field/l_two.yaml");
-const STRAIGHT: &str = include_str!("../../../config/missions/field/straight_master_stops.yaml");
-const U_THREE: &str = include_str!("../../../config/missions/field/u_three.yaml");
+const L_TWO: &str = include_str!("../../../../config/missions/field/l_two.yaml");
+const STRAIGHT: &str = include_str!("../../../../config/missions/field/straight_master_stops.yaml");
+const U_THREE: &str = include_str!("../../../../config/missions/field/u_three.yaml");
 
 /// A scenario and the kind of vehicle each member is in the realistic preset.
 #[derive(Debug, Clone, PartialEq)]
