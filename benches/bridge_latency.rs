@@ -36,7 +36,7 @@ use std::time::{Duration, Instant};
 
 use imc_ros2::link;
 use imc_ros2::ros::bridge::BridgeNode;
-use imc_ros2::ros::bridge::config::{BridgeDefaults, VehicleConfig};
+use imc_ros2::ros::bridge::config::{BridgeDefaults, BridgeVehicle};
 use imc_ros2::ros::msg::EstimatedState;
 use imc_ros2::ros::participant::{DdsSettings, create_context};
 use imc_ros2::ros::{RosType, qos};
@@ -205,7 +205,7 @@ fn run_team(rt: &tokio::runtime::Runtime, n: usize, domain: u16, window: Duratio
         for (i, addr) in addrs.iter().enumerate() {
             let name = format!("v{i}");
             let settings = BridgeDefaults::default()
-                .node_settings(&VehicleConfig {
+                .node_settings(&BridgeVehicle {
                     name: name.clone(),
                     link: addr.clone(),
                     bridge_imc_id: 0x4100 + i as u16,

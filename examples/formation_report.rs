@@ -3,7 +3,7 @@
 //! `cargo run --release --example formation_report [-- --seeds N] [--ideal-only]`
 //!
 //! 1. The comparison table: every formation scenario with every method variant
-//!    (the thesis' seed settings, stop-and-wait with our defaults, speed
+//!    (`thesis-rules`: the thesis' settings; `hysteresis`: stop-and-wait with our defaults; speed
 //!    synchronisation) on the simulator's ideal LAUVs.
 //! 2. The formation-quality table (README "Formation quality"): the reference
 //!    missions and the field-like missions of `config/missions/field/` x variant

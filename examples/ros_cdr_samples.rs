@@ -14,8 +14,8 @@ use imc_ros2::ros::viz_types::*;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-fn header(sec: i32, frame: &str) -> Header {
-    Header {
+fn header(sec: i32, frame: &str) -> RosHeader {
+    RosHeader {
         stamp: Time {
             sec,
             nanosec: 123_456_789,

@@ -31,8 +31,8 @@ fn check<T: Serialize + DeserializeOwned + RosType + PartialEq + Debug>(value: T
     decoded
 }
 
-fn header(sec: i32, frame: &str) -> Header {
-    Header {
+fn header(sec: i32, frame: &str) -> RosHeader {
+    RosHeader {
         stamp: Time {
             sec,
             nanosec: 250_000_000,

@@ -28,7 +28,7 @@ use imc_ros2::ros::msg::{FormationStatus, PlanControlState};
 use imc_ros2::ros::participant::{DdsSettings, create_context};
 use imc_ros2::ros::qos;
 use imc_ros2::ros::view::ViewNode;
-use imc_ros2::sim::faults::Fault;
+use imc_ros2::sim::faults::SimFault;
 use ros2_client::{Name, NodeName, NodeOptions};
 use serde_json::json;
 
@@ -313,7 +313,7 @@ async fn operator_draws_loads_flies_aborts_and_sees_a_link_cut() {
     .await;
     team.sim("lauv_3")
         .unwrap()
-        .inject(Fault::LinkDrop { duration_s: 60.0 })
+        .inject(SimFault::LinkDrop { duration_s: 60.0 })
         .await
         .unwrap();
     let cut = b

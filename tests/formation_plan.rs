@@ -5,7 +5,7 @@ use imc_ros2::formation::FormationError;
 use imc_ros2::formation::mission::{Mission, PathModel};
 use imc_ros2::formation::plan::{check_path_collisions, displaced_waypoints, plan_team};
 use imc_ros2::formation::request::{Maneuver, prepare_plan, resume_plan, retreat_plan, wait_plan};
-use imc_ros2::geo::{Path, Wgs84, bearing, destination, haversine_distance};
+use imc_ros2::geo::{WaypointPath, Wgs84, bearing, destination, haversine_distance};
 
 fn load(name: &str) -> Mission {
     let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -92,7 +92,7 @@ fn path_collision_check_reports_pair_leg_and_closest_distance() {
     // so at mid-leg the two paths meet.
     let w = plan.members[2].path.waypoints().to_vec();
     let moved = destination(w[2], std::f64::consts::FRAC_PI_2, 80.0);
-    plan.members[2].path = Path::new(vec![w[0], w[1], moved]);
+    plan.members[2].path = WaypointPath::new(vec![w[0], w[1], moved]);
     match check_path_collisions(&plan.members, 5.0) {
         Err(FormationError::PathCollision {
             a,

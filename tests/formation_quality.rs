@@ -35,20 +35,25 @@ fn field_missions_parse_validate_and_plan() {
 fn short_report_is_deterministic_and_sees_what_the_ideal_model_hides() {
     let cases = field::field_cases();
     let l = &cases[0];
-    let a = quality::run_case(l, Variant::Ours, 2).unwrap();
-    let b = quality::run_case(l, Variant::Ours, 2).unwrap();
+    let a = quality::run_case(l, Variant::Hysteresis, 2).unwrap();
+    let b = quality::run_case(l, Variant::Hysteresis, 2).unwrap();
     assert_eq!(a, b, "same seeds, same figures");
     let text = quality::table(std::slice::from_ref(&a));
     eprintln!("{text}");
     assert_eq!(text.lines().count(), 3);
-    assert!(text.contains("| field_l_two | ours | 2/2 |"), "{text}");
+    assert!(
+        text.contains("| field_l_two | hysteresis | 2/2 |"),
+        "{text}"
+    );
     assert_ne!(a.runs[0], a.runs[1], "the seed changes the team");
     // Started from the lead-in points (no common start), the ideal model flies the
     // L with centimetre errors; the realistic team does not.
     let mut sc = l.scenario.clone();
     sc.start = Start::Prepared;
-    let ideal = run(&sc, Variant::Ours).unwrap().metrics;
-    let realistic = run_with(&sc, Variant::Ours, &l.team(0)).unwrap().metrics;
+    let ideal = run(&sc, Variant::Hysteresis).unwrap().metrics;
+    let realistic = run_with(&sc, Variant::Hysteresis, &l.team(0))
+        .unwrap()
+        .metrics;
     eprintln!(
         "L from the lead-in points, mean / max error: ideal {:.3} / {:.3} eps, realistic {:.3} / {:.3} eps",
         ideal.mean_error, ideal.max_error, realistic.mean_error, realistic.max_error

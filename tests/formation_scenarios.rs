@@ -36,7 +36,7 @@ fn first_violation(r: &Run, slave: usize) -> f64 {
 
 #[test]
 fn slave_b_falls_behind_master_and_a_wait_30_s_b_is_left_behind() {
-    let r = run(&scenarios::slave_b_falls_behind(), Variant::Ours).unwrap();
+    let r = run(&scenarios::slave_b_falls_behind(), Variant::Hysteresis).unwrap();
     let v = first_violation(&r, 2);
     assert!(
         v > 14.0 && v < 30.0,
@@ -71,7 +71,7 @@ fn slave_b_falls_behind_master_and_a_wait_30_s_b_is_left_behind() {
 
 #[test]
 fn master_falls_behind_cs2_the_slave_waits_until_the_bound_holds() {
-    let r = run(&scenarios::master_falls_behind(), Variant::Ours).unwrap();
+    let r = run(&scenarios::master_falls_behind(), Variant::Hysteresis).unwrap();
     let v = first_violation(&r, 1);
     assert!(v > 2.0 && v < 20.0, "{v}");
     let s = strategies(&r);
@@ -92,7 +92,7 @@ fn master_falls_behind_cs2_the_slave_waits_until_the_bound_holds() {
 
 #[test]
 fn slave_catches_up_cs3_the_slave_waits_then_resumes() {
-    let r = run(&scenarios::slave_catches_up(), Variant::Ours).unwrap();
+    let r = run(&scenarios::slave_catches_up(), Variant::Hysteresis).unwrap();
     let v = first_violation(&r, 1);
     assert!(v > 17.0 && v < 35.0, "{v}");
     let s = strategies(&r);
@@ -106,7 +106,7 @@ fn slave_catches_up_cs3_the_slave_waits_then_resumes() {
 
 #[test]
 fn master_catches_up_cs3_then_cs4_early_then_the_formation_holds() {
-    let r = run(&scenarios::master_catches_up(), Variant::Ours).unwrap();
+    let r = run(&scenarios::master_catches_up(), Variant::Hysteresis).unwrap();
     let s = strategies(&r);
     assert!(s.len() >= 2, "{s:?}");
     assert_eq!((s[0].1, s[0].2), (Strategy::Cs3, 1), "{s:?}");
@@ -122,7 +122,7 @@ fn master_catches_up_cs3_then_cs4_early_then_the_formation_holds() {
 
 #[test]
 fn unsuccessful_mission_slaves_wait_again_when_the_master_falls_behind_again() {
-    for variant in [Variant::Seed, Variant::Ours] {
+    for variant in [Variant::ThesisRules, Variant::Hysteresis] {
         let r = run(&scenarios::unsuccessful_mission(), variant).unwrap();
         let s = strategies(&r);
         for slave in [1, 2] {
@@ -145,7 +145,7 @@ fn unsuccessful_mission_slaves_wait_again_when_the_master_falls_behind_again() {
 
 #[test]
 fn tc2_near_collision_b_yields_a_holds_and_they_stay_apart() {
-    let r = run(&scenarios::tc2_near_collision(), Variant::Ours).unwrap();
+    let r = run(&scenarios::tc2_near_collision(), Variant::Hysteresis).unwrap();
     let tc2 = r.events_where(|k| matches!(k, EventKind::Tc2Violated { .. }));
     assert!(!tc2.is_empty());
     assert!(
@@ -187,7 +187,7 @@ fn tc2_near_collision_b_yields_a_holds_and_they_stay_apart() {
 
 #[test]
 fn tc2_with_prediction_acts_before_d_min_is_reached() {
-    let r = run(&scenarios::tc2_predicted(), Variant::Ours).unwrap();
+    let r = run(&scenarios::tc2_predicted(), Variant::Hysteresis).unwrap();
     let predicted = r.events_where(|k| {
         matches!(
             k,
@@ -204,13 +204,13 @@ fn tc2_with_prediction_acts_before_d_min_is_reached() {
         "{}",
         r.metrics.min_separation
     );
-    let plain = run(&scenarios::tc2_near_collision(), Variant::Ours).unwrap();
+    let plain = run(&scenarios::tc2_near_collision(), Variant::Hysteresis).unwrap();
     assert!(r.metrics.min_separation > plain.metrics.min_separation);
 }
 
 #[test]
 fn master_error_aborts_and_stops_everyone() {
-    let r = run(&scenarios::master_error(), Variant::Ours).unwrap();
+    let r = run(&scenarios::master_error(), Variant::Hysteresis).unwrap();
     assert_eq!(r.phase, Phase::Aborted);
     let ab = r.events_where(|k| {
         *k == EventKind::Aborted {
@@ -235,7 +235,7 @@ fn master_error_aborts_and_stops_everyone() {
 
 #[test]
 fn slave_error_takes_it_out_the_mission_completes() {
-    let r = run(&scenarios::slave_error(), Variant::Ours).unwrap();
+    let r = run(&scenarios::slave_error(), Variant::Hysteresis).unwrap();
     let f = r.events_where(|k| matches!(k, EventKind::MemberFault { member: 2, .. }));
     assert_eq!(f.len(), 1);
     assert!(f[0].0 >= 30.0 && f[0].0 < 31.5);
@@ -251,7 +251,7 @@ fn slave_error_takes_it_out_the_mission_completes() {
 
 #[test]
 fn master_link_loss_aborts_after_the_timeout_a_blip_is_tolerated() {
-    let r = run(&scenarios::master_link_loss(), Variant::Ours).unwrap();
+    let r = run(&scenarios::master_link_loss(), Variant::Hysteresis).unwrap();
     assert!(
         r.events_where(|k| matches!(k, EventKind::MemberFault { member: 1, .. }))
             .is_empty()
@@ -276,7 +276,7 @@ fn master_link_loss_aborts_after_the_timeout_a_blip_is_tolerated() {
 
 #[test]
 fn detach_mid_mission_nobody_waits_for_the_detached_member() {
-    let r = run(&scenarios::detach_mid_mission(), Variant::Ours).unwrap();
+    let r = run(&scenarios::detach_mid_mission(), Variant::Hysteresis).unwrap();
     assert_eq!(
         r.events_where(|k| *k == EventKind::Detached { member: 2 })
             .len(),
@@ -288,7 +288,7 @@ fn detach_mid_mission_nobody_waits_for_the_detached_member() {
 
 #[test]
 fn lossy_network_same_strategy_and_completion() {
-    let r = run(&scenarios::lossy_network(), Variant::Ours).unwrap();
+    let r = run(&scenarios::lossy_network(), Variant::Hysteresis).unwrap();
     let s = strategies(&r);
     assert_eq!((s[0].1, s[0].2), (Strategy::Cs2, 1));
     assert!(r.metrics.completed);
@@ -296,7 +296,7 @@ fn lossy_network_same_strategy_and_completion() {
 
 #[test]
 fn ten_vehicles_master_waits_once_for_the_stopped_slave_others_wait_with_it() {
-    let r = run(&scenarios::ten_vehicles(), Variant::Ours).unwrap();
+    let r = run(&scenarios::ten_vehicles(), Variant::Hysteresis).unwrap();
     let s = strategies(&r);
     let cs1: Vec<_> = s
         .iter()
@@ -324,15 +324,15 @@ fn hysteresis_unglues_the_formation_compared_with_the_seed() {
     // The thesis observed the distance glued to the violated bound after a
     // recovery; with resume_fraction 0.5 it is not.
     let sc = scenarios::slave_catches_up();
-    let seed = run(&sc, Variant::Seed).unwrap();
-    let ours = run(&sc, Variant::Ours).unwrap();
+    let thesis = run(&sc, Variant::ThesisRules).unwrap();
+    let hysteresis = run(&sc, Variant::Hysteresis).unwrap();
     assert!(
-        ours.metrics.time_out < seed.metrics.time_out / 2.0,
+        hysteresis.metrics.time_out < thesis.metrics.time_out / 2.0,
         "{} vs {}",
-        ours.metrics.time_out,
-        seed.metrics.time_out
+        hysteresis.metrics.time_out,
+        thesis.metrics.time_out
     );
-    assert!(ours.metrics.mean_error < seed.metrics.mean_error);
+    assert!(hysteresis.metrics.mean_error < thesis.metrics.mean_error);
 }
 
 #[test]
@@ -355,7 +355,7 @@ fn the_comparison_table_is_deterministic_and_covers_every_variant() {
     let a = imc_ros2_dev::harness::report::comparison_table(&sc).unwrap();
     let b = imc_ros2_dev::harness::report::comparison_table(&sc).unwrap();
     assert_eq!(a, b);
-    for label in ["seed", "ours", "speed-sync"] {
+    for label in ["thesis-rules", "hysteresis", "speed-sync"] {
         assert_eq!(a.matches(&format!("| {label} |")).count(), 2, "{a}");
     }
 }

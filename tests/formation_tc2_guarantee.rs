@@ -143,8 +143,8 @@ fn a_vehicle_setup_is_applied_to_every_vehicle() {
             cfg.model.min_turn_radius_m = 20.0;
         }
     }));
-    let r = check_d_min(&sc, Variant::Ours).unwrap();
-    let plain = run(&scenarios::tc2_near_collision(), Variant::Ours).unwrap();
+    let r = check_d_min(&sc, Variant::Hysteresis).unwrap();
+    let plain = run(&scenarios::tc2_near_collision(), Variant::Hysteresis).unwrap();
     assert_eq!(*seen.lock().unwrap(), vec![(0, 1), (1, 1), (2, 1)]);
     assert_ne!(r.metrics, plain.metrics, "the set-up changed the run");
 }

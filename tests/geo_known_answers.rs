@@ -4,7 +4,7 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use imc_ros2::geo::{
-    EARTH_RADIUS, Enu, Ned, Path, Wgs84, bearing, destination, displace, displacement,
+    EARTH_RADIUS, Enu, Ned, WaypointPath, Wgs84, bearing, destination, displace, displacement,
     haversine_distance, interpolate, lead_in_point, normalize_lon, offset_ellipsoidal, path_length,
 };
 
@@ -176,7 +176,7 @@ fn path_length_and_closest_point() {
     let c = destination(b, FRAC_PI_2, 100.0);
     let wps = vec![a, b, c];
     assert!(close(path_length(&wps), 300.0, 0.01));
-    let path = Path::new(wps);
+    let path = WaypointPath::new(wps);
     assert!(close(path.length(), 300.0, 0.01));
     assert!(close(path.arc_length_at_waypoint(1).unwrap(), 200.0, 0.01));
     assert!(path.arc_length_at_waypoint(3).is_none());
@@ -202,5 +202,5 @@ fn path_length_and_closest_point() {
         1.0,
         1e-12
     ));
-    assert!(Path::new(vec![]).closest_point(a).is_none());
+    assert!(WaypointPath::new(vec![]).closest_point(a).is_none());
 }

@@ -2,7 +2,7 @@
 #![allow(clippy::unwrap_used)]
 
 use imc_ros2::geo::{
-    Ned, Path, Wgs84, bearing, destination, displace, displacement, haversine_distance,
+    Ned, WaypointPath, Wgs84, bearing, destination, displace, displacement, haversine_distance,
 };
 use proptest::prelude::*;
 
@@ -59,7 +59,7 @@ proptest! {
     ) {
         let a = Wgs84::from_degrees(lat, lon, 0.0);
         let b = destination(a, brg, 1000.0);
-        let path = Path::new(vec![a, b]);
+        let path = WaypointPath::new(vec![a, b]);
         let p1 = path.progress(destination(a, brg, s1));
         let p2 = path.progress(destination(a, brg, s2));
         prop_assert!((0.0..=1.0).contains(&p1));

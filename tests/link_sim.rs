@@ -12,8 +12,8 @@ use imc_ros2::imc::{
     PlanSpecification, PlanTransition, SpeedUnits, VehicleStateOpMode, ZUnits,
 };
 use imc_ros2::link::{self, LinkHandle, LinkUrl};
-use imc_ros2::sim::config::VehicleConfig;
-use imc_ros2::sim::faults::Fault;
+use imc_ros2::sim::config::SimTeamVehicle;
+use imc_ros2::sim::faults::SimFault;
 use imc_ros2::sim::team::SimHandle;
 use link_support::*;
 use tokio::sync::broadcast;
@@ -24,8 +24,8 @@ const SIM_NAME: &str = "lauv-simulator-1";
 
 /// A simulator on ephemeral loopback ports (or the given TCP port), no Announce to the
 /// shared 30100-30104 ports (tests run in parallel), short boot and UDP contact refresh.
-fn sim_config(tcp_port: u16) -> VehicleConfig {
-    let mut c = VehicleConfig::new(SIM_NAME, SIM_ID, 41.185, -8.7062);
+fn sim_config(tcp_port: u16) -> SimTeamVehicle {
+    let mut c = SimTeamVehicle::new(SIM_NAME, SIM_ID, 41.185, -8.7062);
     c.tcp_port = tcp_port;
     c.udp_port = Some(0);
     c.discovery_port = Some(0);
@@ -220,7 +220,7 @@ async fn link_drop_fault_takes_the_link_down_and_back_up() {
     let sim = SimHandle::spawn(&sim_config(0), None).await.unwrap();
     let link = link::spawn(fast_config(tcp_url(&sim)));
     wait_state(&link, WAIT, |s| s.up).await;
-    sim.inject(Fault::LinkDrop { duration_s: 1.5 })
+    sim.inject(SimFault::LinkDrop { duration_s: 1.5 })
         .await
         .unwrap();
     let s = wait_state(&link, WAIT, |s| !s.up).await;

@@ -15,7 +15,7 @@ use imc_ros2::imc::{
 };
 use imc_ros2::link::{self, LinkUrl};
 use imc_ros2::relay::{Impairment, ImpairmentConfig, Relay, Transport};
-use imc_ros2::sim::config::VehicleConfig;
+use imc_ros2::sim::config::SimTeamVehicle;
 use imc_ros2::sim::team::SimHandle;
 use link_support::*;
 use tokio::net::UdpSocket;
@@ -25,7 +25,7 @@ const SIM_ID: u16 = 0x00D1;
 
 /// A simulator on ephemeral loopback ports, no Announce to the shared ports.
 async fn sim() -> SimHandle {
-    let mut c = VehicleConfig::new("lauv-simulator-1", SIM_ID, 41.185, -8.7062);
+    let mut c = SimTeamVehicle::new("lauv-simulator-1", SIM_ID, 41.185, -8.7062);
     c.tcp_port = 0;
     c.udp_port = Some(0);
     c.discovery_port = Some(0);

@@ -3,7 +3,9 @@
 
 use std::process::Command;
 
-use imc_ros2::plot::{Event, MemberSeries, PlannedPath, RunData, StatusSample, Track, TrackSample};
+use imc_ros2::plot::{
+    MemberSeries, PlannedPath, RunData, RunEvent, StatusSample, Track, TrackSample,
+};
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_imc_bag"))
@@ -36,7 +38,7 @@ fn summary_json() -> String {
             vehicle: "lauv_2".into(),
             points: vec![[50.0, 0.0], [50.0, 100.0]],
         }],
-        events: vec![Event {
+        events: vec![RunEvent {
             t: 9.0,
             kind: "STRATEGY_CS2".into(),
             vehicles: vec!["lauv_2".into()],

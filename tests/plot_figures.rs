@@ -10,7 +10,7 @@ use imc_ros2::plot::{self, RunData};
 use imc_ros2::ros::RosType;
 use imc_ros2::ros::cdr::to_cdr_bytes;
 use imc_ros2::ros::msg::{FormationEvent, FormationMember, FormationStatus};
-use imc_ros2::ros::std_types::{Header, Odometry, Path as RosPath, PoseStamped, Time};
+use imc_ros2::ros::std_types::{Odometry, Path as RosPath, PoseStamped, RosHeader, Time};
 use serde::Serialize;
 
 const T0: u64 = 1_700_000_000_000_000_000;
@@ -37,8 +37,8 @@ impl Bag {
     }
 }
 
-fn header(t: f64) -> Header {
-    Header {
+fn header(t: f64) -> RosHeader {
+    RosHeader {
         stamp: Time::from_secs_f64(1_700_000_000.0 + t),
         frame_id: "map".into(),
     }

@@ -14,7 +14,7 @@ use imc_ros2::imc::{self, Message};
 use imc_ros2::ros::msg::*;
 use imc_ros2::ros::qos;
 use imc_ros2::ros::std_types::*;
-use imc_ros2::sim::faults::Fault;
+use imc_ros2::sim::faults::SimFault;
 use ros_common::*;
 use ros2_client::{Name, ServiceMapping, ServiceTypeName};
 
@@ -164,7 +164,7 @@ async fn telemetry_on_every_topic_equals_what_the_simulator_sent() {
             (o.header.frame_id.as_str(), o.child_frame_id.as_str()),
             ("lauv_1/odom", "lauv_1/base_link")
         );
-        let q = imc_ros2::ros::convert::enu_quaternion_from_ned_euler(
+        let q = imc_ros2::ros::imc_mirror::enu_quaternion_from_ned_euler(
             f64::from(s.phi),
             f64::from(s.theta),
             f64::from(s.psi),
@@ -488,7 +488,7 @@ async fn link_loss_and_recovery_appear_on_link_and_diagnostics() {
     let before = link.all().len();
     let diag_before = diag.all().len();
 
-    sim.inject(Fault::LinkDrop { duration_s: 6.0 })
+    sim.inject(SimFault::LinkDrop { duration_s: 6.0 })
         .await
         .unwrap();
     // Only samples after the link was seen up count: the latched state from
@@ -597,7 +597,7 @@ fn gid_hex(guid: rustdds::GUID) -> String {
 
 fn request(op: u8, request_id: u16, client: &str) -> PlanControl {
     PlanControl {
-        header: Header {
+        header: RosHeader {
             stamp: Time::from_secs_f64(
                 std::time::SystemTime::now()
                     .duration_since(std::time::UNIX_EPOCH)

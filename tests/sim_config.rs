@@ -2,7 +2,7 @@
 #![allow(clippy::unwrap_used)]
 
 use imc_ros2::sim::config::TeamConfig;
-use imc_ros2::sim::faults::Fault;
+use imc_ros2::sim::faults::SimFault;
 use imc_ros2::sim::model::ModelParams;
 use imc_ros2::sim::profile::VehicleProfile;
 
@@ -25,7 +25,7 @@ fn example_files_parse() {
     assert_eq!(v.faults.len(), 6);
     assert_eq!(
         v.faults[1].fault,
-        Fault::Stop {
+        SimFault::Stop {
             duration_s: Some(30.0)
         }
     );

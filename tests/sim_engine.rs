@@ -10,7 +10,7 @@ use imc_ros2::imc::{
     StationKeeping, VehicleStateFlags, VehicleStateOpMode, addr,
 };
 use imc_ros2::sim::engine::{SimVehicle, SimVehicleConfig};
-use imc_ros2::sim::faults::Fault;
+use imc_ros2::sim::faults::SimFault;
 use sim_support::*;
 
 const T0: f64 = 1_700_000_000.0;
@@ -618,7 +618,7 @@ fn faults_stop_degrade_error_and_drop_the_link() {
     assert!(h.v.state().u_mps > 1.9);
     // Stop: halts, plan keeps executing.
     h.v.inject(
-        &Fault::Stop {
+        &SimFault::Stop {
             duration_s: Some(60.0),
         },
         h.now,
@@ -631,7 +631,7 @@ fn faults_stop_degrade_error_and_drop_the_link() {
     assert!(h.v.state().u_mps > 1.5, "propulsion back");
     // Degradation.
     h.v.inject(
-        &Fault::SpeedDegradation {
+        &SimFault::SpeedDegradation {
             factor: 0.5,
             duration_s: None,
         },
@@ -647,7 +647,7 @@ fn faults_stop_degrade_error_and_drop_the_link() {
     // Bad numbers are refused.
     assert!(
         h.v.inject(
-            &Fault::SpeedDegradation {
+            &SimFault::SpeedDegradation {
                 factor: f64::NAN,
                 duration_s: None
             },
@@ -657,7 +657,7 @@ fn faults_stop_degrade_error_and_drop_the_link() {
     );
     // Link drop.
     assert!(h.v.link_up(h.now));
-    h.v.inject(&Fault::LinkDrop { duration_s: 5.0 }, h.now)
+    h.v.inject(&SimFault::LinkDrop { duration_s: 5.0 }, h.now)
         .unwrap();
     assert!(!h.v.link_up(h.now + 1.0));
     h.run(6.0);
@@ -665,7 +665,7 @@ fn faults_stop_degrade_error_and_drop_the_link() {
     // Error: plan fails, ERROR until cleared.
     h.clear();
     h.v.inject(
-        &Fault::Error {
+        &SimFault::Error {
             entity: "GPS".into(),
             description: "no fix".into(),
             duration_s: None,
@@ -680,12 +680,12 @@ fn faults_stop_degrade_error_and_drop_the_link() {
     h.run(1.0);
     assert_eq!(h.v.op_mode(), VehicleStateOpMode::ERROR);
     assert!(h.log.iter().any(|p| matches!(&p.message, Message::VehicleState(v) if v.error_ents == "GPS" && v.error_count == 1)));
-    h.v.inject(&Fault::Clear, h.now).unwrap();
+    h.v.inject(&SimFault::Clear, h.now).unwrap();
     h.run(1.0);
     assert_eq!(h.v.op_mode(), VehicleStateOpMode::SERVICE);
     // Current: the idle vehicle drifts.
     h.v.inject(
-        &Fault::Current {
+        &SimFault::Current {
             north_mps: 0.0,
             east_mps: 0.3,
         },

@@ -11,7 +11,7 @@ use imc_ros2::imc::{
     Message, PlanControlOp, PlanControlStateState, PlanControlType, VehicleStateOpMode,
 };
 use imc_ros2::sim::config::TeamConfig;
-use imc_ros2::sim::faults::Fault;
+use imc_ros2::sim::faults::SimFault;
 use imc_ros2::sim::team::{SimHandle, Team, epoch_now};
 use sim_support::*;
 
@@ -196,7 +196,7 @@ async fn link_drop_fault_silences_the_link_for_its_duration() {
         .unwrap();
     let mut c = TcpClient::connect(sim.tcp_addr()).await;
     wait_service(&mut c).await;
-    sim.inject(Fault::LinkDrop { duration_s: 1.5 })
+    sim.inject(SimFault::LinkDrop { duration_s: 1.5 })
         .await
         .unwrap();
     assert!(!sim.snapshot().await.unwrap().link_up);
@@ -212,7 +212,7 @@ async fn link_drop_fault_silences_the_link_for_its_duration() {
     assert!(back.is_some(), "link never came back");
     // A refused fault is an error and changes nothing.
     assert!(
-        sim.inject(Fault::SpeedDegradation {
+        sim.inject(SimFault::SpeedDegradation {
             factor: 3.0,
             duration_s: None
         })
@@ -320,7 +320,7 @@ async fn timed_faults_from_the_configuration_fire() {
     let mut cfg = test_vehicle("lauv-timed", VEHICLE);
     cfg.faults = vec![imc_ros2::sim::faults::TimedFault {
         at_s: 0.6,
-        fault: Fault::Error {
+        fault: SimFault::Error {
             entity: "GPS".into(),
             description: "no fix".into(),
             duration_s: Some(1.0),

@@ -10,7 +10,7 @@ use clap::{CommandFactory as _, Parser};
 use imc_ros2::cli::{DdsArgs, init_logging_with};
 use imc_ros2::link;
 use imc_ros2::ros::args::{NodeArgs, ParamAssign};
-use imc_ros2::ros::bridge::config::{BridgeDefaults, BridgeFile, VehicleConfig};
+use imc_ros2::ros::bridge::config::{BridgeDefaults, BridgeFile, BridgeVehicle};
 use imc_ros2::ros::bridge::{BridgeNode, NodeSettings};
 use imc_ros2::ros::participant::{DiscoveryRange, create_context};
 
@@ -103,7 +103,7 @@ fn settings(
     };
     let mut defaults = defaults.with_parameters(params)?;
     defaults.publish_raw |= cli.raw;
-    let v = VehicleConfig {
+    let v = BridgeVehicle {
         name: name.clone(),
         link: url.clone(),
         bridge_imc_id: cli.imc_id,

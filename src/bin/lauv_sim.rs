@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Parser;
-use imc_ros2::sim::config::{TeamConfig, VehicleConfig};
+use imc_ros2::sim::config::{SimTeamVehicle, TeamConfig};
 use imc_ros2::sim::team::{Team, port_list};
 
 /// Simulated LAUV(s) speaking IMC like DUNE's LAUV simulator: TCP server (BackSeat,
@@ -111,7 +111,7 @@ fn team_config(cli: &Cli) -> Result<TeamConfig> {
             TeamConfig::load(path).with_context(|| format!("team file {}", path.display()))?
         }
         None => {
-            let mut v = VehicleConfig::new(&cli.name, cli.imc_id, cli.lat, cli.lon);
+            let mut v = SimTeamVehicle::new(&cli.name, cli.imc_id, cli.lat, cli.lon);
             v.heading_deg = cli.heading;
             v.bind = cli.bind;
             v.tcp_port = cli.tcp_port;

@@ -235,7 +235,7 @@ mod tests {
         assert!(m.path[0][0].abs() < 1e-6 && m.path[0][1].abs() < 1e-6);
         assert!((m.lead_in[1] + 20.0).abs() < 0.1, "{:?}", m.lead_in);
         let s = &p.members[1];
-        // Spherical displacement (the seed path model) seen on the ellipsoid: within 0.3 %.
+        // Spherical displacement (the thesis path model) seen on the ellipsoid: within 0.3 %.
         assert!((s.path[0][0] - 30.0).abs() < 0.1, "{:?}", s.path[0]);
         assert!((s.epsilon - 6.0).abs() < 1e-9);
         assert!(p.estimated_duration.unwrap() > 60.0);

@@ -94,9 +94,9 @@ impl Default for SpeedLimits {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub enum Epsilon {
-    /// Percentage `l` of the desired distance: `epsilon = d_ms * l / 100` (seed).
+    /// Percentage `l` of the desired distance: `epsilon = d_ms * l / 100` (the thesis rules).
     Percent(f64),
-    /// Directly in metres, the same for every slave ([ours]).
+    /// Directly in metres, the same for every slave ([beyond the thesis]).
     Metres(f64),
 }
 
@@ -126,12 +126,12 @@ pub struct Constraints {
     #[serde(default = "defaults::master_waits_per_slave")]
     pub master_waits_per_slave: u32,
     /// Hysteresis: a waiting vehicle resumes when the error is within
-    /// `resume_fraction * epsilon` (1.0 = seed, no hysteresis).
+    /// `resume_fraction * epsilon` (1.0 = the thesis rules, no hysteresis).
     #[serde(default = "defaults::resume_fraction")]
     pub resume_fraction: f64,
     /// Debounce of TC1 itself: a violation (error above epsilon) counts as
     /// restored only once the error is back below `restore_fraction * epsilon`, so
-    /// an error hovering at the bound is one violation, not dozens (1.0 = seed).
+    /// an error hovering at the bound is one violation, not dozens (1.0 = the thesis rules).
     #[serde(default = "defaults::restore_fraction")]
     pub restore_fraction: f64,
     /// Infeasibility: more than this many TC1 violations of one slave.
@@ -152,7 +152,7 @@ pub enum Method {
     /// The thesis method: cooperative strategies CS1-CS5 (the faster vehicle waits).
     #[default]
     StopAndWait,
-    /// [ours] every vehicle keeps moving, plan speeds nudged by progress error.
+    /// [beyond the thesis] every vehicle keeps moving, plan speeds nudged by progress error.
     SpeedSync,
 }
 
@@ -160,7 +160,7 @@ pub enum Method {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum ProgressSource {
-    /// [ours] arc length of the closest point of the vehicle's full path.
+    /// [beyond the thesis] arc length of the closest point of the vehicle's full path.
     #[default]
     Geometric,
     /// Seed: `PlanControlState.plan_progress` as the vehicle reports it.
@@ -171,7 +171,7 @@ pub enum ProgressSource {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum WaitBehaviour {
-    /// [ours] a StationKeeping maneuver at the current position.
+    /// [beyond the thesis] a StationKeeping maneuver at the current position.
     #[default]
     StationKeeping,
     /// Seed: PlanControl STOP (the vehicle drifts).
@@ -182,7 +182,7 @@ pub enum WaitBehaviour {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Tc1Check {
-    /// [ours] `|p_slave - (p_master + offset)|`.
+    /// [beyond the thesis] `|p_slave - (p_master + offset)|`.
     #[default]
     PositionError,
     /// Seed: `|d - d_ms|` (the master-slave distance band).
@@ -196,7 +196,7 @@ pub enum PathModel {
     /// Seed: spherical destination point (R = 6 371 000 m).
     #[default]
     Spherical,
-    /// [ours] WGS-84 ellipsoid (DUNE's displace).
+    /// [beyond the thesis] WGS-84 ellipsoid (DUNE's displace).
     Ellipsoidal,
 }
 
@@ -227,7 +227,7 @@ impl Default for SpeedSyncOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MethodOptions {
-    /// Stop-and-wait (thesis) or speed synchronisation ([ours]).
+    /// Stop-and-wait (thesis) or speed synchronisation ([beyond the thesis]).
     #[serde(default)]
     pub kind: Method,
     /// Progress source.
@@ -292,7 +292,7 @@ impl Default for MethodOptions {
 impl MethodOptions {
     /// The thesis' behaviour: stop-and-wait, vehicle progress, STOP to wait, the
     /// distance-band TC1 check, no prediction, spherical paths.
-    pub fn seed() -> Self {
+    pub fn thesis_rules() -> Self {
         Self {
             kind: Method::StopAndWait,
             progress_source: ProgressSource::Vehicle,
@@ -313,11 +313,11 @@ pub mod defaults {
     pub fn master_waits_per_slave() -> u32 {
         1
     }
-    /// Hysteresis ([ours]; 1.0 reproduces the seed).
+    /// Hysteresis ([beyond the thesis]; 1.0 reproduces the thesis rules).
     pub fn resume_fraction() -> f64 {
         0.5
     }
-    /// TC1 violation debounce ([ours]; 1.0 reproduces the seed).
+    /// TC1 violation debounce ([beyond the thesis]; 1.0 reproduces the thesis rules).
     pub fn restore_fraction() -> f64 {
         0.9
     }

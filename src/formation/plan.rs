@@ -4,7 +4,8 @@
 use super::error::FormationError;
 use super::mission::{Mission, PathModel, Role};
 use crate::geo::{
-    Path, Wgs84, destination, haversine_distance, interpolate, lead_in_point, offset_ellipsoidal,
+    WaypointPath, Wgs84, destination, haversine_distance, interpolate, lead_in_point,
+    offset_ellipsoidal,
 };
 
 /// Sampling step of the path collision check along the longest leg, m.
@@ -30,7 +31,7 @@ pub struct MemberPlan {
     /// Lead-in point X before the first waypoint.
     pub lead_in: Wgs84,
     /// The member's full path (its waypoints A..Z).
-    pub path: Path,
+    pub path: WaypointPath,
 }
 
 /// The plans of the whole team.
@@ -112,7 +113,7 @@ pub fn plan_members(mission: &Mission) -> Vec<MemberPlan> {
                     Role::Slave => mission.constraints.epsilon.metres_for(d_ms),
                 },
                 lead_in,
-                path: Path::new(wps),
+                path: WaypointPath::new(wps),
             }
         })
         .collect()

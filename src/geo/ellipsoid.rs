@@ -85,7 +85,7 @@ pub fn displacement(origin: Wgs84, point: Wgs84) -> Ned {
 
 /// Horizontal ellipsoidal offset: `origin` moved `north`/`east` metres with
 /// [`displace`], keeping the origin's height (used to displace a path on the
-/// ellipsoid, the [ours] alternative to the spherical destination point).
+/// ellipsoid, the [beyond the thesis] alternative to the spherical destination point).
 pub fn offset_ellipsoidal(origin: Wgs84, north: f64, east: f64) -> Wgs84 {
     let mut p = displace(origin, Ned::new(north, east, 0.0));
     p.height = origin.height;

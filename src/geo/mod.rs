@@ -24,5 +24,5 @@ mod sphere;
 
 pub use ellipsoid::{displace, displacement, ecef, offset_ellipsoidal};
 pub use frames::{Enu, GeoError, Ned, Wgs84};
-pub use path::{ClosestPoint, Path, interpolate, lead_in_point, path_length};
+pub use path::{ClosestPoint, WaypointPath, interpolate, lead_in_point, path_length};
 pub use sphere::{EARTH_RADIUS, bearing, destination, haversine_distance, normalize_lon};

@@ -39,7 +39,7 @@ pub fn path_length(waypoints: &[Wgs84]) -> f64 {
         .sum()
 }
 
-/// The point of a [`Path`] closest to a query position.
+/// The point of a [`WaypointPath`] closest to a query position.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClosestPoint {
     /// Index of the leg (leg `k` goes from waypoint `k` to waypoint `k + 1`).
@@ -57,13 +57,13 @@ pub struct ClosestPoint {
 /// A polyline of WGS-84 waypoints with its cumulative arc lengths precomputed, so
 /// that closest-point queries allocate nothing.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Path {
+pub struct WaypointPath {
     waypoints: Vec<Wgs84>,
     /// `cumulative[k]` = arc length from waypoint 0 to waypoint k, metres.
     cumulative: Vec<f64>,
 }
 
-impl Path {
+impl WaypointPath {
     /// Path through `waypoints` (kept in order).
     pub fn new(waypoints: Vec<Wgs84>) -> Self {
         let mut cumulative = Vec::with_capacity(waypoints.len());

@@ -1,4 +1,4 @@
-//! Spherical-Earth helpers (R = 6 371 000 m): the seed mode of the formation method.
+//! Spherical-Earth helpers (R = 6 371 000 m): the thesis path model of the formation method.
 
 use std::f64::consts::{PI, TAU};
 

@@ -1,5 +1,5 @@
 //! The link driver task: owns the socket, reconnects, sends Heartbeat/Announce, tracks
-//! requests and publishes [`LinkState`]. Decisions live in the sans-IO parts; this file
+//! requests and publishes [`LinkSnapshot`]. Decisions live in the sans-IO parts; this file
 //! only wires them to sockets and timers.
 //!
 //! Loop structure: `run` alternates between *waiting* (connecting, or sleeping the backoff
@@ -24,7 +24,7 @@ use crate::link::handle::{Command, epoch_now};
 use crate::link::identity::{Identity, Observation};
 use crate::link::liveness::Liveness;
 use crate::link::session::{Received, Session};
-use crate::link::state::LinkState;
+use crate::link::state::LinkSnapshot;
 use crate::link::tracker::RequestTracker;
 use crate::link::udp;
 
@@ -48,9 +48,9 @@ pub(crate) struct Driver {
     config: LinkConfig,
     commands: mpsc::Receiver<Command>,
     packets: broadcast::Sender<Packet>,
-    state_tx: watch::Sender<LinkState>,
+    state_tx: watch::Sender<LinkSnapshot>,
     shutdown: Arc<Notify>,
-    state: LinkState,
+    state: LinkSnapshot,
     identity: Identity,
     liveness: Liveness,
     backoff: Backoff,
@@ -71,7 +71,7 @@ impl Driver {
         config: LinkConfig,
         commands: mpsc::Receiver<Command>,
         packets: broadcast::Sender<Packet>,
-        state_tx: watch::Sender<LinkState>,
+        state_tx: watch::Sender<LinkSnapshot>,
         shutdown: Arc<Notify>,
     ) -> Self {
         let (retry, deadline) = (config.request_retry_period, config.request_deadline);
@@ -79,7 +79,7 @@ impl Driver {
             crate::link::url::LinkUrl::Udp { local_port, .. } => local_port.unwrap_or(0),
             crate::link::url::LinkUrl::Tcp { .. } => 0,
         };
-        let mut state = LinkState::new(config.url.clone());
+        let mut state = LinkSnapshot::new(config.url.clone());
         state.vehicle_imc_id = config.vehicle_imc_id;
         state.vehicle_name = config.vehicle_name.clone();
         Driver {

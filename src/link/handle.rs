@@ -11,7 +11,7 @@ use crate::link::config::LinkConfig;
 use crate::link::conversation::{RequestOutcome, Waiter};
 use crate::link::driver::Driver;
 use crate::link::error::LinkError;
-use crate::link::state::LinkState;
+use crate::link::state::LinkSnapshot;
 
 /// Commands the driver can queue before it pushes back with [`LinkError::QueueFull`].
 const COMMAND_QUEUE: usize = 256;
@@ -29,7 +29,7 @@ pub(crate) enum Command {
 pub struct LinkHandle {
     commands: mpsc::Sender<Command>,
     packets: broadcast::Sender<Packet>,
-    state: watch::Receiver<LinkState>,
+    state: watch::Receiver<LinkSnapshot>,
     shutdown: Arc<Notify>,
     own_imc_id: u16,
     own_entity: u8,
@@ -45,7 +45,7 @@ pub fn spawn(config: LinkConfig) -> LinkHandle {
         Ok(handle) => handle,
         Err(e) => {
             tracing::error!(url = %config.url, "link not started: {e}");
-            let mut state = LinkState::new(config.url.clone());
+            let mut state = LinkSnapshot::new(config.url.clone());
             state.last_error = Some(e.to_string());
             let (_, state_rx) = watch::channel(state);
             let (commands, _) = mpsc::channel(1);
@@ -68,7 +68,7 @@ pub fn try_spawn(config: LinkConfig) -> Result<LinkHandle, LinkError> {
     let runtime = tokio::runtime::Handle::try_current().map_err(|_| LinkError::NoRuntime)?;
     let (commands, command_rx) = mpsc::channel(COMMAND_QUEUE);
     let (packets, _) = broadcast::channel(config.packet_capacity);
-    let (state_tx, state) = watch::channel(LinkState::new(config.url.clone()));
+    let (state_tx, state) = watch::channel(LinkSnapshot::new(config.url.clone()));
     let shutdown = Arc::new(Notify::new());
     let handle = LinkHandle {
         commands,
@@ -99,7 +99,7 @@ impl LinkHandle {
     }
 
     /// The link state (updated on every change and every `state_period` while connected).
-    pub fn state(&self) -> watch::Receiver<LinkState> {
+    pub fn state(&self) -> watch::Receiver<LinkSnapshot> {
         self.state.clone()
     }
 

@@ -13,7 +13,7 @@
 //! sends a Heartbeat every `heartbeat_period` (and, for UDP, an Announce every
 //! `announce_period`, see [`udp`]), fills our identity into every header, drops echoes of
 //! our own packets, learns the vehicle's identity, matches replies to requests, and
-//! publishes [`LinkState`] on a watch channel.
+//! publishes [`LinkSnapshot`] on a watch channel.
 //!
 //! ```no_run
 //! # async fn demo() -> Result<(), imc_ros2::link::LinkError> {
@@ -64,7 +64,7 @@ pub use error::{IoOp, LinkError, UrlPart};
 pub use handle::{LinkHandle, spawn, try_spawn};
 pub use identity::{Identity, Observation};
 pub use liveness::Liveness;
-pub use state::{LinkCounters, LinkState};
+pub use state::{LinkCounters, LinkSnapshot};
 pub use tracker::{ReplyClass, RequestTracker, TrackerEvent, Transmit};
 pub use tuning::LinkTuning;
 pub use url::{LinkUrl, PortRange};

@@ -1,4 +1,4 @@
-//! [`LinkState`] and [`LinkCounters`]: what the driver publishes on its watch channel.
+//! [`LinkSnapshot`] and [`LinkCounters`]: what the driver publishes on its watch channel.
 
 use std::time::Instant;
 
@@ -36,7 +36,7 @@ pub struct LinkCounters {
 /// A snapshot of a link, published by the driver on every change of connection, liveness
 /// or identity, and at least every `state_period` while counters move.
 #[derive(Debug, Clone, PartialEq)]
-pub struct LinkState {
+pub struct LinkSnapshot {
     /// The link URL.
     pub url: LinkUrl,
     /// A transport session exists (TCP connected / UDP socket bound).
@@ -59,10 +59,10 @@ pub struct LinkState {
     pub counters: LinkCounters,
 }
 
-impl LinkState {
+impl LinkSnapshot {
     /// The state of a link that has not connected yet.
     pub fn new(url: LinkUrl) -> Self {
-        LinkState {
+        LinkSnapshot {
             url,
             connected: false,
             up: false,

@@ -17,7 +17,9 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use super::PlotError;
-use super::model::{Event, MemberSeries, PlannedPath, RunData, StatusSample, Track, TrackSample};
+use super::model::{
+    MemberSeries, PlannedPath, RunData, RunEvent, StatusSample, Track, TrackSample,
+};
 use crate::bag::msgdef::parse_constants;
 use crate::bag::{BagReader, DecodedMessage, SchemaRegistry, Value};
 use crate::geo::{Wgs84, displacement};
@@ -157,7 +159,7 @@ pub fn run_data(messages: &[DecodedMessage]) -> RunData {
             }
             FORMATION_EVENT => {
                 let kind = v.path("kind").and_then(Value::as_u64).unwrap_or(u64::MAX);
-                events.push(Event {
+                events.push(RunEvent {
                     t,
                     kind: kinds
                         .get(&kind)

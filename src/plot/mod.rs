@@ -13,7 +13,7 @@ pub mod model;
 use std::path::{Path, PathBuf};
 
 pub use figures::{Figure, render_all};
-pub use model::{Event, MemberSeries, PlannedPath, RunData, StatusSample, Track, TrackSample};
+pub use model::{MemberSeries, PlannedPath, RunData, RunEvent, StatusSample, Track, TrackSample};
 
 use crate::bag::BagError;
 

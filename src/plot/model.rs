@@ -24,7 +24,7 @@ pub struct RunData {
     pub paths: Vec<PlannedPath>,
     /// Formation events.
     #[serde(default)]
-    pub events: Vec<Event>,
+    pub events: Vec<RunEvent>,
     /// Formation status per member.
     #[serde(default)]
     pub members: Vec<MemberSeries>,
@@ -68,7 +68,7 @@ pub struct PlannedPath {
 /// A formation event.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Event {
+pub struct RunEvent {
     /// s since the run start.
     pub t: f64,
     /// Kind, e.g. `STRATEGY_CS1` (short label derived from it).
@@ -120,7 +120,7 @@ fn unknown() -> f64 {
     f64::NAN
 }
 
-impl Event {
+impl RunEvent {
     /// Short label for a marker: `CS1` for `STRATEGY_CS1`, else the kind.
     pub fn label(&self) -> String {
         match self.kind.as_str() {

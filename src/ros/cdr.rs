@@ -53,11 +53,11 @@ mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
     use crate::ros::msg::{Maneuver, PlanControl, PlanSpecification};
-    use crate::ros::std_types::{Header, Time};
+    use crate::ros::std_types::{RosHeader, Time};
 
     #[test]
     fn header_layout_matches_cdr() {
-        let h = Header {
+        let h = RosHeader {
             stamp: Time { sec: 1, nanosec: 2 },
             frame_id: "ab".into(),
         };
@@ -88,17 +88,17 @@ mod tests {
     #[test]
     fn bad_input_is_an_error() {
         assert!(matches!(
-            from_cdr_bytes::<Header>(&[0, 1]),
+            from_cdr_bytes::<RosHeader>(&[0, 1]),
             Err(CdrError::Encapsulation(_))
         ));
         assert!(matches!(
-            from_cdr_bytes::<Header>(&[0, 0, 0, 0, 1]),
+            from_cdr_bytes::<RosHeader>(&[0, 0, 0, 0, 1]),
             Err(CdrError::Encapsulation(_))
         ));
         // A string length beyond the buffer.
         let bytes = [0, 1, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 0xff, 0xff, 0xff, 0x7f];
         assert!(matches!(
-            from_cdr_bytes::<Header>(&bytes),
+            from_cdr_bytes::<RosHeader>(&bytes),
             Err(CdrError::Decode(_))
         ));
     }

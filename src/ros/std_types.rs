@@ -91,13 +91,13 @@ ros_type!(Duration, "builtin_interfaces", "Duration");
 
 /// `std_msgs/Header`.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Header {
+pub struct RosHeader {
     /// Time of the data.
     pub stamp: Time,
     /// Coordinate frame of the data.
     pub frame_id: String,
 }
-ros_type!(Header, "std_msgs", "Header");
+ros_type!(RosHeader, "std_msgs", "Header");
 
 /// `geometry_msgs/Point`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -213,7 +213,7 @@ impl Default for TwistWithCovariance {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct PoseStamped {
     /// Stamp and frame.
-    pub header: Header,
+    pub header: RosHeader,
     /// The pose.
     pub pose: Pose,
 }
@@ -223,7 +223,7 @@ ros_type!(PoseStamped, "geometry_msgs", "PoseStamped");
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Odometry {
     /// Stamp and frame of the pose.
-    pub header: Header,
+    pub header: RosHeader,
     /// Frame of the twist.
     pub child_frame_id: String,
     /// Pose in `header.frame_id`.
@@ -237,7 +237,7 @@ ros_type!(Odometry, "nav_msgs", "Odometry");
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Path {
     /// Stamp and frame.
-    pub header: Header,
+    pub header: RosHeader,
     /// Poses along the path.
     pub poses: Vec<PoseStamped>,
 }
@@ -276,7 +276,7 @@ impl NavSatStatus {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct NavSatFix {
     /// Stamp and frame.
-    pub header: Header,
+    pub header: RosHeader,
     /// Fix status.
     pub status: NavSatStatus,
     /// deg, WGS-84 latitude, positive north.
@@ -344,7 +344,7 @@ impl DiagnosticStatus {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct DiagnosticArray {
     /// Stamp.
-    pub header: Header,
+    pub header: RosHeader,
     /// One status per component.
     pub status: Vec<DiagnosticStatus>,
 }

@@ -19,7 +19,7 @@
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3 as V3};
 
 use crate::geo::{Wgs84, displacement};
-use crate::ros::std_types::{Header, Odometry, Point, Quaternion, Vector3};
+use crate::ros::std_types::{Odometry, Point, Quaternion, RosHeader, Vector3};
 use crate::ros::viz_types::{Transform, TransformStamped};
 
 /// Frame ids of the tree, with the configured prefix.
@@ -166,7 +166,7 @@ pub fn static_transform(
     child: Wgs84,
 ) -> TransformStamped {
     TransformStamped {
-        header: Header {
+        header: RosHeader {
             stamp,
             frame_id: parent_frame.to_owned(),
         },

@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::ros::std_types::{Duration, Header, Point, Pose, Quaternion, Vector3, ros_type};
+use crate::ros::std_types::{Duration, Point, Pose, Quaternion, RosHeader, Vector3, ros_type};
 
 /// `geometry_msgs/Transform`: the pose of a child frame in its parent frame.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -22,7 +22,7 @@ ros_type!(Transform, "geometry_msgs", "Transform");
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct TransformStamped {
     /// Stamp and parent frame.
-    pub header: Header,
+    pub header: RosHeader,
     /// Child frame.
     pub child_frame_id: String,
     /// The transform parent <- child.
@@ -56,7 +56,7 @@ ros_type!(ColorRGBA, "std_msgs", "ColorRGBA");
 #[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct CompressedImage {
     /// Stamp and frame.
-    pub header: Header,
+    pub header: RosHeader,
     /// `jpeg` or `png`.
     pub format: String,
     /// Image bytes.
@@ -88,7 +88,7 @@ ros_type!(MeshFile, "visualization_msgs", "MeshFile");
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Marker {
     /// Stamp and frame of `pose` and `points`.
-    pub header: Header,
+    pub header: RosHeader,
     /// Namespace: (ns, id) identifies the marker.
     pub ns: String,
     /// Id within `ns`.

@@ -54,7 +54,7 @@ pub enum ConfigError {
 #[serde(deny_unknown_fields)]
 pub struct TeamConfig {
     /// The vehicles (at least one).
-    pub vehicles: Vec<VehicleConfig>,
+    pub vehicles: Vec<SimTeamVehicle>,
     /// Write a `.lsf` log per vehicle under this directory.
     #[serde(default)]
     pub log_dir: Option<PathBuf>,
@@ -118,7 +118,7 @@ fn default_contact_refresh() -> f64 {
 /// One simulated vehicle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct VehicleConfig {
+pub struct SimTeamVehicle {
     /// System name (Announce sys_name).
     pub name: String,
     /// IMC address (YAML accepts hex: `0x00D1`).
@@ -173,10 +173,10 @@ pub struct VehicleConfig {
     pub faults: Vec<TimedFault>,
 }
 
-impl VehicleConfig {
+impl SimTeamVehicle {
     /// A vehicle with every default (DUNE ports, 127.0.0.1).
     pub fn new(name: &str, imc_id: u16, lat_deg: f64, lon_deg: f64) -> Self {
-        VehicleConfig {
+        SimTeamVehicle {
             name: name.to_owned(),
             imc_id,
             lat_deg,
@@ -349,7 +349,7 @@ impl TeamConfig {
                 if w.imc_id == v.imc_id {
                     return Err(clash("imc_id"));
                 }
-                let ports = |c: &VehicleConfig| {
+                let ports = |c: &SimTeamVehicle| {
                     [Some(c.tcp_port), c.udp_port, c.discovery_port]
                         .into_iter()
                         .flatten()

@@ -4,10 +4,10 @@
 
 use serde::{Deserialize, Serialize};
 
-/// One fault. Durations are seconds; `None` (omitted) = until [`Fault::Clear`].
+/// One fault. Durations are seconds; `None` (omitted) = until [`SimFault::Clear`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Fault {
+pub enum SimFault {
     /// Propulsion lost: the vehicle halts (coasts to rest) and drifts with the
     /// current; the plan engine does not notice and keeps executing.
     Stop {
@@ -104,12 +104,12 @@ fn check_duration(kind: &'static str, d: Option<f64>) -> Result<(), FaultError> 
     }
 }
 
-impl Fault {
+impl SimFault {
     /// Checks the numbers of the fault.
     pub fn validate(&self) -> Result<(), FaultError> {
         match self {
-            Fault::Stop { duration_s } => check_duration("stop", *duration_s),
-            Fault::SpeedDegradation { factor, duration_s } => {
+            SimFault::Stop { duration_s } => check_duration("stop", *duration_s),
+            SimFault::SpeedDegradation { factor, duration_s } => {
                 check(
                     "speed_degradation",
                     "factor",
@@ -119,9 +119,9 @@ impl Fault {
                 )?;
                 check_duration("speed_degradation", *duration_s)
             }
-            Fault::LinkDrop { duration_s } => check_duration("link_drop", Some(*duration_s)),
-            Fault::Error { duration_s, .. } => check_duration("error", *duration_s),
-            Fault::Current {
+            SimFault::LinkDrop { duration_s } => check_duration("link_drop", Some(*duration_s)),
+            SimFault::Error { duration_s, .. } => check_duration("error", *duration_s),
+            SimFault::Current {
                 north_mps,
                 east_mps,
             } => {
@@ -140,7 +140,7 @@ impl Fault {
                     east_mps.abs() <= 5.0,
                 )
             }
-            Fault::Clear => Ok(()),
+            SimFault::Clear => Ok(()),
         }
     }
 }
@@ -152,7 +152,7 @@ pub struct TimedFault {
     /// Seconds after start-up.
     pub at_s: f64,
     /// The fault.
-    pub fault: Fault,
+    pub fault: SimFault,
 }
 
 /// Active fault effects with their end times (epoch seconds, `None` = until cleared).
@@ -187,21 +187,21 @@ impl ActiveFaults {
     }
 
     /// Records `fault` starting at `now` (Current is applied by the caller).
-    pub fn apply(&mut self, fault: &Fault, now: f64) {
+    pub fn apply(&mut self, fault: &SimFault, now: f64) {
         let until = |d: Option<f64>| d.map(|d| now + d);
         match fault {
-            Fault::Stop { duration_s } => self.stop = Some(until(*duration_s)),
-            Fault::SpeedDegradation { factor, duration_s } => {
+            SimFault::Stop { duration_s } => self.stop = Some(until(*duration_s)),
+            SimFault::SpeedDegradation { factor, duration_s } => {
                 self.speed = Some((*factor, until(*duration_s)))
             }
-            Fault::LinkDrop { duration_s } => self.link_down_until = Some(now + duration_s),
-            Fault::Error {
+            SimFault::LinkDrop { duration_s } => self.link_down_until = Some(now + duration_s),
+            SimFault::Error {
                 entity,
                 description,
                 duration_s,
             } => self.error = Some((entity.clone(), description.clone(), until(*duration_s))),
-            Fault::Current { .. } => {}
-            Fault::Clear => *self = ActiveFaults::default(),
+            SimFault::Current { .. } => {}
+            SimFault::Clear => *self = ActiveFaults::default(),
         }
     }
 }

@@ -17,9 +17,9 @@ use tokio::task::JoinHandle;
 use crate::imc::lsf::LsfWriter;
 use crate::imc::{PlanControlStateLastOutcome, PlanControlStateState, VehicleStateOpMode};
 
-use super::config::{ConfigError, TeamConfig, VehicleConfig};
+use super::config::{ConfigError, SimTeamVehicle, TeamConfig};
 use super::engine::SimVehicle;
-use super::faults::{Fault, FaultError, TimedFault};
+use super::faults::{FaultError, SimFault, TimedFault};
 use super::model::ModelState;
 use super::server::udp::PeerTable;
 use super::server::{BusFrame, Inbound, tcp, udp};
@@ -72,7 +72,7 @@ pub struct Snapshot {
 }
 
 enum Command {
-    Inject(Fault, oneshot::Sender<Result<(), FaultError>>),
+    Inject(SimFault, oneshot::Sender<Result<(), FaultError>>),
     Snapshot(oneshot::Sender<Snapshot>),
 }
 
@@ -140,7 +140,7 @@ pub fn port_list(ports: &[u16]) -> String {
 }
 
 /// DUNE-like Announce services (local variant: loopback URLs).
-fn services(cfg: &VehicleConfig, udp: Option<SocketAddr>) -> String {
+fn services(cfg: &SimTeamVehicle, udp: Option<SocketAddr>) -> String {
     let ip = if cfg.bind.is_unspecified() {
         IpAddr::from([127, 0, 0, 1])
     } else {
@@ -164,7 +164,10 @@ fn services(cfg: &VehicleConfig, udp: Option<SocketAddr>) -> String {
 impl SimHandle {
     /// Binds the vehicle's sockets and starts it. `log_dir`: write
     /// `<log_dir>/<name>/Data.lsf` with every frame sent and received.
-    pub async fn spawn(cfg: &VehicleConfig, log_dir: Option<&Path>) -> Result<SimHandle, SimError> {
+    pub async fn spawn(
+        cfg: &SimTeamVehicle,
+        log_dir: Option<&Path>,
+    ) -> Result<SimHandle, SimError> {
         let mut engine_cfg = cfg.to_engine()?;
         let tcp_addr = SocketAddr::new(cfg.bind, cfg.tcp_port);
         let listener = TcpListener::bind(tcp_addr)
@@ -312,7 +315,7 @@ impl SimHandle {
     }
 
     /// Applies a fault now.
-    pub async fn inject(&self, fault: Fault) -> Result<(), SimError> {
+    pub async fn inject(&self, fault: SimFault) -> Result<(), SimError> {
         let (tx, rx) = oneshot::channel();
         let stopped = || SimError::Stopped(self.name.clone());
         self.commands

@@ -11,7 +11,7 @@ use imc_ros2::imc::{
     Announce, EstimatedState, Header, Message, Packet, PlanControl, PlanControlOp, PlanControlType,
     PlanDB, PlanDBType, StreamDecoder, SystemType, decode_datagram,
 };
-use imc_ros2::link::{LinkConfig, LinkHandle, LinkState, LinkUrl};
+use imc_ros2::link::{LinkConfig, LinkHandle, LinkSnapshot, LinkUrl};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::{TcpListener, UdpSocket};
 use tokio::sync::watch;
@@ -377,8 +377,8 @@ pub fn fast_config(url: LinkUrl) -> LinkConfig {
 pub async fn wait_state(
     link: &LinkHandle,
     within: Duration,
-    f: impl Fn(&LinkState) -> bool,
-) -> LinkState {
+    f: impl Fn(&LinkSnapshot) -> bool,
+) -> LinkSnapshot {
     let mut rx = link.state();
     let result = tokio::time::timeout(within, async {
         loop {

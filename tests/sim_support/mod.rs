@@ -122,14 +122,14 @@ pub fn replies(pkts: &[Packet]) -> Vec<(PlanControlType, u16, String)> {
 use std::time::{Duration, Instant};
 
 use imc_ros2::imc::StreamDecoder;
-use imc_ros2::sim::config::VehicleConfig;
+use imc_ros2::sim::config::SimTeamVehicle;
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpStream;
 
 /// A vehicle on 127.0.0.1 with ephemeral ports, fast boot, no announces to the
 /// shared discovery ports.
-pub fn test_vehicle(name: &str, imc_id: u16) -> VehicleConfig {
-    let mut v = VehicleConfig::new(name, imc_id, 41.185, -8.7062);
+pub fn test_vehicle(name: &str, imc_id: u16) -> SimTeamVehicle {
+    let mut v = SimTeamVehicle::new(name, imc_id, 41.185, -8.7062);
     v.tcp_port = 0;
     v.udp_port = Some(0);
     v.discovery_port = Some(0);

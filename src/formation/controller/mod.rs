@@ -55,7 +55,7 @@ use super::request::{
     Command, CommandKind, MemberId, PlanOp, PlanSpec, goto_plan, mission_plan_id, prepare_plan,
     resume_plan, wait_plan,
 };
-use crate::geo::{Path, Wgs84, lead_in_point};
+use crate::geo::{WaypointPath, Wgs84, lead_in_point};
 
 /// Requests remembered for outcome tracking (oldest forgotten first).
 const REQUEST_HISTORY: usize = 256;
@@ -179,7 +179,7 @@ impl Controller {
     }
 
     /// Full path of a member (its waypoints A..Z).
-    pub fn member_path(&self, id: MemberId) -> Option<&Path> {
+    pub fn member_path(&self, id: MemberId) -> Option<&WaypointPath> {
         self.members.get(id).map(|m| &m.plan.path)
     }
 
@@ -365,7 +365,7 @@ impl Controller {
             desired_distance: d_ms,
             epsilon: self.mission.constraints.epsilon.metres_for(d_ms),
             lead_in,
-            path: Path::new(wps),
+            path: WaypointPath::new(wps),
         };
         let mut all: Vec<_> = self.members.iter().map(|m| m.plan.clone()).collect();
         all.push(plan.clone());

@@ -1,4 +1,4 @@
-//! TC2 collision avoidance ([ours], method section 6), with priority over every
+//! TC2 collision avoidance ([beyond the thesis], method section 6), with priority over every
 //! other behaviour in every method.
 //!
 //! * **Detection** looks ahead: a pair is in conflict when it is, or within

@@ -47,7 +47,7 @@ pub struct BridgeFile {
     /// Defaults for every bridge node.
     pub bridge: BridgeDefaults,
     /// The vehicles (one bridge node each).
-    pub vehicles: Vec<VehicleConfig>,
+    pub vehicles: Vec<BridgeVehicle>,
 }
 
 /// DDS participant settings (the environment is used when unset).
@@ -271,7 +271,7 @@ impl Default for BridgeDefaults {
 /// One vehicle.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct VehicleConfig {
+pub struct BridgeVehicle {
     /// ROS name (the node namespace): letters, digits, `_`, starting with a letter.
     pub name: String,
     /// IMC link URL, e.g. `tcp://127.0.0.1:6006`.
@@ -497,7 +497,7 @@ impl BridgeDefaults {
     }
 
     /// The settings of one vehicle's node.
-    pub fn node_settings(&self, v: &VehicleConfig) -> Result<NodeSettings, ConfigError> {
+    pub fn node_settings(&self, v: &BridgeVehicle) -> Result<NodeSettings, ConfigError> {
         check_vehicle_name(&v.name)?;
         let url: LinkUrl = v
             .link

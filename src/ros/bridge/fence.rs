@@ -32,7 +32,7 @@
 use serde::Deserialize;
 
 use crate::geo::{Wgs84, displacement, haversine_distance};
-use crate::ros::convert::RequestError;
+use crate::ros::imc_mirror::RequestError;
 use crate::ros::msg::{Loiter, Maneuver, PlanControl};
 
 /// Largest distance of an area's points from its projection origin, m.

@@ -15,12 +15,12 @@ use tokio::task::JoinHandle;
 use crate::imc;
 use crate::link::{self, LinkError, LinkHandle, RequestOutcome};
 use crate::ros::RosType;
-use crate::ros::convert::RequestError;
+use crate::ros::imc_mirror::RequestError;
 use crate::ros::msg;
 use crate::ros::param_services::{self, ApplyHook};
 use crate::ros::qos;
 use crate::ros::std_types::{
-    DiagnosticArray, Header, NavSatFix, NavSatStatus, Odometry, StdString, Time, TriggerRequest,
+    DiagnosticArray, NavSatFix, NavSatStatus, Odometry, RosHeader, StdString, Time, TriggerRequest,
     TriggerResponse,
 };
 use crate::ros::tf;
@@ -95,8 +95,8 @@ fn epoch_now() -> f64 {
         .unwrap_or(0.0)
 }
 
-fn now_header(frame_id: &str) -> Header {
-    Header {
+fn now_header(frame_id: &str) -> RosHeader {
+    RosHeader {
         stamp: Time::from_secs_f64(epoch_now()),
         frame_id: frame_id.to_string(),
     }
@@ -587,7 +587,7 @@ fn publish_static_once(inner: &Inner, t: &TfPubs, stamp: Time) {
         &t.origin,
         "map_origin",
         NavSatFix {
-            header: Header {
+            header: RosHeader {
                 stamp,
                 frame_id: names.map(),
             },
@@ -670,7 +670,7 @@ async fn link_loop(inner: Arc<Inner>) {
     }
 }
 
-fn publish_link(inner: &Inner, s: &link::LinkState) {
+fn publish_link(inner: &Inner, s: &link::LinkSnapshot) {
     let m = status::link_state(&inner.name, inner.link.own_imc_id(), s, now_header(""));
     publish(&inner.pubs.link, "link", m);
 }

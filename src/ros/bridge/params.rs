@@ -380,11 +380,11 @@ pub fn table(s: &NodeSettings) -> ParamTable {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
-    use crate::ros::bridge::config::{BridgeDefaults, VehicleConfig};
+    use crate::ros::bridge::config::{BridgeDefaults, BridgeVehicle};
 
     fn settings() -> NodeSettings {
         BridgeDefaults::default()
-            .node_settings(&VehicleConfig {
+            .node_settings(&BridgeVehicle {
                 name: "lauv_1".into(),
                 link: "tcp://127.0.0.1:6006".into(),
                 bridge_imc_id: 0x4001,

@@ -2,14 +2,14 @@
 
 use crate::link;
 use crate::ros::msg;
-use crate::ros::std_types::{DiagnosticStatus, Header, KeyValue};
+use crate::ros::std_types::{DiagnosticStatus, KeyValue, RosHeader};
 
 /// The `link` topic message.
 pub fn link_state(
     vehicle: &str,
     bridge_imc_id: u16,
-    s: &link::LinkState,
-    header: Header,
+    s: &link::LinkSnapshot,
+    header: RosHeader,
 ) -> msg::LinkState {
     let c = &s.counters;
     msg::LinkState {
@@ -33,7 +33,7 @@ pub fn link_state(
 
 /// Whether the change from `a` to `b` is worth an immediate `link` publication
 /// (counters alone are published at the 1 Hz tick).
-pub fn significant_change(a: &link::LinkState, b: &link::LinkState) -> bool {
+pub fn significant_change(a: &link::LinkSnapshot, b: &link::LinkSnapshot) -> bool {
     a.connected != b.connected
         || a.up != b.up
         || a.vehicle_imc_id != b.vehicle_imc_id
@@ -55,7 +55,7 @@ pub struct BridgeFacts {
 /// when connected but silent or parked by the watchdog, ERROR when disconnected.
 pub fn diagnostic_status(
     vehicle: &str,
-    s: &link::LinkState,
+    s: &link::LinkSnapshot,
     facts: &BridgeFacts,
 ) -> DiagnosticStatus {
     let (level, message) = if !s.connected {
@@ -123,8 +123,8 @@ mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
 
-    fn state() -> link::LinkState {
-        link::LinkState::new("tcp://127.0.0.1:6006".parse().unwrap())
+    fn state() -> link::LinkSnapshot {
+        link::LinkSnapshot::new("tcp://127.0.0.1:6006".parse().unwrap())
     }
 
     #[test]
@@ -155,7 +155,7 @@ mod tests {
         s.counters.rx_packets = 5;
         s.counters.crc_errors = 2;
         s.vehicle_imc_id = Some(0xD1);
-        let m = link_state("v", 0x4001, &s, Header::default());
+        let m = link_state("v", 0x4001, &s, RosHeader::default());
         assert_eq!(
             (
                 m.rx_packets,

@@ -13,7 +13,7 @@ use crate::geo::Wgs84;
 use crate::imc;
 use crate::ros::RosType;
 use crate::ros::cdr::{CdrError, to_cdr_bytes};
-use crate::ros::convert::{self, FrameIds, NavQuality, imc_header};
+use crate::ros::imc_mirror::{self, FrameIds, NavQuality, imc_header};
 use crate::ros::msg;
 use crate::ros::std_types::{NavSatFix, Odometry};
 use crate::ros::tf::FrameNames;
@@ -108,7 +108,7 @@ pub const GPS_FIX_MAX_AGE_S: f64 = 10.0;
 
 /// Per-vehicle translation state: the odom origin (see [`SharedOrigin`]), the
 /// last absolute position, and the vehicle's last NavigationUncertainty and
-/// GpsFix (for honest NavSatFix / Odometry, see [`convert::NavQuality`]).
+/// GpsFix (for honest NavSatFix / Odometry, see [`imc_mirror::NavQuality`]).
 #[derive(Debug, Clone)]
 pub struct Translator {
     name: String,
@@ -210,18 +210,18 @@ impl Translator {
             imc::Message::EstimatedState(es) => {
                 let mut m = msg::EstimatedState::from(es);
                 m.header = imc_header(ts, &self.names.ned(&self.name));
-                self.position = Some(convert::wgs84_position(es));
+                self.position = Some(imc_mirror::wgs84_position(es));
                 let origin =
                     self.odom_origin
                         .get_or_set(Wgs84::new(es.lat, es.lon, f64::from(es.height)));
                 let quality = self.quality(ts, es);
                 out.push(Output::EstimatedState(m));
-                out.push(Output::Fix(convert::nav_sat_fix(
+                out.push(Output::Fix(imc_mirror::nav_sat_fix(
                     es,
                     imc_header(ts, &self.frames.base_link),
                     &quality,
                 )));
-                out.push(Output::Odom(Box::new(convert::odometry(
+                out.push(Output::Odom(Box::new(imc_mirror::odometry(
                     es,
                     origin,
                     &self.frames,
@@ -298,7 +298,7 @@ mod tests {
         let Output::Odom(o) = &out[2] else { panic!() };
         assert_eq!(o.header.frame_id, "lauv_1/odom");
         assert!((o.pose.pose.position.y - 10.0).abs() < 1e-9);
-        assert_eq!(t.position(), Some(convert::wgs84_position(&state(10.0))));
+        assert_eq!(t.position(), Some(imc_mirror::wgs84_position(&state(10.0))));
         let (ty, bytes) = out[1].to_cdr().unwrap();
         assert_eq!(ty, "sensor_msgs/msg/NavSatFix");
         assert_eq!(bytes[..4], crate::ros::cdr::CDR_LE_HEADER);

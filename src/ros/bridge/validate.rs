@@ -8,7 +8,7 @@
 use std::collections::HashSet;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-use crate::ros::convert::RequestError;
+use crate::ros::imc_mirror::RequestError;
 use crate::ros::msg::{Goto, Loiter, Maneuver, PlanControl, PlanSpecification, StationKeeping};
 
 use super::config::Limits;

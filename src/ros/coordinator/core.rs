@@ -25,9 +25,10 @@ use crate::ros::msg::{
 };
 use crate::ros::std_types::Path;
 
-use super::convert;
 use super::envelope::{self, Envelopes};
+use super::formation_msgs;
 use super::journal::{Journal, Outcome, Summary};
+use super::mission_log;
 use super::scenario::{ScenarioFault, check_mission_file, parse_mission_syntax};
 
 /// Timeouts of the request follow-up and link supervision, s.
@@ -165,7 +166,7 @@ impl Core {
             return Err(vec![format!(
                 "mission {} is {}: abort it before loading another",
                 l.controller.mission().name,
-                convert::phase_name(l.controller.phase())
+                formation_msgs::phase_name(l.controller.phase())
             )]);
         }
         let file = parse_mission_syntax(yaml)?;
@@ -178,14 +179,14 @@ impl Core {
         let controller =
             Controller::new(file.mission.clone(), now).map_err(|e| vec![e.to_string()])?;
         // Each member's whole track, lead-in first, against its bridge's envelope.
-        let tracks: Vec<(String, crate::geo::Path)> = controller
+        let tracks: Vec<(String, crate::geo::WaypointPath)> = controller
             .team_plan()
             .members
             .iter()
             .map(|m| {
                 let mut wps = vec![m.lead_in];
                 wps.extend_from_slice(m.path.waypoints());
-                (m.name.clone(), crate::geo::Path::new(wps))
+                (m.name.clone(), crate::geo::WaypointPath::new(wps))
             })
             .collect();
         let errors = envelope::check_mission(&file.mission, &tracks, &self.envelopes);
@@ -282,7 +283,7 @@ impl Core {
             .map(|m| {
                 (
                     m.name.clone(),
-                    convert::path_message(now, origin, m.lead_in, m.path.waypoints()),
+                    formation_msgs::path_message(now, origin, m.lead_in, m.path.waypoints()),
                 )
             })
             .collect()
@@ -383,7 +384,7 @@ impl Core {
             w.last_telemetry = Some(now);
         }
         self.input(vehicle, now, |id| {
-            convert::navigation_input(id, es).map(InputOwned::Plain)
+            formation_msgs::navigation_input(id, es).map(InputOwned::Plain)
         });
     }
 
@@ -410,7 +411,9 @@ impl Core {
             w.op_mode = Some(mode);
         }
         self.input(vehicle, now, |id| {
-            Some(InputOwned::Plain(convert::vehicle_state_input(id, vs)))
+            Some(InputOwned::Plain(formation_msgs::vehicle_state_input(
+                id, vs,
+            )))
         });
     }
 
@@ -442,7 +445,7 @@ impl Core {
     pub fn is_reply_to_us(&self, vehicle: &str, pc: &PlanControl) -> bool {
         match self.request_writers.get(vehicle) {
             Some(guid) => !guid.is_empty() && pc.client_guid == *guid,
-            None => pc.client == convert::CLIENT_NAME,
+            None => pc.client == formation_msgs::CLIENT_NAME,
         }
     }
 
@@ -452,7 +455,7 @@ impl Core {
         if !self.is_reply_to_us(vehicle, pc) {
             return; // another client's (its id may equal one of ours)
         }
-        let Some(reply) = convert::reply_type(pc) else {
+        let Some(reply) = formation_msgs::reply_type(pc) else {
             return;
         };
         let Some(l) = self.loaded.as_mut() else {
@@ -477,8 +480,8 @@ impl Core {
                     text: format!(
                         "{vehicle}: request {} {} ({}) failed: {}",
                         pc.request_id,
-                        convert::op_name(s.op),
-                        convert::command_purpose(s.kind),
+                        formation_msgs::op_name(s.op),
+                        formation_msgs::command_purpose(s.kind),
                         if pc.info.is_empty() {
                             "no reason given"
                         } else {
@@ -535,7 +538,7 @@ impl Core {
                 skew
             );
             let msg = FormationEvent {
-                header: convert::header(now, ""),
+                header: formation_msgs::header(now, ""),
                 kind: FormationEvent::INFO,
                 vehicles: Vec::new(),
                 text: text.clone(),
@@ -557,13 +560,14 @@ impl Core {
         }
         while let Some(e) = l.controller.poll_event() {
             let c = &l.controller;
-            let msg = convert::event_message(&e, |id| c.member_name(id).unwrap_or("?"));
+            let msg = mission_log::event_message(&e, |id| c.member_name(id).unwrap_or("?"));
             match e.kind {
                 EventKind::Phase { to, .. } => l.journal.phase(to, e.time),
                 EventKind::StartSkew { skew } => l.journal.start_skew_executing(skew),
                 _ => {}
             }
-            l.journal.event(convert::event_name(&e.kind), &msg, e.time);
+            l.journal
+                .event(formation_msgs::event_name(&e.kind), &msg, e.time);
             let warn = matches!(
                 e.kind,
                 EventKind::MemberFault { .. }
@@ -612,7 +616,7 @@ impl Core {
                 out.push(OutRequest {
                     member: h.cmd.member,
                     vehicle,
-                    message: convert::plan_control_request(&h.cmd, now),
+                    message: formation_msgs::plan_control_request(&h.cmd, now),
                 });
             } else {
                 keep.push(h);
@@ -628,15 +632,15 @@ impl Core {
         self.expire_requests(now);
         self.supervise_links(now);
         let Some(l) = self.loaded.as_mut() else {
-            return convert::status_message(now, "", None);
+            return formation_msgs::status_message(now, "", None);
         };
         l.controller.tick(now);
         self.drain(now);
         let Some(l) = self.loaded.as_mut() else {
-            return convert::status_message(now, "", None);
+            return formation_msgs::status_message(now, "", None);
         };
         l.journal.sample(l.controller.status(), now);
-        convert::status_message(
+        formation_msgs::status_message(
             now,
             &l.controller.mission().name,
             Some(l.controller.status()),
@@ -780,7 +784,7 @@ impl InputOwned {
         match self {
             InputOwned::Plain(i) => c.handle_input(i, now),
             InputOwned::Pcs(id, pcs) => {
-                c.handle_input(convert::plan_control_state_input(id, &pcs), now)
+                c.handle_input(formation_msgs::plan_control_state_input(id, &pcs), now)
             }
         }
     }

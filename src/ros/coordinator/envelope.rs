@@ -10,7 +10,7 @@
 use std::collections::BTreeMap;
 
 use crate::formation::Mission;
-use crate::geo::Path;
+use crate::geo::WaypointPath;
 use crate::ros::bridge::config::{BridgeFile, Limits};
 use crate::ros::bridge::fence::Fence;
 
@@ -48,7 +48,7 @@ pub fn envelopes_of(file: &BridgeFile) -> Result<Envelopes, String> {
 /// planned paths (name, path) as the controller built them.
 pub fn check_mission(
     mission: &Mission,
-    paths: &[(String, Path)],
+    paths: &[(String, WaypointPath)],
     envelopes: &Envelopes,
 ) -> Vec<String> {
     let mut errors = Vec::new();
@@ -135,7 +135,7 @@ vehicles:
         m
     }
 
-    fn paths(m: &Mission, north_shift_deg: f64) -> Vec<(String, Path)> {
+    fn paths(m: &Mission, north_shift_deg: f64) -> Vec<(String, WaypointPath)> {
         m.team
             .iter()
             .map(|t| {
@@ -144,7 +144,7 @@ vehicles:
                     .iter()
                     .map(|w| crate::geo::Wgs84::from_degrees(w.lat + north_shift_deg, w.lon, 0.0))
                     .collect();
-                (t.name.clone(), Path::new(wps))
+                (t.name.clone(), WaypointPath::new(wps))
             })
             .collect()
     }

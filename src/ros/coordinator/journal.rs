@@ -12,7 +12,7 @@ use crate::formation::controller::{Phase, Status};
 use crate::formation::mission::Role;
 use crate::ros::msg::FormationEvent;
 
-use super::convert::phase_name;
+use super::formation_msgs::phase_name;
 
 /// How a mission ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -26,7 +26,7 @@ use crate::formation::controller::{Behaviour, MemberStatus};
 use crate::formation::mission::{PathModel, Role};
 use crate::geo::{Wgs84, destination, displacement, offset_ellipsoidal};
 use crate::ros::msg::EstimatedState;
-use crate::ros::std_types::{Header, Point, Pose, Quaternion, Vector3};
+use crate::ros::std_types::{Point, Pose, Quaternion, RosHeader, Vector3};
 use crate::ros::viz_types::{ColorRGBA, Marker, MarkerArray};
 
 /// What a member is doing, for its colour.
@@ -178,7 +178,7 @@ impl MarkerView {
 
     fn marker(&self, ns: &str, id: usize, r#type: i32, color: ColorRGBA) -> Marker {
         Marker {
-            header: Header {
+            header: RosHeader {
                 stamp: Default::default(),
                 frame_id: self.frame.clone(),
             },
@@ -201,7 +201,7 @@ impl MarkerView {
     pub fn build(&self, controller: Option<&Controller>) -> MarkerArray {
         let mut markers = vec![Marker {
             action: Marker::DELETEALL,
-            header: Header {
+            header: RosHeader {
                 stamp: Default::default(),
                 frame_id: self.frame.clone(),
             },

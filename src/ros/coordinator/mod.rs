@@ -7,7 +7,8 @@
 //!
 //! * [`core`]: the logic without IO (mission loading, actions, request follow-up,
 //!   link supervision, journal); time is an argument.
-//! * [`convert`]: domain types <-> ROS messages, and the operator's event texts.
+//! * [`formation_msgs`]: domain types <-> ROS messages (commands, inputs, status, paths).
+//! * [`mission_log`]: events as `FormationEvent`, with the operator's log text.
 //! * [`journal`]: the headless summary (JSON).
 //! * [`markers`]: `/formation/markers` for RViz / Foxglove.
 //! * [`envelope`]: missions checked against the bridges' limits and fences.
@@ -23,12 +24,13 @@
 //! for longer than its timeout.
 
 pub mod autostart;
-pub mod convert;
 pub mod core;
 pub mod envelope;
+pub mod formation_msgs;
 pub mod inbox;
 pub mod journal;
 pub mod markers;
+pub mod mission_log;
 pub mod node;
 pub mod scenario;
 pub mod simulate;

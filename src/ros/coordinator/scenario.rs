@@ -12,7 +12,7 @@ use serde::Deserialize;
 
 use crate::formation::Mission;
 use crate::formation::validate::is_valid_name;
-use crate::sim::faults::Fault;
+use crate::sim::faults::SimFault;
 
 /// One timed fault of a scenario.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -23,7 +23,7 @@ pub struct ScenarioFault {
     /// Team member (vehicle name).
     pub vehicle: String,
     /// The fault, as in the `lauv_sim` team file (`{ kind: stop, duration_s: 6 }`).
-    pub fault: Fault,
+    pub fault: SimFault,
 }
 
 /// A parsed mission file.

@@ -28,7 +28,7 @@ use crate::ros::bridge::config::BridgeFile;
 use crate::ros::bridge::{BridgeNode, NodeSettings};
 use crate::ros::msg::FormationStatus;
 use crate::ros::qos;
-use crate::sim::config::VehicleConfig;
+use crate::sim::config::SimTeamVehicle;
 use crate::sim::team::SimHandle;
 
 use super::scenario::ScenarioFault;
@@ -87,7 +87,7 @@ impl SimulatedTeam {
         for (i, m) in team.members.iter().enumerate() {
             let offset = u16::try_from(i).unwrap_or(u16::MAX);
             let a = m.path.waypoints().first().copied().unwrap_or(m.lead_in);
-            let mut c = VehicleConfig::new(
+            let mut c = SimTeamVehicle::new(
                 &format!("lauv-sim-{}", m.name),
                 FIRST_SIM_ID.saturating_add(offset),
                 m.lead_in.lat_deg(),

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::ros::std_types::{Header, ros_type};
+use crate::ros::std_types::{RosHeader, ros_type};
 
 /// `imc_ros_msgs/FormationMember`: one member in [`FormationStatus`].
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -50,7 +50,7 @@ impl FormationMember {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct FormationStatus {
     /// Coordinator time.
-    pub header: Header,
+    pub header: RosHeader,
     /// `PHASE_*`.
     pub phase: u8,
     /// Mission id.
@@ -85,7 +85,7 @@ impl FormationStatus {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct FormationEvent {
     /// Time of the event.
-    pub header: Header,
+    pub header: RosHeader,
     /// Kind (constants below).
     pub kind: u8,
     /// Vehicles concerned.

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::ros::std_types::{Header, ros_type};
+use crate::ros::std_types::{RosHeader, ros_type};
 
 /// `Z_UNITS_*` and `SPEED_UNITS_*` constants shared by the maneuver messages.
 macro_rules! units_consts {
@@ -231,7 +231,7 @@ ros_type!(PlanSpecification, "imc_ros_msgs", "PlanSpecification");
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct PlanControl {
     /// IMC timestamp (replies) / send time (requests).
-    pub header: Header,
+    pub header: RosHeader,
     /// `TYPE_*`.
     #[serde(rename = "type")]
     pub r#type: u8,

@@ -3,14 +3,14 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::ros::std_types::{Header, ros_type};
+use crate::ros::std_types::{RosHeader, ros_type};
 
 /// `imc_ros_msgs/EstimatedState`: IMC EstimatedState (350) plus the absolute
 /// position computed with DUNE's displace. Units as IMC: rad, m, m/s, rad/s.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct EstimatedState {
     /// `stamp` = IMC timestamp, `frame_id` = `<vehicle>/ned`.
-    pub header: Header,
+    pub header: RosHeader,
     /// rad, reference latitude.
     pub lat: f64,
     /// rad, reference longitude.
@@ -64,7 +64,7 @@ ros_type!(EstimatedState, "imc_ros_msgs", "EstimatedState");
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct VehicleState {
     /// `stamp` = IMC timestamp.
-    pub header: Header,
+    pub header: RosHeader,
     /// Operation mode (`OP_MODE_*`).
     pub op_mode: u8,
     /// Number of entities in error.
@@ -113,7 +113,7 @@ impl VehicleState {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct PlanControlState {
     /// `stamp` = IMC timestamp.
-    pub header: Header,
+    pub header: RosHeader,
     /// `STATE_*`.
     pub state: u8,
     /// Loaded or running plan.
@@ -156,7 +156,7 @@ impl PlanControlState {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct LinkState {
     /// `stamp` = bridge time.
-    pub header: Header,
+    pub header: RosHeader,
     /// ROS vehicle name.
     pub vehicle: String,
     /// Link URL.
@@ -192,7 +192,7 @@ ros_type!(LinkState, "imc_ros_msgs", "LinkState");
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct ImcRaw {
     /// `stamp` = IMC timestamp.
-    pub header: Header,
+    pub header: RosHeader,
     /// IMC message id.
     pub mgid: u16,
     /// s, IMC timestamp (full precision).

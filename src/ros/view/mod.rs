@@ -2,11 +2,11 @@
 //! (`/formation/status`, `/formation/events`).
 //!
 //! * [`render`]: pure text rendering of a [`StatusSnapshot`] and the last
-//!   [`Event`]s (unit-tested, no IO, no clock).
+//!   [`ViewEvent`]s (unit-tested, no IO, no clock).
 //! * [`node`]: the ROS side - subscriptions that feed a [`ViewState`].
 
 pub mod node;
 pub mod render;
 
 pub use node::{ViewNode, ViewState};
-pub use render::{Event, MAX_EVENTS, StatusSnapshot, render};
+pub use render::{MAX_EVENTS, StatusSnapshot, ViewEvent, render};

@@ -12,7 +12,7 @@ use ros2_client::{Context, Name, NodeName, NodeOptions, Subscription};
 use crate::ros::RosType;
 use crate::ros::msg::{FormationEvent, FormationStatus};
 use crate::ros::qos;
-use crate::ros::view::render::{Event, MAX_EVENTS, StatusSnapshot};
+use crate::ros::view::render::{MAX_EVENTS, StatusSnapshot, ViewEvent};
 
 /// Errors of the view node.
 #[derive(Debug, thiserror::Error)]
@@ -38,7 +38,7 @@ fn create<T>(what: &str, r: Result<T, impl std::fmt::Debug>) -> Result<T, ViewEr
 #[derive(Debug, Default)]
 pub struct ViewState {
     status: Option<(FormationStatus, Instant)>,
-    events: VecDeque<Event>,
+    events: VecDeque<ViewEvent>,
     statuses_received: u64,
 }
 
@@ -51,14 +51,14 @@ impl ViewState {
 
     /// Records an event, dropping the oldest beyond [`MAX_EVENTS`].
     pub fn on_event(&mut self, e: &FormationEvent) {
-        self.events.push_back(Event::from(e));
+        self.events.push_back(ViewEvent::from(e));
         while self.events.len() > MAX_EVENTS {
             self.events.pop_front();
         }
     }
 
     /// What to render at `now`.
-    pub fn snapshot(&self, now: Instant) -> (StatusSnapshot, Vec<Event>) {
+    pub fn snapshot(&self, now: Instant) -> (StatusSnapshot, Vec<ViewEvent>) {
         let snap = match &self.status {
             None => StatusSnapshot::default(),
             Some((s, at)) => StatusSnapshot {

@@ -1,5 +1,5 @@
 //! Pure rendering of the team view: a [`StatusSnapshot`] and the recent
-//! [`Event`]s become lines of text no wider than the terminal.
+//! [`ViewEvent`]s become lines of text no wider than the terminal.
 //!
 //! Everything shown comes from the network, so text fields are sanitised
 //! (control characters, including ANSI escapes, become `?`) and every line is
@@ -27,7 +27,7 @@ pub struct StatusSnapshot {
 
 /// One event for the view (a `FormationEvent` with its time in seconds).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Event {
+pub struct ViewEvent {
     /// Time of the event, s since the Unix epoch (header stamp).
     pub time_s: f64,
     /// `FormationEvent` kind.
@@ -38,9 +38,9 @@ pub struct Event {
     pub text: String,
 }
 
-impl From<&FormationEvent> for Event {
-    fn from(e: &FormationEvent) -> Event {
-        Event {
+impl From<&FormationEvent> for ViewEvent {
+    fn from(e: &FormationEvent) -> ViewEvent {
+        ViewEvent {
             time_s: stamp_s(&e.header.stamp),
             kind: e.kind,
             vehicles: e.vehicles.clone(),
@@ -180,7 +180,7 @@ fn error_vs_epsilon(m: &FormationMember) -> String {
 /// Renders the view: header (phase, mission, team progress and ETA), one row
 /// per member, then the last [`MAX_EVENTS`] events (oldest first). Every line
 /// is at most `width` characters (a `width` of 0 is treated as 1).
-pub fn render(snapshot: &StatusSnapshot, events: &[Event], width: usize) -> String {
+pub fn render(snapshot: &StatusSnapshot, events: &[ViewEvent], width: usize) -> String {
     let width = width.max(1);
     let mut lines: Vec<String> = Vec::new();
     match &snapshot.status {
@@ -293,8 +293,8 @@ mod tests {
         }
     }
 
-    fn event(t: f64, kind: u8, text: &str) -> Event {
-        Event {
+    fn event(t: f64, kind: u8, text: &str) -> ViewEvent {
+        ViewEvent {
             time_s: t,
             kind,
             vehicles: vec!["lauv_2".into()],
@@ -355,7 +355,7 @@ mod tests {
     #[test]
     fn only_the_last_events_are_shown_oldest_first_with_times() {
         let base = 1_765_500_000.0; // 00:40:00 UTC
-        let events: Vec<Event> = (0..12)
+        let events: Vec<ViewEvent> = (0..12)
             .map(|i| event(base + f64::from(i), FormationEvent::INFO, &format!("e{i}")))
             .collect();
         let out = render(&StatusSnapshot::default(), &events, 120);
@@ -398,7 +398,7 @@ mod tests {
             sec: 10,
             nanosec: 500_000_000,
         };
-        let e = Event::from(&m);
+        let e = ViewEvent::from(&m);
         assert!((e.time_s - 10.5).abs() < 1e-9);
         assert_eq!(e.kind, FormationEvent::STRATEGY_CS1);
         assert_eq!(event_kind_name(e.kind), "CS1");

@@ -46,7 +46,7 @@ use crate::imc::{
     VehicleStateOpMode, addr,
 };
 
-use super::faults::{ActiveFaults, Fault, FaultError};
+use super::faults::{ActiveFaults, FaultError, SimFault};
 use super::model::{Guidance, ModelParams, ModelState, VehicleModel};
 use super::plan::{ManeuverSpec, ParsedPlan};
 use super::plandb::PlanDb;
@@ -294,10 +294,10 @@ impl SimVehicle {
     }
 
     /// Applies `fault` at `now`. Refuses out-of-range numbers and changes nothing then.
-    pub fn inject(&mut self, fault: &Fault, now: f64) -> Result<(), FaultError> {
+    pub fn inject(&mut self, fault: &SimFault, now: f64) -> Result<(), FaultError> {
         fault.validate()?;
         self.ensure_started(now);
-        if let Fault::Current {
+        if let SimFault::Current {
             north_mps,
             east_mps,
         } = fault
@@ -305,7 +305,7 @@ impl SimVehicle {
             self.model.set_current(*north_mps, *east_mps);
         }
         self.faults.apply(fault, now);
-        if let Fault::Error {
+        if let SimFault::Error {
             entity,
             description,
             ..

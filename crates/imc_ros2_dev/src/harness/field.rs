@@ -6,7 +6,7 @@
 use super::{Action, Knobs, Scenario, Scripted, Start, scenarios};
 use imc_ros2::formation::mission::Mission;
 use imc_ros2::geo::Wgs84;
-use imc_ros2::sim::faults::Fault;
+use imc_ros2::sim::faults::SimFault;
 use imc_ros2::sim::profile::{Realism, VehicleProfile};
 
 const L_TWO: &str = include_str!("../../../../config/missions/field/l_two.yaml");
@@ -82,7 +82,7 @@ pub fn field_cases() -> Vec<Case> {
                     at: 10.0,
                     action: Action::Fault {
                         vehicle: 0,
-                        fault: Fault::Stop {
+                        fault: SimFault::Stop {
                             duration_s: Some(15.0),
                         },
                     },

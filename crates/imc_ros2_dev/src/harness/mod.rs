@@ -30,7 +30,7 @@ use imc_ros2::formation::mission::{Method, MethodOptions, Mission};
 use imc_ros2::formation::request::{Command, MemberId};
 use imc_ros2::geo::{Ned, Wgs84, bearing, displace};
 use imc_ros2::sim::engine::{SimVehicle, SimVehicleConfig};
-use imc_ros2::sim::faults::Fault as SimFault;
+use imc_ros2::sim::faults::SimFault;
 use imc_ros2::sim::profile::VehicleProfile;
 
 /// Virtual epoch of every run (any value works; an epoch keeps headers realistic).
@@ -187,23 +187,27 @@ impl Scenario {
 pub enum Variant {
     /// The thesis: stop-and-wait, vehicle progress, STOP to wait, distance band,
     /// no hysteresis (resume_fraction 1), no violation debounce (restore_fraction 1).
-    Seed,
+    ThesisRules,
     /// Stop-and-wait with our defaults: geometric progress, station keeping,
     /// position error, hysteresis 0.5.
-    Ours,
+    Hysteresis,
     /// Speed synchronisation with our defaults.
     SpeedSync,
 }
 
 impl Variant {
     /// Every variant, in report order.
-    pub const ALL: [Variant; 3] = [Variant::Seed, Variant::Ours, Variant::SpeedSync];
+    pub const ALL: [Variant; 3] = [
+        Variant::ThesisRules,
+        Variant::Hysteresis,
+        Variant::SpeedSync,
+    ];
 
     /// Report label.
     pub fn label(self) -> &'static str {
         match self {
-            Variant::Seed => "seed",
-            Variant::Ours => "ours",
+            Variant::ThesisRules => "thesis-rules",
+            Variant::Hysteresis => "hysteresis",
             Variant::SpeedSync => "speed-sync",
         }
     }
@@ -214,8 +218,8 @@ impl Variant {
         let mut m = m.clone();
         let keep = m.method;
         let mut opts = match self {
-            Variant::Seed => MethodOptions::seed(),
-            Variant::Ours => MethodOptions::default(),
+            Variant::ThesisRules => MethodOptions::thesis_rules(),
+            Variant::Hysteresis => MethodOptions::default(),
             Variant::SpeedSync => MethodOptions {
                 kind: Method::SpeedSync,
                 ..MethodOptions::default()
@@ -226,11 +230,11 @@ impl Variant {
         opts.lead_in = keep.lead_in;
         m.method = opts;
         m.constraints.resume_fraction = match self {
-            Variant::Seed => 1.0,
+            Variant::ThesisRules => 1.0,
             _ => imc_ros2::formation::mission::defaults::resume_fraction(),
         };
         m.constraints.restore_fraction = match self {
-            Variant::Seed => 1.0,
+            Variant::ThesisRules => 1.0,
             _ => imc_ros2::formation::mission::defaults::restore_fraction(),
         };
         m

@@ -8,7 +8,7 @@ use imc_ros2::formation::mission::{
     Constraints, Epsilon, MemberSpec, Method, MethodOptions, Mission, Role, SpeedLimits, Waypoint,
 };
 use imc_ros2::geo::Ned;
-use imc_ros2::sim::faults::Fault;
+use imc_ros2::sim::faults::SimFault;
 
 fn mission(yaml: &str) -> Mission {
     // The reference files are ours and parsed by a test; a broken one is a bug.
@@ -25,7 +25,7 @@ fn stop(vehicle: usize, at: f64, duration: f64) -> Scripted {
         at,
         action: Action::Fault {
             vehicle,
-            fault: Fault::Stop {
+            fault: SimFault::Stop {
                 duration_s: Some(duration),
             },
         },
@@ -37,7 +37,7 @@ fn error(vehicle: usize, at: f64) -> Scripted {
         at,
         action: Action::Fault {
             vehicle,
-            fault: Fault::Error {
+            fault: SimFault::Error {
                 entity: "Simulated Fault".into(),
                 description: "scenario".into(),
                 duration_s: None,
@@ -128,7 +128,7 @@ fn current(vehicle: usize, at: f64, east_mps: f64) -> Scripted {
         at,
         action: Action::Fault {
             vehicle,
-            fault: Fault::Current {
+            fault: SimFault::Current {
                 north_mps: 0.0,
                 east_mps,
             },

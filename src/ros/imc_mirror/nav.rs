@@ -31,8 +31,8 @@
 use crate::geo::{self, Ned, Wgs84};
 use crate::imc;
 use crate::ros::std_types::{
-    Header, NavSatFix, NavSatStatus, Odometry, Point, Pose, PoseWithCovariance, Quaternion, Twist,
-    TwistWithCovariance, Vector3,
+    NavSatFix, NavSatStatus, Odometry, Point, Pose, PoseWithCovariance, Quaternion, RosHeader,
+    Twist, TwistWithCovariance, Vector3,
 };
 
 /// Frame ids of the standard messages of one vehicle.
@@ -152,7 +152,7 @@ pub fn enu_quaternion_from_ned_euler(phi: f64, theta: f64, psi: f64) -> Quaterni
 /// `sensor_msgs/NavSatFix` of the absolute position: degrees, height above the
 /// ellipsoid, status and covariance from `quality` (see the module docs).
 /// `header` carries the IMC stamp and the `base_link` frame.
-pub fn nav_sat_fix(m: &imc::EstimatedState, header: Header, quality: &NavQuality) -> NavSatFix {
+pub fn nav_sat_fix(m: &imc::EstimatedState, header: RosHeader, quality: &NavQuality) -> NavSatFix {
     let p = wgs84_position(m);
     let status = match quality.gnss {
         Some(GnssFix::Standalone) => NavSatStatus::STATUS_FIX,
@@ -191,7 +191,7 @@ pub fn odometry(
     m: &imc::EstimatedState,
     origin: Wgs84,
     frames: &FrameIds,
-    header: Header,
+    header: RosHeader,
     quality: &NavQuality,
 ) -> Odometry {
     let (pose_cov, twist_cov) = match quality.variances() {
@@ -208,7 +208,7 @@ pub fn odometry(
     };
     let enu = ned.to_enu();
     Odometry {
-        header: Header {
+        header: RosHeader {
             frame_id: frames.odom.clone(),
             ..header
         },
@@ -308,7 +308,7 @@ mod tests {
             &m,
             reference(&m),
             &FrameIds::for_vehicle("v"),
-            Header::default(),
+            RosHeader::default(),
             &NavQuality::default(),
         );
         assert_eq!(o.header.frame_id, "v/odom");
@@ -339,7 +339,7 @@ mod tests {
             &moved,
             origin,
             &FrameIds::for_vehicle("v"),
-            Header::default(),
+            RosHeader::default(),
             &NavQuality::default(),
         );
         let p = o.pose.pose.position;
@@ -352,7 +352,7 @@ mod tests {
     #[test]
     fn fix_is_in_degrees() {
         let m = state();
-        let f = nav_sat_fix(&m, Header::default(), &NavQuality::default());
+        let f = nav_sat_fix(&m, RosHeader::default(), &NavQuality::default());
         let p = wgs84_position(&m);
         assert_eq!(
             (f.latitude, f.longitude, f.altitude),
@@ -382,7 +382,7 @@ mod tests {
 
     #[test]
     fn without_uncertainty_or_gnss_the_fix_says_so() {
-        let f = nav_sat_fix(&state(), Header::default(), &NavQuality::default());
+        let f = nav_sat_fix(&state(), RosHeader::default(), &NavQuality::default());
         assert_eq!(
             f.position_covariance_type,
             NavSatFix::COVARIANCE_TYPE_UNKNOWN
@@ -397,7 +397,7 @@ mod tests {
             uncertainty: Some(uncertainty()),
             gnss: Some(GnssFix::Standalone),
         };
-        let f = nav_sat_fix(&state(), Header::default(), &q);
+        let f = nav_sat_fix(&state(), RosHeader::default(), &q);
         assert_eq!(
             f.position_covariance_type,
             NavSatFix::COVARIANCE_TYPE_DIAGONAL_KNOWN
@@ -411,7 +411,7 @@ mod tests {
             &state(),
             reference(&state()),
             &FrameIds::for_vehicle("v"),
-            Header::default(),
+            RosHeader::default(),
             &q,
         );
         let c = o.pose.covariance;
@@ -429,7 +429,7 @@ mod tests {
             uncertainty: Some(bad),
             gnss: None,
         };
-        let f = nav_sat_fix(&state(), Header::default(), &q);
+        let f = nav_sat_fix(&state(), RosHeader::default(), &q);
         assert_eq!(
             f.position_covariance_type,
             NavSatFix::COVARIANCE_TYPE_UNKNOWN
@@ -464,7 +464,7 @@ mod tests {
             uncertainty: None,
             gnss: Some(GnssFix::Differential),
         };
-        let f = nav_sat_fix(&state(), Header::default(), &q);
+        let f = nav_sat_fix(&state(), RosHeader::default(), &q);
         assert_eq!(f.status.status, NavSatStatus::STATUS_GBAS_FIX);
     }
 }

@@ -16,11 +16,11 @@ pub use nav::{
 };
 pub use plan::{RequestError, maneuver_name};
 
-use crate::ros::std_types::{Header, Time};
+use crate::ros::std_types::{RosHeader, Time};
 
 /// A ROS header stamped with an IMC timestamp (s since the Unix epoch).
-pub fn imc_header(timestamp: f64, frame_id: &str) -> Header {
-    Header {
+pub fn imc_header(timestamp: f64, frame_id: &str) -> RosHeader {
+    RosHeader {
         stamp: Time::from_secs_f64(timestamp),
         frame_id: frame_id.to_string(),
     }
