@@ -34,21 +34,16 @@ use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use imc_ros2::clock::epoch_now;
 use imc_ros2::link;
 use imc_ros2::ros::bridge::BridgeNode;
 use imc_ros2::ros::bridge::config::{BridgeDefaults, BridgeVehicle};
 use imc_ros2::ros::msg::EstimatedState;
 use imc_ros2::ros::participant::{DdsSettings, create_context};
 use imc_ros2::ros::{RosType, qos};
-use imc_ros2_dev::soak::{ProcReading, load_average, percentile, read_proc};
+use imc_ros2_dev::soak::{ProcReading, load_average, read_proc};
+use imc_ros2_dev::stats::percentile;
 use ros2_client::{Name, NodeName, NodeOptions};
-
-fn epoch_now() -> f64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap()
-        .as_secs_f64()
-}
 
 /// utime + stime of a process, seconds (USER_HZ = 100 on Linux); 0 if it is gone.
 fn cpu_seconds(pid: &str) -> f64 {

@@ -24,6 +24,7 @@ use std::time::Duration;
 
 use anyhow::{Context as _, bail};
 use clap::{Parser, Subcommand};
+use imc_ros2::clock::epoch_now;
 use imc_ros2::ros::msg::{EstimatedState, FormationStatus};
 use imc_ros2::ros::participant::{DdsSettings, RosEnv, create_context};
 use imc_ros2::ros::{RosType, qos};
@@ -111,12 +112,6 @@ fn parse_pid(s: &str) -> Result<(String, u32), String> {
         .parse::<u32>()
         .map_err(|e| format!("{s:?}: bad pid: {e}"))?;
     Ok((name.to_owned(), pid))
-}
-
-fn epoch_now() -> f64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0.0, |d| d.as_secs_f64())
 }
 
 #[derive(Debug, Serialize, Deserialize)]

@@ -7,12 +7,13 @@ mod sim_support;
 
 use std::time::Duration;
 
+use imc_ros2::clock::epoch_now;
 use imc_ros2::imc::{
     Message, PlanControlOp, PlanControlStateState, PlanControlType, VehicleStateOpMode,
 };
 use imc_ros2::sim::config::TeamConfig;
 use imc_ros2::sim::faults::SimFault;
-use imc_ros2::sim::team::{SimHandle, Team, epoch_now};
+use imc_ros2::sim::team::{SimHandle, Team};
 use sim_support::*;
 
 const SECS: fn(u64) -> Duration = Duration::from_secs;

@@ -5,11 +5,12 @@ mod sim_support;
 
 use std::time::{Duration, Instant};
 
+use imc_ros2::clock::epoch_now;
 use imc_ros2::imc::{
     Announce, Header, Heartbeat, Message, Packet, PlanControlOp, PlanControlType, StreamDecoder,
     SystemType, decode_datagram,
 };
-use imc_ros2::sim::team::{SimHandle, epoch_now};
+use imc_ros2::sim::team::SimHandle;
 use sim_support::*;
 use tokio::net::UdpSocket;
 

@@ -3,6 +3,7 @@
 //! conversions), and two independent Python readers decode it when available.
 #![allow(clippy::unwrap_used)]
 
+mod bag_common;
 mod tool_support;
 
 use std::collections::BTreeMap;
@@ -209,47 +210,14 @@ fn bad_input_is_a_clear_error_and_writes_nothing() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("exists already"));
 }
 
-/// A Python with `rosbags` and `mcap_ros2`, found as tests/bag_roundtrip.rs
-/// finds it: `$IMC_BAG_PYTHON`, else `.venv-bag/` or `.venv-ros/`.
-fn bag_python() -> Option<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    std::env::var_os("IMC_BAG_PYTHON")
-        .map(PathBuf::from)
-        .into_iter()
-        .chain([
-            root.join(".venv-bag/bin/python"),
-            root.join(".venv-ros/bin/python"),
-        ])
-        .find(|p| {
-            std::process::Command::new(p)
-                .args(["-c", "import rosbags, mcap_ros2"])
-                .output()
-                .is_ok_and(|o| o.status.success())
-        })
-}
-
 #[test]
 fn python_readers_decode_the_converted_log() {
-    let Some(python) = bag_python() else {
-        println!(
-            "SKIPPED: no Python with rosbags and mcap-ros2-support (see tests/bag_roundtrip.rs)"
-        );
+    let (_tmp, bag, _) = convert(&[]);
+    // Skips (printed) without the readers, except under CI=true where it fails.
+    let Some(stdout) = bag_common::python_check(&bag) else {
         return;
     };
-    let (_tmp, bag, _) = convert(&[]);
     let total: u64 = topic_counts(&bag).values().sum();
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/check_bag.py");
-    let out = std::process::Command::new(&python)
-        .arg(&script)
-        .arg(&bag)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "check_bag.py failed:\n{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     assert!(
         stdout.contains(&format!("ok: {total} messages on 6 topics")),
         "{stdout}"

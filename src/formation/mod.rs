@@ -6,6 +6,7 @@
 //! * [`mission`]: what the operator gives (YAML, `deny_unknown_fields`).
 //! * [`validate`]: method section 7.
 //! * [`plan`]: slave paths, lead-in points, path collision check, duration.
+//! * [`error_stats`]: running TC1 error figures (mean, RMS, max) for summaries.
 //! * [`request`]: the PlanControl requests the method sends, in domain form.
 //! * [`controller`]: the state machine (phases, behaviours, TC1/TC2, CS1-CS5,
 //!   faults, link loss, team changes, infeasibility, speed synchronisation).
@@ -16,6 +17,7 @@
 
 pub mod controller;
 mod error;
+pub mod error_stats;
 pub mod mission;
 pub mod plan;
 pub mod request;

@@ -128,6 +128,14 @@ mod plaintext;
     clippy::panic,
     clippy::arithmetic_side_effects
 )]
+pub mod plan_graph;
+#[deny(
+    clippy::indexing_slicing,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::arithmetic_side_effects
+)]
 pub mod registry;
 #[deny(
     clippy::indexing_slicing,

@@ -13,6 +13,7 @@ use std::sync::Arc;
 use tokio::sync::{Notify, broadcast, mpsc, watch};
 use tokio::time::{Instant, sleep_until};
 
+use crate::clock::epoch_now;
 use crate::imc::{
     ENTITY_ANY, Header, Heartbeat, Message, Packet, PlanControl, PlanDB, SystemType, addr,
 };
@@ -20,7 +21,7 @@ use crate::link::backoff::Backoff;
 use crate::link::config::LinkConfig;
 use crate::link::conversation::{Conversation, Pending};
 use crate::link::error::LinkError;
-use crate::link::handle::{Command, epoch_now};
+use crate::link::handle::Command;
 use crate::link::identity::{Identity, Observation};
 use crate::link::liveness::Liveness;
 use crate::link::session::{Received, Session};

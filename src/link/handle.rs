@@ -2,10 +2,10 @@
 
 use std::future::Future;
 use std::sync::Arc;
-use std::time::SystemTime;
 
 use tokio::sync::{Notify, broadcast, mpsc, oneshot, watch};
 
+use crate::clock::epoch_now;
 use crate::imc::{Header, Message, Packet, PlanControl, PlanDB, addr};
 use crate::link::config::LinkConfig;
 use crate::link::conversation::{RequestOutcome, Waiter};
@@ -81,14 +81,6 @@ pub fn try_spawn(config: LinkConfig) -> Result<LinkHandle, LinkError> {
     let driver = Driver::new(config, command_rx, packets, state_tx, shutdown);
     runtime.spawn(driver.run());
     Ok(handle)
-}
-
-/// Seconds since the Unix epoch, for IMC header timestamps.
-pub(crate) fn epoch_now() -> f64 {
-    SystemTime::now()
-        .duration_since(SystemTime::UNIX_EPOCH)
-        .map(|d| d.as_secs_f64())
-        .unwrap_or(0.0)
 }
 
 impl LinkHandle {

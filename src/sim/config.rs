@@ -10,44 +10,14 @@ use serde::{Deserialize, Serialize};
 use crate::geo::Wgs84;
 
 use super::engine::SimVehicleConfig;
-use super::faults::{FaultError, TimedFault};
+use super::faults::TimedFault;
 use super::model::ModelParams;
 use super::profile::VehicleProfile;
 
 /// DUNE's discovery ports: the first free one is used when none is configured.
 pub const DISCOVERY_PORTS: [u16; 5] = [30100, 30101, 30102, 30103, 30104];
 
-/// Errors of the configuration.
-#[derive(Debug, thiserror::Error)]
-pub enum ConfigError {
-    /// The file could not be read.
-    #[error("cannot read {path}: {source}")]
-    Read {
-        /// File.
-        path: PathBuf,
-        /// Cause.
-        source: std::io::Error,
-    },
-    /// YAML syntax or schema error (unknown key, wrong type...).
-    #[error("invalid configuration: {0}")]
-    Parse(#[from] serde_yaml::Error),
-    /// A value out of range.
-    #[error("vehicle '{vehicle}': {what}")]
-    Invalid {
-        /// Vehicle name.
-        vehicle: String,
-        /// What is wrong.
-        what: String,
-    },
-    /// A timed fault out of range.
-    #[error("vehicle '{vehicle}': {source}")]
-    Fault {
-        /// Vehicle name.
-        vehicle: String,
-        /// Cause.
-        source: FaultError,
-    },
-}
+pub use crate::config_error::ConfigError;
 
 /// A team of simulated vehicles.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -199,10 +169,7 @@ impl SimTeamVehicle {
 
     /// Checks ranges and builds the engine configuration.
     pub fn to_engine(&self) -> Result<SimVehicleConfig, ConfigError> {
-        let bad = |what: String| ConfigError::Invalid {
-            vehicle: self.name.clone(),
-            what,
-        };
+        let bad = |what: String| ConfigError::invalid(format!("vehicle '{}'", self.name), what);
         if self.name.is_empty() || self.name.len() > 64 {
             return Err(bad("name must have 1 to 64 characters".into()));
         }
@@ -297,9 +264,8 @@ impl SimTeamVehicle {
             if !(f.at_s.is_finite() && f.at_s >= 0.0) {
                 return Err(bad(format!("fault at_s must be >= 0, got {}", f.at_s)));
             }
-            f.fault.validate().map_err(|source| ConfigError::Fault {
-                vehicle: self.name.clone(),
-                source,
+            f.fault.validate().map_err(|e| {
+                ConfigError::invalid(format!("vehicle '{}'", self.name), e.to_string())
             })?;
         }
         let mut cfg =
@@ -331,17 +297,16 @@ impl TeamConfig {
     /// Every vehicle valid; names, IMC ids and fixed ports distinct.
     pub fn validate(&self) -> Result<(), ConfigError> {
         if self.vehicles.is_empty() {
-            return Err(ConfigError::Invalid {
-                vehicle: "(team)".into(),
-                what: "no vehicles".into(),
-            });
+            return Err(ConfigError::invalid("vehicles", "no vehicles"));
         }
         for (i, v) in self.vehicles.iter().enumerate() {
             v.to_engine()?;
             for w in self.vehicles.iter().skip(i + 1) {
-                let clash = |what: &str| ConfigError::Invalid {
-                    vehicle: w.name.clone(),
-                    what: format!("{what} also used by '{}'", v.name),
+                let clash = |what: &str| {
+                    ConfigError::invalid(
+                        format!("vehicle '{}'", w.name),
+                        format!("{what} also used by '{}'", v.name),
+                    )
                 };
                 if w.name == v.name {
                     return Err(clash("name"));

@@ -9,6 +9,7 @@
 //! vehicle's maximum depth) but not followed.
 
 use crate::geo::Wgs84;
+use crate::imc::plan_graph::{PlanGraphError, check_plan_graph};
 use crate::imc::{
     Goto, Loiter, LoiterDirection, LoiterType, Message, PlanManeuver, PlanSpecification,
     SpeedUnits, StationKeeping, ZUnits,
@@ -178,16 +179,9 @@ impl ManeuverSpec {
     }
 }
 
-/// Where a maneuver leads when it is done.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Next {
-    /// Another maneuver (index into [`ParsedPlan::maneuvers`]).
-    Maneuver(usize),
-    /// Plan completed (`_done_` or no outgoing transition).
-    Done,
-    /// Plan failed (`_error_`).
-    Error,
-}
+/// Where a maneuver leads when it is done (the shared plan structure check
+/// computes it).
+pub use crate::imc::plan_graph::Next;
 
 /// One maneuver of a parsed plan.
 #[derive(Debug, Clone, PartialEq)]
@@ -374,7 +368,9 @@ pub fn parse_maneuver(id: &str, m: &Message, max_depth_m: f64) -> Result<Maneuve
     }
 }
 
-/// Validates `spec` with DUNE's parse rules and converts it.
+/// Validates `spec` with DUNE's parse rules and converts it. The maneuvers are
+/// checked first, in order, then the plan's structure
+/// ([`crate::imc::plan_graph`], the check the bridge makes too).
 pub fn parse_plan(spec: &PlanSpecification, max_depth_m: f64) -> Result<ParsedPlan, PlanError> {
     if spec.maneuvers.is_empty() {
         return Err(PlanError::NoManeuvers);
@@ -382,9 +378,6 @@ pub fn parse_plan(spec: &PlanSpecification, max_depth_m: f64) -> Result<ParsedPl
     let mut maneuvers: Vec<ParsedManeuver> = Vec::with_capacity(spec.maneuvers.len());
     for pm in &spec.maneuvers {
         let id = pm.maneuver_id.to_string_lossy().into_owned();
-        if maneuvers.iter().any(|m| m.id == id) {
-            return Err(PlanError::DuplicateManeuver(id));
-        }
         let data = pm
             .data
             .as_deref()
@@ -396,52 +389,41 @@ pub fn parse_plan(spec: &PlanSpecification, max_depth_m: f64) -> Result<ParsedPl
             next: Next::Done,
         });
     }
-    let index = |name: &str| maneuvers.iter().position(|m| m.id == name);
+    let ids: Vec<&str> = maneuvers.iter().map(|m| m.id.as_str()).collect();
     let start_name = spec.start_man_id.to_string_lossy();
-    let start = index(&start_name)
-        .ok_or_else(|| PlanError::InvalidStart(start_name.clone().into_owned()))?;
-    let mut has_incoming = vec![false; maneuvers.len()];
-    let mut outgoing = vec![0usize; maneuvers.len()];
-    let mut first_next: Vec<Option<Next>> = vec![None; maneuvers.len()];
-    for t in &spec.transitions {
-        let from = t.source_man.to_string_lossy();
-        let to = t.dest_man.to_string_lossy();
-        let src =
-            index(&from).ok_or_else(|| PlanError::UnknownSource(from.clone().into_owned()))?;
-        let next = match to.as_ref() {
-            "_done_" => Next::Done,
-            "_error_" => Next::Error,
-            name => {
-                let dst = index(name).ok_or_else(|| PlanError::UnknownDestination {
-                    from: from.clone().into_owned(),
-                    to: name.to_owned(),
-                })?;
-                if let Some(h) = has_incoming.get_mut(dst) {
-                    *h = true;
-                }
-                Next::Maneuver(dst)
-            }
-        };
-        if let Some(n) = outgoing.get_mut(src) {
-            *n = n.saturating_add(1);
+    let names: Vec<(String, String)> = spec
+        .transitions
+        .iter()
+        .map(|t| {
+            (
+                t.source_man.to_string_lossy().into_owned(),
+                t.dest_man.to_string_lossy().into_owned(),
+            )
+        })
+        .collect();
+    let edges: Vec<(&str, &str)> = names
+        .iter()
+        .map(|(a, b)| (a.as_str(), b.as_str()))
+        .collect();
+    let id_at = |i: usize| ids.get(i).map_or_else(String::new, |s| (*s).to_owned());
+    let edge_at = |t: usize| names.get(t).cloned().unwrap_or_default();
+    let graph = check_plan_graph(&ids, &start_name, &edges).map_err(|e| match e {
+        PlanGraphError::DuplicateManeuver(i) => PlanError::DuplicateManeuver(id_at(i)),
+        PlanGraphError::InvalidStart => PlanError::InvalidStart(start_name.clone().into_owned()),
+        PlanGraphError::UnknownSource(t) => PlanError::UnknownSource(edge_at(t).0),
+        PlanGraphError::UnknownDestination(t) => {
+            let (from, to) = edge_at(t);
+            PlanError::UnknownDestination { from, to }
         }
-        if let Some(slot) = first_next.get_mut(src)
-            && slot.is_none()
-        {
-            *slot = Some(next);
-        }
+        PlanGraphError::Unreachable(i) => PlanError::Unreachable(id_at(i)),
+    })?;
+    for (m, next) in maneuvers.iter_mut().zip(&graph.next) {
+        m.next = *next;
     }
-    for (i, m) in maneuvers.iter_mut().enumerate() {
-        if i != start && !has_incoming.get(i).copied().unwrap_or(false) {
-            return Err(PlanError::Unreachable(m.id.clone()));
-        }
-        m.next = first_next.get(i).copied().flatten().unwrap_or(Next::Done);
-    }
-    let nonlinear = outgoing.iter().any(|&n| n > 1);
     Ok(ParsedPlan {
         spec: spec.clone(),
         maneuvers,
-        start,
-        nonlinear,
+        start: graph.start,
+        nonlinear: graph.nonlinear,
     })
 }

@@ -8,12 +8,13 @@
 use std::net::{IpAddr, SocketAddr};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, SystemTime, UNIX_EPOCH};
+use std::time::Duration;
 
 use tokio::net::{TcpListener, UdpSocket};
 use tokio::sync::{broadcast, mpsc, oneshot, watch};
 use tokio::task::JoinHandle;
 
+use crate::clock::epoch_now;
 use crate::imc::lsf::LsfWriter;
 use crate::imc::{PlanControlStateLastOutcome, PlanControlStateState, VehicleStateOpMode};
 
@@ -88,13 +89,6 @@ pub struct SimHandle {
     commands: mpsc::Sender<Command>,
     shutdown: watch::Sender<bool>,
     task: JoinHandle<()>,
-}
-
-/// Wall clock as IMC wants it: seconds since the Unix epoch.
-pub fn epoch_now() -> f64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0.0, |d| d.as_secs_f64())
 }
 
 async fn bind_udp(what: &'static str, addr: SocketAddr) -> Result<UdpSocket, SimError> {

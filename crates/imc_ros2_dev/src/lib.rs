@@ -13,6 +13,7 @@
 //!   the coordinator and bridge take.
 //! * [`soak`]: files, probes and statistics of the scale soak
 //!   (`launch_scripts/soak.sh`, `examples/soak_probe.rs`).
+//! * [`stats`]: the nearest-rank percentile of the harness metrics and the soak.
 //! * [`fuzzing`]: fuzz entry points (arbitrary bytes into each input-facing
 //!   function), shared by `fuzz/` (libFuzzer) and `examples/fuzz_driver.rs`.
 
@@ -20,3 +21,4 @@ pub mod fuzzing;
 pub mod harness;
 pub mod imc_plan;
 pub mod soak;
+pub mod stats;

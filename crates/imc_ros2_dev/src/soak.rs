@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 use std::ops::ControlFlow;
 use std::path::Path;
 
+use crate::stats::percentile;
 use imc_ros2::formation::Mission;
 use imc_ros2::formation::plan::plan_team;
 use imc_ros2::geo::bearing;
@@ -176,18 +177,6 @@ pub struct LatencyStats {
     pub max: f64,
 }
 
-/// Nearest-rank percentile `p` (0..1) of sorted values; NaN when empty.
-pub fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let rank = ((sorted.len() as f64) * p).ceil().max(1.0) as usize;
-    sorted
-        .get(rank.min(sorted.len()) - 1)
-        .copied()
-        .unwrap_or(f64::NAN)
-}
-
 impl LatencyStats {
     /// Statistics of `values` (sorted here).
     pub fn of(values: &mut [f64]) -> LatencyStats {
@@ -287,8 +276,6 @@ mod tests {
         let mut v: Vec<f64> = (1..=100).rev().map(f64::from).collect();
         let s = LatencyStats::of(&mut v);
         assert_eq!((s.count, s.p50, s.p99, s.max), (100, 50.0, 99.0, 100.0));
-        assert!(percentile(&[], 0.5).is_nan());
-        assert_eq!(percentile(&[3.0], 0.99), 3.0);
     }
 
     #[test]

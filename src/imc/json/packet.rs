@@ -478,7 +478,7 @@ pub fn utc_time(t: f64) -> String {
     }
     let millis = (t * 1000.0).round() as i64;
     let (days, ms_of_day) = (millis.div_euclid(86_400_000), millis.rem_euclid(86_400_000));
-    let (y, m, d) = civil_from_days(days);
+    let (y, m, d) = crate::clock::civil_from_days(days);
     let secs = ms_of_day / 1000;
     format!(
         "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}.{:03}Z",
@@ -487,23 +487,6 @@ pub fn utc_time(t: f64) -> String {
         secs % 60,
         ms_of_day % 1000
     )
-}
-
-/// Proleptic Gregorian date of a day count since 1970-01-01 (the well-known
-/// era-based conversion: 400-year eras of 146 097 days).
-// `days` is bounded by the range check in `utc_time` (years 0..9999): no overflow.
-#[allow(clippy::arithmetic_side_effects)]
-fn civil_from_days(days: i64) -> (i64, i64, i64) {
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    (y, m, d)
 }
 
 #[cfg(test)]

@@ -15,27 +15,10 @@ use crate::ros::tf::{FrameNames, check_prefix};
 
 use super::fence::{Fence, FenceConfig};
 
-/// Errors of the bridge configuration.
-#[derive(Debug, thiserror::Error)]
-pub enum ConfigError {
-    /// YAML syntax, an unknown key, or a value of the wrong type.
-    #[error("configuration: {0}")]
-    Yaml(#[from] serde_yaml::Error),
-    /// A value that parses but is not acceptable.
-    #[error("configuration: {field}: {reason}")]
-    Invalid {
-        /// Key path.
-        field: String,
-        /// Why.
-        reason: String,
-    },
-}
+pub use crate::config_error::ConfigError;
 
 fn invalid(field: impl Into<String>, reason: impl Into<String>) -> ConfigError {
-    ConfigError::Invalid {
-        field: field.into(),
-        reason: reason.into(),
-    }
+    ConfigError::invalid(field, reason)
 }
 
 /// A whole bridge process: DDS, node defaults, vehicles.
@@ -378,19 +361,9 @@ impl BridgeFile {
                 }
                 self.bridge
                     .node_settings(v)
-                    .map_err(|e| prefix(e, &format!("vehicles[{i}].")))
+                    .map_err(|e| e.within(&format!("vehicles[{i}].")))
             })
             .collect()
-    }
-}
-
-fn prefix(e: ConfigError, p: &str) -> ConfigError {
-    match e {
-        ConfigError::Invalid { field, reason } => ConfigError::Invalid {
-            field: format!("{p}{field}"),
-            reason,
-        },
-        other => other,
     }
 }
 
@@ -446,7 +419,7 @@ impl BridgeDefaults {
     }
 
     fn check(&self) -> Result<(), ConfigError> {
-        self.limits.check().map_err(|e| prefix(e, "bridge."))?;
+        self.limits.check().map_err(|e| e.within("bridge."))?;
         if !(self.request_timeout_s.is_finite() && self.request_timeout_s > 0.0) {
             return Err(invalid("bridge.request_timeout_s", "must be > 0"));
         }

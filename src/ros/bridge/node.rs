@@ -12,6 +12,7 @@ use ros2_client::{
 use serde::Serialize;
 use tokio::task::JoinHandle;
 
+use crate::clock::epoch_now;
 use crate::imc;
 use crate::link::{self, LinkError, LinkHandle, RequestOutcome};
 use crate::ros::RosType;
@@ -85,14 +86,6 @@ fn publisher<T: RosType + Serialize>(
     let what = format!("topic {topic:?}");
     let t = create(&what, node.create_topic(topic, T::type_name(), &qos))?;
     create(&what, node.create_publisher::<T>(&t, Some(qos)))
-}
-
-/// Seconds since the Unix epoch (for stamps of messages the bridge makes itself).
-fn epoch_now() -> f64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_secs_f64())
-        .unwrap_or(0.0)
 }
 
 fn now_header(frame_id: &str) -> RosHeader {

@@ -5,9 +5,9 @@
 //!
 //! Pure: [`check_plan_control`] inspects a message and returns the first problem.
 
-use std::collections::HashSet;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
+use crate::imc::plan_graph::{PlanGraphError, check_plan_graph};
 use crate::ros::imc_mirror::RequestError;
 use crate::ros::msg::{Goto, Loiter, Maneuver, PlanControl, PlanSpecification, StationKeeping};
 
@@ -208,7 +208,6 @@ pub fn check_plan(f: &str, p: &PlanSpecification, limits: &Limits) -> R {
             format!("more than {} maneuvers", limits.max_maneuvers),
         );
     }
-    let mut ids = HashSet::new();
     for (i, pm) in p.maneuvers.iter().enumerate() {
         let mf = format!("{f}maneuvers[{i}].");
         id(&format!("{mf}maneuver_id"), &pm.maneuver_id, limits)?;
@@ -218,48 +217,57 @@ pub fn check_plan(f: &str, p: &PlanSpecification, limits: &Limits) -> R {
                 format!("{:?} is reserved", pm.maneuver_id),
             );
         }
-        if !ids.insert(pm.maneuver_id.as_str()) {
-            return bad(
-                &format!("{mf}maneuver_id"),
-                format!("{:?} appears twice", pm.maneuver_id),
-            );
-        }
         check_maneuver(&format!("{mf}data."), &pm.data, limits)?;
-    }
-    if !ids.contains(p.start_man_id.as_str()) {
-        return bad(
-            &format!("{f}start_man_id"),
-            format!("{:?} is not a maneuver of the plan", p.start_man_id),
-        );
     }
     if p.transitions.len() > limits.max_maneuvers.saturating_mul(4) {
         return bad(&format!("{f}transitions"), "too many transitions");
     }
-    let mut reached = HashSet::new();
     for (i, t) in p.transitions.iter().enumerate() {
-        let tf = format!("{f}transitions[{i}].");
-        if !ids.contains(t.source_man.as_str()) {
-            return bad(
-                &format!("{tf}source_man"),
-                format!("{:?} is not a maneuver of the plan", t.source_man),
-            );
-        }
-        if !ids.contains(t.dest_man.as_str())
-            && !matches!(t.dest_man.as_str(), "_done_" | "_error_")
-        {
-            return bad(
-                &format!("{tf}dest_man"),
-                format!("{:?} is not a maneuver, _done_ or _error_", t.dest_man),
-            );
-        }
-        text(&format!("{tf}conditions"), &t.conditions, limits)?;
-        reached.insert(t.dest_man.as_str());
+        text(
+            &format!("{f}transitions[{i}].conditions"),
+            &t.conditions,
+            limits,
+        )?;
     }
-    for (i, pm) in p.maneuvers.iter().enumerate() {
-        if pm.maneuver_id != p.start_man_id && !reached.contains(pm.maneuver_id.as_str()) {
+    // The structure, as the simulator (and DUNE's parser) checks it.
+    let ids: Vec<&str> = p.maneuvers.iter().map(|m| m.maneuver_id.as_str()).collect();
+    let edges: Vec<(&str, &str)> = p
+        .transitions
+        .iter()
+        .map(|t| (t.source_man.as_str(), t.dest_man.as_str()))
+        .collect();
+    let id_at = |i: usize| ids.get(i).copied().unwrap_or("");
+    let edge_at = |t: usize| edges.get(t).copied().unwrap_or(("", ""));
+    match check_plan_graph(&ids, &p.start_man_id, &edges) {
+        Ok(_) => {}
+        Err(PlanGraphError::DuplicateManeuver(i)) => {
             return bad(
                 &format!("{f}maneuvers[{i}].maneuver_id"),
-                format!("{:?} has no incoming transition", pm.maneuver_id),
+                format!("{:?} appears twice", id_at(i)),
+            );
+        }
+        Err(PlanGraphError::InvalidStart) => {
+            return bad(
+                &format!("{f}start_man_id"),
+                format!("{:?} is not a maneuver of the plan", p.start_man_id),
+            );
+        }
+        Err(PlanGraphError::UnknownSource(t)) => {
+            return bad(
+                &format!("{f}transitions[{t}].source_man"),
+                format!("{:?} is not a maneuver of the plan", edge_at(t).0),
+            );
+        }
+        Err(PlanGraphError::UnknownDestination(t)) => {
+            return bad(
+                &format!("{f}transitions[{t}].dest_man"),
+                format!("{:?} is not a maneuver, _done_ or _error_", edge_at(t).1),
+            );
+        }
+        Err(PlanGraphError::Unreachable(i)) => {
+            return bad(
+                &format!("{f}maneuvers[{i}].maneuver_id"),
+                format!("{:?} has no incoming transition", id_at(i)),
             );
         }
     }

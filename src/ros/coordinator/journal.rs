@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use crate::formation::controller::{Phase, Status};
+use crate::formation::error_stats::ErrorAccumulator;
 use crate::formation::mission::Role;
 use crate::ros::msg::FormationEvent;
 
@@ -131,10 +132,7 @@ pub struct Summary {
 
 #[derive(Debug, Clone, Default)]
 struct ErrAcc {
-    n: u64,
-    sum: f64,
-    sum_sq: f64,
-    max: f64,
+    errors: ErrorAccumulator,
     out_s: f64,
 }
 
@@ -248,10 +246,7 @@ impl Journal {
             if m.role != Role::Slave || !m.active || m.finished || !m.error.is_finite() {
                 continue;
             }
-            acc.n += 1;
-            acc.sum += m.error;
-            acc.sum_sq += m.error * m.error;
-            acc.max = acc.max.max(m.error);
+            acc.errors.add(m.error);
             if m.error > m.epsilon {
                 acc.out_s += dt;
             }
@@ -267,7 +262,6 @@ impl Journal {
                     .enumerate()
                     .map(|(i, m)| {
                         let acc = self.errors.get(i).cloned().unwrap_or_default();
-                        let n = acc.n.max(1) as f64;
                         VehicleSummary {
                             name: m.name.clone(),
                             role: match m.role {
@@ -279,14 +273,10 @@ impl Journal {
                             progress: m.progress,
                             epsilon_m: m.epsilon,
                             error: ErrorStats {
-                                samples: acc.n,
-                                mean_m: if acc.n > 0 { acc.sum / n } else { 0.0 },
-                                rms_m: if acc.n > 0 {
-                                    (acc.sum_sq / n).sqrt()
-                                } else {
-                                    0.0
-                                },
-                                max_m: acc.max,
+                                samples: acc.errors.count(),
+                                mean_m: acc.errors.mean(),
+                                rms_m: acc.errors.rms(),
+                                max_m: acc.errors.max(),
                                 time_out_of_formation_s: acc.out_s,
                             },
                         }

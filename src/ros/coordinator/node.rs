@@ -21,7 +21,7 @@
 use std::collections::{HashMap, HashSet};
 use std::future::Future;
 use std::sync::Arc;
-use std::time::{Duration, SystemTime, UNIX_EPOCH};
+use std::time::Duration;
 
 use futures::{StreamExt, pin_mut};
 use ros2_client::{
@@ -33,6 +33,7 @@ use serde::de::DeserializeOwned;
 use tokio::sync::{mpsc, oneshot};
 use tracing::{info, warn};
 
+use crate::clock::epoch_now;
 use crate::formation::controller::Phase;
 use crate::geo::Wgs84;
 use crate::ros::RosType;
@@ -173,13 +174,6 @@ enum Op {
 struct MemberIo {
     plan_control: Publisher<PlanControl>,
     path: Publisher<Path>,
-}
-
-/// Wall clock, s since the Unix epoch (the controller's time base in the node).
-pub fn epoch_now() -> f64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0.0, |d| d.as_secs_f64())
 }
 
 fn topic_name(namespace: &str, base: &str) -> Result<Name, CoordinatorError> {

@@ -200,13 +200,13 @@ impl SimVehicle {
         let s = self.model.state();
         let secs = now.max(0.0);
         let days = (secs / 86_400.0).floor();
-        let (year, month, day) = civil_from_days(days as i64);
+        let (year, month, day) = crate::clock::civil_from_days(days as i64);
         GpsFix {
             validity: GpsFixValidity(0x01FF),
             r#type: GpsFixType::STANDALONE,
             utc_year: u16::try_from(year).unwrap_or(0),
-            utc_month: month,
-            utc_day: day,
+            utc_month: u8::try_from(month).unwrap_or(0),
+            utc_day: u8::try_from(day).unwrap_or(0),
             utc_time: (secs - days * 86_400.0) as f32,
             lat: s.position.lat,
             lon: s.position.lon,
@@ -418,33 +418,5 @@ impl SimVehicle {
         if changed {
             self.send_plan_control_state(now);
         }
-    }
-}
-
-/// (year, month 1-12, day 1-31) of a day count since 1970-01-01 (proleptic
-/// Gregorian calendar, the usual era-based conversion).
-fn civil_from_days(z: i64) -> (i64, u8, u8) {
-    let z = z + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let day = doy - (153 * mp + 2) / 5 + 1;
-    let month = if mp < 10 { mp + 3 } else { mp - 9 };
-    let year = yoe + era * 400 + i64::from(month <= 2);
-    (year, month as u8, day as u8)
-}
-
-#[cfg(test)]
-mod gps_tests {
-    use super::civil_from_days;
-
-    #[test]
-    fn days_to_dates() {
-        assert_eq!(civil_from_days(0), (1970, 1, 1));
-        assert_eq!(civil_from_days(11_016), (2000, 2, 29));
-        // 1797033305 s since the epoch: 2026-12-11 (a DUNE simulator log).
-        assert_eq!(civil_from_days(1_797_033_305 / 86_400), (2026, 12, 11));
     }
 }

@@ -2,6 +2,7 @@
 
 use super::Run;
 use imc_ros2::formation::controller::{EventKind, Phase, Status, Strategy};
+use imc_ros2::formation::error_stats::ErrorAccumulator;
 use imc_ros2::formation::mission::Role;
 use imc_ros2::formation::plan::TeamPlan;
 use imc_ros2::geo::{Wgs84, destination, haversine_distance};
@@ -48,9 +49,7 @@ impl Metrics {
 
 #[derive(Debug, Default)]
 pub(super) struct Accumulator {
-    sum: f64,
-    n: u64,
-    max: f64,
+    errors: ErrorAccumulator,
     time_out: f64,
     last_time: f64,
     min_sep: Option<f64>,
@@ -75,9 +74,7 @@ impl Accumulator {
             let Some(&p) = positions.get(i) else { continue };
             let desired = destination(mp, m.east.atan2(m.north), m.desired_distance);
             let e = haversine_distance(p, desired) / m.epsilon;
-            self.sum += e;
-            self.n += 1;
-            self.max = self.max.max(e);
+            self.errors.add(e);
             if self.samples.len() < 1_000_000 {
                 self.samples.push(e);
             }
@@ -108,13 +105,15 @@ impl Accumulator {
     pub fn finish(&self, run: &Run, phase: Phase) -> Metrics {
         let mut m = Metrics {
             completed: phase == Phase::Done,
-            mean_error: if self.n > 0 {
-                self.sum / self.n as f64
-            } else {
+            mean_error: self.errors.mean(),
+            max_error: self.errors.max(),
+            p95_error: if self.samples.is_empty() {
                 0.0
+            } else {
+                let mut v = self.samples.clone();
+                v.sort_by(f64::total_cmp);
+                crate::stats::percentile(&v, 0.95)
             },
-            max_error: self.max,
-            p95_error: percentile(&self.samples, 0.95),
             time_out: self.time_out,
             min_separation: self.min_sep.unwrap_or(f64::NAN),
             min_separation_at: self.min_at,
@@ -145,15 +144,4 @@ impl Accumulator {
         }
         m
     }
-}
-
-/// The `q` quantile (nearest rank) of `xs`; 0 when empty.
-pub(super) fn percentile(xs: &[f64], q: f64) -> f64 {
-    if xs.is_empty() {
-        return 0.0;
-    }
-    let mut v = xs.to_vec();
-    v.sort_by(f64::total_cmp);
-    let k = ((q.clamp(0.0, 1.0) * v.len() as f64).ceil() as usize).clamp(1, v.len());
-    v[k - 1]
 }
