@@ -1,7 +1,7 @@
 //! The mission preview the plan view draws while the operator edits: the same
 //! checks the coordinator runs before it accepts a mission
 //! ([`check_mission_file`]: every field, the ROS names; then the path collision
-//! check of [`plan_team`]), each error keyed by the field it concerns, and the
+//! check of [`plan_team`](crate::formation::plan::plan_team)), each error keyed by the field it concerns, and the
 //! generated paths and lead-in points in the map frame. Also the mission's
 //! YAML (export) and its parsing (import). Pure.
 

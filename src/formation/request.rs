@@ -1,7 +1,7 @@
 //! Plan requests addressed to vehicles: the content of an IMC `PlanControl`
 //! request (op, plan id, argument) in domain form, plus the builders of every plan
-//! the method sends (method sections 3 and 5). [`super::imc_plan`] turns them into
-//! IMC messages.
+//! the method sends (method sections 3 and 5). The coordinator turns them into
+//! ROS requests for the bridges ([`crate::ros::coordinator::formation_msgs`]).
 
 use crate::geo::Wgs84;
 

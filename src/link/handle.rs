@@ -143,7 +143,7 @@ impl LinkHandle {
     /// and resent every `request_retry_period` until a reply arrives. Resolves with every
     /// reply up to the first SUCCESS or FAILURE, or fails with [`LinkError::Timeout`]
     /// after `request_deadline`. Later replies with the same id (DUNE's
-    /// "<maneuver>: executing maneuver") still reach every receiver of
+    /// `"<maneuver>: executing maneuver"`) still reach every receiver of
     /// [`subscribe`](Self::subscribe).
     ///
     /// Note: a resend repeats the request; DUNE does not deduplicate, so a resent START

@@ -1,7 +1,7 @@
 //! `team_view`: a live terminal view of the formation coordinator
 //! (`/formation/status`, `/formation/events`).
 //!
-//! * [`render`]: pure text rendering of a [`StatusSnapshot`] and the last
+//! * [`mod@render`]: pure text rendering of a [`StatusSnapshot`] and the last
 //!   [`ViewEvent`]s (unit-tested, no IO, no clock).
 //! * [`node`]: the ROS side - subscriptions that feed a [`ViewState`].
 
