@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used)]
 
 use imc_ros2::formation::controller::EventKind;
-use imc_ros2::formation::harness::{Run, Scenario, Variant, field, quality, run, scenarios};
+use imc_ros2_dev::harness::{Run, Scenario, Variant, field, quality, run, scenarios};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 
@@ -131,7 +131,7 @@ fn every_method_keeps_d_min_with_realistic_vehicles() {
 
 #[test]
 fn a_vehicle_setup_is_applied_to_every_vehicle() {
-    use imc_ros2::formation::harness::VehicleSetup;
+    use imc_ros2_dev::harness::VehicleSetup;
     use std::sync::{Arc, Mutex};
     let seen = Arc::new(Mutex::new(Vec::new()));
     let log = seen.clone();
@@ -143,8 +143,8 @@ fn a_vehicle_setup_is_applied_to_every_vehicle() {
             cfg.model.min_turn_radius_m = 20.0;
         }
     }));
-    let r = check_d_min(&sc, Variant::Ours).unwrap();
-    let plain = run(&scenarios::tc2_near_collision(), Variant::Ours).unwrap();
+    let r = check_d_min(&sc, Variant::Hysteresis).unwrap();
+    let plain = run(&scenarios::tc2_near_collision(), Variant::Hysteresis).unwrap();
     assert_eq!(*seen.lock().unwrap(), vec![(0, 1), (1, 1), (2, 1)]);
     assert_ne!(r.metrics, plain.metrics, "the set-up changed the run");
 }

@@ -1,7 +1,7 @@
 //! The mission preview the plan view draws while the operator edits: the same
 //! checks the coordinator runs before it accepts a mission
 //! ([`check_mission_file`]: every field, the ROS names; then the path collision
-//! check of [`plan_team`]), each error keyed by the field it concerns, and the
+//! check of [`plan_team`](crate::formation::plan::plan_team)), each error keyed by the field it concerns, and the
 //! generated paths and lead-in points in the map frame. Also the mission's
 //! YAML (export) and its parsing (import). Pure.
 
@@ -249,7 +249,7 @@ mod tests {
         assert!(m.path[0][0].abs() < 1e-6 && m.path[0][1].abs() < 1e-6);
         assert!((m.lead_in[1] + 20.0).abs() < 0.1, "{:?}", m.lead_in);
         let s = &p.members[1];
-        // Spherical displacement (the seed path model) seen on the ellipsoid: within 0.3 %.
+        // Spherical displacement (the thesis path model) seen on the ellipsoid: within 0.3 %.
         assert!((s.path[0][0] - 30.0).abs() < 0.1, "{:?}", s.path[0]);
         assert!((s.epsilon - 6.0).abs() < 1e-9);
         assert!(p.estimated_duration.unwrap() > 60.0);

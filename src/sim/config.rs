@@ -10,51 +10,21 @@ use serde::{Deserialize, Serialize};
 use crate::geo::Wgs84;
 
 use super::engine::SimVehicleConfig;
-use super::faults::{FaultError, TimedFault};
+use super::faults::TimedFault;
 use super::model::ModelParams;
 use super::profile::VehicleProfile;
 
 /// DUNE's discovery ports: the first free one is used when none is configured.
 pub const DISCOVERY_PORTS: [u16; 5] = [30100, 30101, 30102, 30103, 30104];
 
-/// Errors of the configuration.
-#[derive(Debug, thiserror::Error)]
-pub enum ConfigError {
-    /// The file could not be read.
-    #[error("cannot read {path}: {source}")]
-    Read {
-        /// File.
-        path: PathBuf,
-        /// Cause.
-        source: std::io::Error,
-    },
-    /// YAML syntax or schema error (unknown key, wrong type...).
-    #[error("invalid configuration: {0}")]
-    Parse(#[from] serde_yaml::Error),
-    /// A value out of range.
-    #[error("vehicle '{vehicle}': {what}")]
-    Invalid {
-        /// Vehicle name.
-        vehicle: String,
-        /// What is wrong.
-        what: String,
-    },
-    /// A timed fault out of range.
-    #[error("vehicle '{vehicle}': {source}")]
-    Fault {
-        /// Vehicle name.
-        vehicle: String,
-        /// Cause.
-        source: FaultError,
-    },
-}
+pub use crate::config_error::ConfigError;
 
 /// A team of simulated vehicles.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TeamConfig {
     /// The vehicles (at least one).
-    pub vehicles: Vec<VehicleConfig>,
+    pub vehicles: Vec<SimTeamVehicle>,
     /// Write a `.lsf` log per vehicle under this directory.
     #[serde(default)]
     pub log_dir: Option<PathBuf>,
@@ -118,7 +88,7 @@ fn default_contact_refresh() -> f64 {
 /// One simulated vehicle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct VehicleConfig {
+pub struct SimTeamVehicle {
     /// System name (Announce sys_name).
     pub name: String,
     /// IMC address (YAML accepts hex: `0x00D1`).
@@ -173,10 +143,10 @@ pub struct VehicleConfig {
     pub faults: Vec<TimedFault>,
 }
 
-impl VehicleConfig {
+impl SimTeamVehicle {
     /// A vehicle with every default (DUNE ports, 127.0.0.1).
     pub fn new(name: &str, imc_id: u16, lat_deg: f64, lon_deg: f64) -> Self {
-        VehicleConfig {
+        SimTeamVehicle {
             name: name.to_owned(),
             imc_id,
             lat_deg,
@@ -199,10 +169,7 @@ impl VehicleConfig {
 
     /// Checks ranges and builds the engine configuration.
     pub fn to_engine(&self) -> Result<SimVehicleConfig, ConfigError> {
-        let bad = |what: String| ConfigError::Invalid {
-            vehicle: self.name.clone(),
-            what,
-        };
+        let bad = |what: String| ConfigError::invalid(format!("vehicle '{}'", self.name), what);
         if self.name.is_empty() || self.name.len() > 64 {
             return Err(bad("name must have 1 to 64 characters".into()));
         }
@@ -297,9 +264,8 @@ impl VehicleConfig {
             if !(f.at_s.is_finite() && f.at_s >= 0.0) {
                 return Err(bad(format!("fault at_s must be >= 0, got {}", f.at_s)));
             }
-            f.fault.validate().map_err(|source| ConfigError::Fault {
-                vehicle: self.name.clone(),
-                source,
+            f.fault.validate().map_err(|e| {
+                ConfigError::invalid(format!("vehicle '{}'", self.name), e.to_string())
             })?;
         }
         let mut cfg =
@@ -331,17 +297,16 @@ impl TeamConfig {
     /// Every vehicle valid; names, IMC ids and fixed ports distinct.
     pub fn validate(&self) -> Result<(), ConfigError> {
         if self.vehicles.is_empty() {
-            return Err(ConfigError::Invalid {
-                vehicle: "(team)".into(),
-                what: "no vehicles".into(),
-            });
+            return Err(ConfigError::invalid("vehicles", "no vehicles"));
         }
         for (i, v) in self.vehicles.iter().enumerate() {
             v.to_engine()?;
             for w in self.vehicles.iter().skip(i + 1) {
-                let clash = |what: &str| ConfigError::Invalid {
-                    vehicle: w.name.clone(),
-                    what: format!("{what} also used by '{}'", v.name),
+                let clash = |what: &str| {
+                    ConfigError::invalid(
+                        format!("vehicle '{}'", w.name),
+                        format!("{what} also used by '{}'", v.name),
+                    )
                 };
                 if w.name == v.name {
                     return Err(clash("name"));
@@ -349,7 +314,7 @@ impl TeamConfig {
                 if w.imc_id == v.imc_id {
                     return Err(clash("imc_id"));
                 }
-                let ports = |c: &VehicleConfig| {
+                let ports = |c: &SimTeamVehicle| {
                     [Some(c.tcp_port), c.udp_port, c.discovery_port]
                         .into_iter()
                         .flatten()

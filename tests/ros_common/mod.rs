@@ -10,7 +10,7 @@ use imc_ros2::geo::{self, Ned, Wgs84};
 use imc_ros2::imc::{Packet, StreamDecoder};
 use imc_ros2::link::{self, LinkHandle};
 use imc_ros2::ros::RosType;
-use imc_ros2::ros::bridge::config::{BridgeDefaults, VehicleConfig as BridgeVehicle};
+use imc_ros2::ros::bridge::config::{BridgeDefaults, BridgeVehicle};
 use imc_ros2::ros::bridge::{BridgeNode, NodeSettings};
 use imc_ros2::ros::msg::{
     Goto, Maneuver, PlanControlRequest, PlanControlResponse, PlanManeuver, PlanSpecification,
@@ -19,7 +19,7 @@ use imc_ros2::ros::msg::{
 use imc_ros2::ros::participant::{DdsSettings, create_context};
 use imc_ros2::ros::qos;
 use imc_ros2::ros::std_types::{TriggerRequest, TriggerResponse};
-use imc_ros2::sim::config::VehicleConfig as SimVehicle;
+use imc_ros2::sim::config::SimTeamVehicle as SimVehicle;
 use imc_ros2::sim::team::SimHandle;
 use ros2_client::{
     Context, Name, Node, NodeName, NodeOptions, QosProfile, ServiceMapping, ServiceTypeName,
