@@ -1,12 +1,12 @@
 //! What each of the bridge's interfaces answers, pure: a [`Submitted`] turned into a
 //! `plan_control` service response, a FAILURE reply on `imc/plan_control_reply`
 //! addressed to its client, or a `Trigger` response; the checks an interface makes before
-//! it submits; who a request or a packet is from. Stamps (`Header`) are passed in.
+//! it submits; who a request or a packet is from. Stamps (`RosHeader`) are passed in.
 
 use crate::imc;
 use crate::link::RequestOutcome;
 use crate::ros::msg;
-use crate::ros::std_types::{Header, TriggerResponse};
+use crate::ros::std_types::{RosHeader, TriggerResponse};
 
 use super::requests::Client;
 use super::submission::Submitted;
@@ -21,7 +21,7 @@ pub fn bridge_failure(
     client: &Client,
     request_id: u16,
     info: String,
-    header: Header,
+    header: RosHeader,
 ) -> msg::PlanControl {
     msg::PlanControl {
         header,
@@ -61,7 +61,7 @@ pub fn response_failure(
 /// `header`).
 pub fn response_from(
     outcome: &RequestOutcome<imc::PlanControl>,
-    header: &Header,
+    header: &RosHeader,
 ) -> msg::PlanControlResponse {
     let last = &outcome.final_reply;
     msg::PlanControlResponse {
@@ -89,7 +89,7 @@ pub fn service_answer(
     pc: &msg::PlanControl,
     client: &Client,
     s: &Submitted,
-    header: Header,
+    header: RosHeader,
 ) -> (msg::PlanControlResponse, Option<msg::PlanControl>) {
     match s {
         Submitted::Replied(outcome) => (response_from(outcome, &header), None),
@@ -129,7 +129,7 @@ pub fn topic_answer(
     pc: &msg::PlanControl,
     client: &Client,
     s: &Submitted,
-    header: Header,
+    header: RosHeader,
 ) -> Option<msg::PlanControl> {
     match s {
         Submitted::Replied(_) => None,
@@ -147,7 +147,7 @@ pub fn topic_answer(
 }
 
 /// The PlanControl REQUEST a `plan_control` service call stands for.
-pub fn plan_control_of(req: msg::PlanControlRequest, header: Header) -> msg::PlanControl {
+pub fn plan_control_of(req: msg::PlanControlRequest, header: RosHeader) -> msg::PlanControl {
     msg::PlanControl {
         header,
         r#type: msg::PlanControl::TYPE_REQUEST,
@@ -250,7 +250,13 @@ mod tests {
 
     #[test]
     fn failures_go_to_their_client() {
-        let f = bridge_failure(&start(), &topic_client(), 12, "x".into(), Header::default());
+        let f = bridge_failure(
+            &start(),
+            &topic_client(),
+            12,
+            "x".into(),
+            RosHeader::default(),
+        );
         // A topic client gets its own id back, with its name and GUID.
         assert_eq!(
             (
@@ -269,14 +275,14 @@ mod tests {
             &service_client(),
             12,
             "x".into(),
-            Header::default(),
+            RosHeader::default(),
         );
         assert_eq!(f.request_id, 12);
     }
 
     #[test]
     fn service_answers_per_ending() {
-        let (pc, c, h) = (start(), service_client(), Header::default());
+        let (pc, c, h) = (start(), service_client(), RosHeader::default());
         let (r, reply) =
             service_answer(&pc, &c, &replied(imc::PlanControlType::SUCCESS), h.clone());
         assert!(r.success && reply.is_none());
@@ -310,7 +316,7 @@ mod tests {
 
     #[test]
     fn topic_answers_only_what_the_vehicle_did_not() {
-        let (pc, c, h) = (start(), topic_client(), Header::default());
+        let (pc, c, h) = (start(), topic_client(), RosHeader::default());
         assert!(
             topic_answer(&pc, &c, &replied(imc::PlanControlType::FAILURE), h.clone()).is_none()
         );
@@ -337,7 +343,7 @@ mod tests {
             timeout: 5.0,
             ..Default::default()
         };
-        let pc = plan_control_of(req, Header::default());
+        let pc = plan_control_of(req, RosHeader::default());
         assert_eq!(
             (
                 pc.r#type,

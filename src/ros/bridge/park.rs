@@ -8,7 +8,7 @@
 
 use crate::geo::Wgs84;
 use crate::ros::msg;
-use crate::ros::std_types::Header;
+use crate::ros::std_types::RosHeader;
 
 use super::config::{ParkAction, WatchdogConfig};
 use super::fence::Breach;
@@ -77,7 +77,7 @@ pub fn decide(
     reason: &Reason,
     watchdog: &WatchdogConfig,
     position: Option<Wgs84>,
-    header: Header,
+    header: RosHeader,
 ) -> Park {
     let (request, what) = match (watchdog.action, position) {
         (ParkAction::StationKeeping, Some(p)) => (
@@ -133,7 +133,7 @@ mod tests {
     fn station_keeping_at_the_known_position() {
         let p = Wgs84::from_degrees(41.18, -8.70, 0.0);
         let w = WatchdogConfig::default();
-        let park = decide(&lost(), &w, Some(p), Header::default());
+        let park = decide(&lost(), &w, Some(p), RosHeader::default());
         let r = &park.request;
         assert_eq!(r.r#type, msg::PlanControl::TYPE_REQUEST);
         assert_eq!(r.op, msg::PlanControl::OP_START);
@@ -161,7 +161,7 @@ mod tests {
             ..WatchdogConfig::default()
         };
         for (w, pos) in [(&sk, None), (&stop, Some(p)), (&stop, None)] {
-            let park = decide(&lost(), w, pos, Header::default());
+            let park = decide(&lost(), w, pos, RosHeader::default());
             assert_eq!(park.request.op, msg::PlanControl::OP_STOP);
             assert!(park.request.maneuver.is_empty());
             assert!(park.request.plan_id.is_empty());
@@ -180,7 +180,7 @@ mod tests {
             &reason,
             &WatchdogConfig::default(),
             Some(p),
-            Header::default(),
+            RosHeader::default(),
         );
         assert_eq!(park.event_kind, msg::FormationEvent::GEOFENCE_BREACH);
         assert!(

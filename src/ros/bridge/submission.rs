@@ -16,7 +16,7 @@ use std::time::Duration;
 use crate::geo::Wgs84;
 use crate::imc;
 use crate::link::{LinkError, RequestOutcome};
-use crate::ros::convert::RequestError;
+use crate::ros::imc_mirror::RequestError;
 use crate::ros::msg;
 
 use super::audit::{Action, AuditRecord, Outcome};
