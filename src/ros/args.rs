@@ -543,22 +543,37 @@ fn expand(ns: &str, node: &str, name: &str) -> String {
 
 /// Does the node key of a parameter file (`/a/b`, `b` = `/b`, with `*` for one
 /// token and `**` for any number of them) match the fully qualified node name?
+///
+/// Dynamic programming over (key token, name token): O(key tokens x name
+/// tokens), so a file with a long key of many `**` cannot stall the start-up
+/// (backtracking over each `**` would be exponential in the key length).
 pub fn node_key_matches(key: &str, node_fqn: &str) -> bool {
     let key = key.strip_prefix('/').unwrap_or(key);
     let fqn = node_fqn.strip_prefix('/').unwrap_or(node_fqn);
-    let k: Vec<&str> = key.split('/').collect();
     let n: Vec<&str> = fqn.split('/').collect();
-    fn m(k: &[&str], n: &[&str]) -> bool {
-        match k.split_first() {
-            None => n.is_empty(),
-            Some((&"**", rest)) => (0..=n.len()).any(|i| m(rest, &n[i..])),
-            Some((t, rest)) => match n.split_first() {
-                Some((first, nrest)) => (*t == "*" || t == first) && m(rest, nrest),
-                None => false,
-            },
+    // reach[j]: the key tokens seen so far match the first j name tokens.
+    let mut reach = vec![false; n.len() + 1];
+    reach[0] = true;
+    for t in key.split('/') {
+        let mut next = vec![false; n.len() + 1];
+        if t == "**" {
+            // Any number of tokens: reachable from any shorter reachable prefix.
+            let mut any = false;
+            for (j, r) in reach.iter().enumerate() {
+                any |= *r;
+                next[j] = any;
+            }
+        } else {
+            for (j, token) in n.iter().enumerate() {
+                next[j + 1] = reach[j] && (t == "*" || t == *token);
+            }
         }
+        if !next.contains(&true) {
+            return false;
+        }
+        reach = next;
     }
-    m(&k, &n)
+    reach[n.len()]
 }
 
 /// The parameters a ROS parameter file gives the node `node_fqn`, entries in file

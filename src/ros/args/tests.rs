@@ -324,6 +324,29 @@ fn node_keys_with_wildcards() {
     assert!(!m("/**/team_view", "/lauv_1/imc_bridge"));
 }
 
+#[test]
+fn long_wildcard_keys_match_in_polynomial_time() {
+    // 40 `**` in a row against a 40-token name that ends differently: a
+    // backtracking matcher tries every split of the name among the `**` (about
+    // C(80, 40) ways) and never returns; the table takes 40 x 40 steps. Run in a
+    // thread so the old behaviour fails the test instead of hanging it.
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let key = format!("{}/x", "/**".repeat(40));
+        let fqn = format!("{}/y", "/a".repeat(40));
+        let miss = node_key_matches(&key, &fqn);
+        let hit = node_key_matches(&key, &format!("{}/x", "/a".repeat(40)));
+        let star = node_key_matches(&format!("{}/**", "/*".repeat(40)), &fqn);
+        let file = format!("{key}:\n  ros__parameters:\n    p: 1\n");
+        let from_file = params_file(&file, &fqn).map(|v| v.len());
+        let _ = tx.send((miss, hit, star, from_file));
+    });
+    let got = rx
+        .recv_timeout(std::time::Duration::from_secs(20))
+        .expect("matching a 40-`**` key took more than 20 s");
+    assert_eq!(got, (false, true, true, Ok(0)));
+}
+
 const FILE: &str = r#"
 /**:
   ros__parameters:

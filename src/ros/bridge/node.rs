@@ -364,8 +364,7 @@ impl BridgeNode {
             }
         })];
         let hook_inner = inner.clone();
-        let apply: ApplyHook =
-            Arc::new(move |name, value| apply_parameter(&hook_inner, name, value));
+        let apply: ApplyHook = Arc::new(move |batch| apply_parameters(&hook_inner, batch));
         tasks.extend(param_services::spawn(&mut node, table, apply).map_err(|e| {
             BridgeError::Create {
                 what: "parameter services".into(),
@@ -471,17 +470,19 @@ fn audit(inner: &Inner, mut r: AuditRecord) {
 
 // ---------------------------------------------------------------- telemetry
 
-/// Makes an accepted `set_parameters` value take effect (the table checked its
-/// type and range); refuses a change that breaks a cross-check.
-fn apply_parameter(
+/// Makes accepted `set_parameters` values take effect, all of them or none (the
+/// table checked their types and ranges); refuses a batch that breaks a
+/// cross-check.
+fn apply_parameters(
     inner: &Inner,
-    name: &str,
-    value: &ros2_client::ParameterValue,
+    batch: &[(String, ros2_client::ParameterValue)],
 ) -> Result<(), String> {
     let mut sh = inner.shared();
     let mut live = sh.live.clone();
-    if !live.apply(name, value) {
-        return Err(format!("{name} cannot change while the bridge runs"));
+    for (name, value) in batch {
+        if !live.apply(name, value) {
+            return Err(format!("{name} cannot change while the bridge runs"));
+        }
     }
     if let Some(why) = live.loosens(&Live::from_settings(&inner.settings)) {
         return Err(why);
@@ -496,7 +497,9 @@ fn apply_parameter(
         .map_err(|e| format!("watchdog.timeout_s: {e}"))?;
     sh.watchdog.set_timeout(timeout);
     sh.live = live;
-    tracing::info!("{}: parameter {name} set to {value:?}", inner.name);
+    for (name, value) in batch {
+        tracing::info!("{}: parameter {name} set to {value:?}", inner.name);
+    }
     Ok(())
 }
 
