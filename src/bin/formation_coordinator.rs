@@ -8,11 +8,13 @@ use anyhow::Context as _;
 use clap::Parser;
 use imc_ros2::cli::{DdsArgs, init_logging_with};
 use imc_ros2::ros::bridge::BridgeFile;
+use imc_ros2::ros::coordinator::params::startup;
 use imc_ros2::ros::coordinator::{
     AutostartOptions, Coordinator, CoordinatorOptions, CoreOptions, Envelopes, Outcome,
     SimulatedTeam, envelopes_of, parse_mission_file,
 };
-use imc_ros2::ros::participant::create_context;
+use imc_ros2::ros::params::ParamSpec;
+use imc_ros2::ros::participant::{DdsSettings, DiscoveryRange, create_context};
 
 /// Runs the cooperative formation method over the team's `imc_bridge` nodes.
 ///
@@ -89,6 +91,76 @@ struct Args {
     watchdog_timeout: f64,
 }
 
+/// The read-only ROS parameters of the flags that [`CoordinatorOptions`] does
+/// not hold (the run-time ones come from the options: rate, reply_timeout,
+/// telemetry_timeout, trail, frame_prefix). `dds`: the settings in force.
+fn startup_params(args: &Args, dds: &DdsSettings) -> Vec<ParamSpec> {
+    use ros2_client::ParameterValue as V;
+    let path = |p: &Option<PathBuf>| {
+        V::String(
+            p.as_ref()
+                .map_or(String::new(), |p| p.display().to_string()),
+        )
+    };
+    vec![
+        startup(
+            "mission",
+            "mission file loaded at start-up (empty: none)",
+            path(&args.mission),
+        ),
+        startup(
+            "autostart",
+            "headless: prepare, start and run the mission, then exit",
+            V::Boolean(args.autostart),
+        ),
+        startup(
+            "time_limit",
+            "headless: abort this long after the load, s (0: no limit)",
+            V::Double(args.time_limit.unwrap_or(0.0)),
+        ),
+        startup(
+            "summary",
+            "headless: the summary file (empty: none)",
+            path(&args.summary),
+        ),
+        startup(
+            "ready_timeout",
+            "headless: give up when the team is not heard from within this long, s",
+            V::Double(args.ready_timeout),
+        ),
+        startup(
+            "prepare_timeout",
+            "headless: give up when the team is not in formation this long after prepare, s",
+            V::Double(args.prepare_timeout),
+        ),
+        startup(
+            "simulate",
+            "the team runs in this process (lauv_sim and imc_bridge per member)",
+            V::Boolean(args.simulate),
+        ),
+        startup(
+            "bridges",
+            "the bridges' team file missions are checked against (empty: none)",
+            path(&args.bridges),
+        ),
+        startup(
+            "watchdog_timeout",
+            "--simulate: the bridges' watchdog timeout, s",
+            V::Double(args.watchdog_timeout),
+        ),
+        startup(
+            "domain_id",
+            "ROS domain id in use",
+            V::Integer(i64::from(dds.domain_id)),
+        ),
+        startup(
+            "localhost",
+            "DDS kept on loopback",
+            V::Boolean(dds.range == DiscoveryRange::Localhost),
+        ),
+    ]
+}
+
 fn positive(name: &str, v: f64) -> anyhow::Result<f64> {
     anyhow::ensure!(v.is_finite() && v > 0.0, "--{name} must be > 0, got {v}");
     Ok(v)
@@ -160,6 +232,7 @@ async fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         None => Envelopes::new(),
     };
+    let settings = args.dds.settings(None, false)?;
     let opts = CoordinatorOptions {
         envelopes,
         rate_hz: args.rate,
@@ -172,9 +245,9 @@ async fn run(args: Args) -> anyhow::Result<ExitCode> {
         autostart,
         frame_prefix: args.frame_prefix.clone(),
         trail_s: positive("trail", args.trail)?,
+        startup_params: startup_params(&args, &settings),
         ..CoordinatorOptions::default()
     };
-    let settings = args.dds.settings(None, false)?;
     // The simulated team gets its own participant (as separate processes would).
     let team = match (&opts.mission, args.simulate) {
         (Some(text), true) => {
@@ -243,5 +316,31 @@ fn main() -> ExitCode {
             eprintln!("formation_coordinator: {e:#}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn every_flag_is_a_declared_parameter() {
+        let args = Args::parse_from(["formation_coordinator", "--mission", "m.yaml"]);
+        let opts = CoordinatorOptions {
+            startup_params: startup_params(&args, &DdsSettings::default()),
+            ..CoordinatorOptions::default()
+        };
+        let table = imc_ros2::ros::coordinator::params::table(&opts);
+        let flags = imc_ros2::ros::args::clap_flags(&Args::command());
+        assert!(flags.len() >= 15, "{flags:?}");
+        for (flag, _) in flags {
+            let name = flag.replace('-', "_");
+            assert!(
+                table.spec(&name).is_some(),
+                "--{flag} is no parameter {name}"
+            );
+        }
+        assert_eq!(table.get(&["mission".into()])[0].string_value, "m.yaml");
     }
 }

@@ -139,6 +139,13 @@ impl Core {
         }
     }
 
+    /// New request and telemetry timeouts (a run-time parameter change); the
+    /// next tick judges with them.
+    pub fn set_timeouts(&mut self, reply_timeout: f64, telemetry_timeout: f64) {
+        self.opts.reply_timeout = reply_timeout;
+        self.opts.telemetry_timeout = telemetry_timeout;
+    }
+
     /// The bridges' envelopes every later mission is checked against at load
     /// (see [`envelope`]).
     pub fn set_envelopes(&mut self, envelopes: Envelopes) {

@@ -14,6 +14,7 @@
 //! * [`autostart`]: the headless driver (prepare, start, end).
 //! * [`scenario`]: mission files with an optional `faults:` section.
 //! * [`timing`]: control-loop tick durations for the summary.
+//! * [`params`]: its declared ROS parameters (the flags), some settable at run time.
 //! * [`node`]: the ROS node (DDS IO around the core).
 //!
 //! # Heartbeat
@@ -30,6 +31,7 @@ pub mod inbox;
 pub mod journal;
 pub mod markers;
 pub mod node;
+pub mod params;
 pub mod scenario;
 pub mod simulate;
 pub mod timing;

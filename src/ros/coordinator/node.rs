@@ -107,6 +107,9 @@ pub struct CoordinatorOptions {
     /// The bridges' limits and fences; missions exceeding them are refused at
     /// load (empty: not checked).
     pub envelopes: super::Envelopes,
+    /// Read-only ROS parameters mirroring the executable's other start-up
+    /// flags (see [`super::params`]); the run-time ones come from the fields above.
+    pub startup_params: Vec<crate::ros::params::ParamSpec>,
 }
 
 impl Default for CoordinatorOptions {
@@ -120,6 +123,7 @@ impl Default for CoordinatorOptions {
             frame_prefix: String::new(),
             trail_s: 600.0,
             envelopes: super::Envelopes::new(),
+            startup_params: Vec::new(),
         }
     }
 }
@@ -344,6 +348,8 @@ pub struct Coordinator {
     timing: LoopTiming,
     participant: rustdds::DomainParticipant,
     viz: Viz,
+    /// Run-time parameters as `set_parameters` left them.
+    live: Arc<std::sync::Mutex<super::params::Live>>,
 }
 
 /// The TF and marker output.
@@ -413,10 +419,18 @@ impl Coordinator {
         let node_name =
             NodeName::new(NAMESPACE, NODE_NAME).map_err(|e| create_err("node name", e))?;
         let mut node = context
-            .new_node(node_name, NodeOptions::new().enable_rosout(true))
+            .new_node(
+                node_name,
+                // Our own parameter services (descriptions, ranges, refusals).
+                NodeOptions::new()
+                    .enable_rosout(true)
+                    .start_parameter_services(false),
+            )
             .map_err(|e| create_err("node", e))?;
         let spinner = node.spinner().map_err(|e| create_err("spinner", e))?;
         tokio::spawn(spinner.spin());
+        let live = super::params::spawn(&mut node, &opts)
+            .map_err(|e| create_err("parameter services", e))?;
         let status = publisher(&mut node, NAMESPACE, "status", qos::telemetry())?;
         let events = publisher(&mut node, NAMESPACE, "events", qos::commands())?;
         let (ops_tx, ops) = mpsc::channel(OPS_CAPACITY);
@@ -514,6 +528,7 @@ impl Coordinator {
             timing,
             participant: context.domain_participant(),
             viz,
+            live,
         };
         if let Some(text) = c.opts.mission.clone() {
             let now = epoch_now();
@@ -880,6 +895,26 @@ impl Coordinator {
         finished
     }
 
+    /// Takes in the run-time parameters; `Some(period)` when the rate changed.
+    fn take_live(&mut self) -> Option<Duration> {
+        let l = *self
+            .live
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        self.core.set_timeouts(l.reply_timeout, l.telemetry_timeout);
+        self.opts.core.reply_timeout = l.reply_timeout;
+        self.opts.core.telemetry_timeout = l.telemetry_timeout;
+        self.opts.trail_s = l.trail_s;
+        self.viz.view.trail_s = l.trail_s;
+        if l.rate_hz == self.opts.rate_hz {
+            return None;
+        }
+        self.opts.rate_hz = l.rate_hz;
+        self.timing.set_period(1.0 / l.rate_hz);
+        info!("{NAMESPACE}/status now at {} Hz", l.rate_hz);
+        Some(Duration::from_secs_f64(1.0 / l.rate_hz))
+    }
+
     /// Runs until `shutdown` resolves or, headless, until the mission ends.
     pub async fn run(mut self, shutdown: impl Future<Output = ()>) -> RunResult {
         let period = Duration::from_secs_f64(1.0 / self.opts.rate_hz);
@@ -898,6 +933,10 @@ impl Coordinator {
                 }
                 Some(op) = self.ops.recv() => self.handle_op(op, epoch_now()),
                 _ = ticker.tick() => {
+                    if let Some(period) = self.take_live() {
+                        ticker = tokio::time::interval(period);
+                        ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+                    }
                     let start = clock.elapsed().as_secs_f64();
                     let finished = self.tick(epoch_now());
                     let took = clock.elapsed().as_secs_f64() - start;

@@ -61,6 +61,13 @@ impl LoopTiming {
         }
     }
 
+    /// A new loop period (the rate parameter changed): later ticks are judged
+    /// late against it.
+    pub fn set_period(&mut self, period_s: f64) {
+        self.period_s = period_s;
+        self.last_start = None;
+    }
+
     /// One tick that started at `start` (any monotonic clock, s) and took
     /// `duration` s. Negative or non-finite values are ignored.
     pub fn record(&mut self, start: f64, duration: f64) {
