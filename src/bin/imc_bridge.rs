@@ -127,7 +127,8 @@ fn ros_cli() -> anyhow::Result<(Cli, NodeArgs)> {
         None => "/".into(),
     };
     let mut ros = NodeArgs::from_env(&Cli::command(), name_ns, "imc_bridge")?;
-    ros.require_no_topic_remaps()?;
+    // Topic and service remaps apply to every bridge node of the process.
+    imc_ros2::ros::args::install_remaps(&ros.ros)?;
     let given = imc_ros2::ros::args::flag_value(&ros.argv, "name");
     if ros.namespace != "/" && given.is_none() {
         let name = ros.namespace.trim_start_matches('/');

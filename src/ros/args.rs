@@ -882,6 +882,13 @@ impl NodeArgs {
     /// cannot honour: `__ns` / `__node` changing the name, topic remaps, and
     /// parameters that are no flag. `why` says why the name is fixed.
     pub fn require_plain(&self, ns: &str, node: &str, why: &str) -> Result<(), RosArgsError> {
+        self.require_fixed_name(ns, node, why)?;
+        self.require_no_topic_remaps()
+    }
+
+    /// Refuses `__ns` / `__node` changing the node's name and parameters that
+    /// are no flag; topic remaps are allowed (see [`crate::ros::remap`]).
+    pub fn require_fixed_name(&self, ns: &str, node: &str, why: &str) -> Result<(), RosArgsError> {
         if self.namespace != ns || self.node != node {
             return Err(RosArgsError::Remap {
                 rule: format!(
@@ -892,7 +899,6 @@ impl NodeArgs {
                 reason: format!("this node's name is fixed: {why}"),
             });
         }
-        self.require_no_topic_remaps()?;
         match self.extra.first() {
             Some(p) => Err(RosArgsError::Param {
                 rule: p.name.clone(),
@@ -918,8 +924,9 @@ impl NodeArgs {
     }
 }
 
-/// The whole hook of an executable whose node name and topic names are fixed
-/// (`ns`/`node`; `why` says why): parameters may only set its flags. Returns
+/// The whole hook of an executable whose node name is fixed (`ns`/`node`;
+/// `why` says why): parameters may only set its flags, topic and service remaps
+/// (`-r from:=to`) are installed for its nodes ([`crate::ros::remap`]). Returns
 /// its parsed arguments (clap exits on its own errors) and the ROS arguments.
 pub fn parse_fixed<C: clap::Parser>(
     ns: &str,
@@ -927,8 +934,17 @@ pub fn parse_fixed<C: clap::Parser>(
     why: &str,
 ) -> Result<(C, RosArgs), RosArgsError> {
     let args = NodeArgs::from_env(&C::command(), |_| ns.to_string(), node)?;
-    args.require_plain(ns, node, why)?;
+    args.require_fixed_name(ns, node, why)?;
+    install_remaps(&args.ros)?;
     Ok((C::parse_from(args.argv), args.ros))
+}
+
+/// Installs the process's `-r from:=to` rules (once per process).
+pub fn install_remaps(ros: &RosArgs) -> Result<(), RosArgsError> {
+    crate::ros::remap::install(ros).map_err(|reason| RosArgsError::Remap {
+        rule: "-r".into(),
+        reason,
+    })
 }
 
 #[cfg(test)]

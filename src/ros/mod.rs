@@ -16,6 +16,7 @@ pub mod param_services;
 pub mod params;
 pub mod participant;
 pub mod qos;
+pub mod remap;
 pub mod security;
 pub mod soak;
 pub mod std_types;

@@ -70,6 +70,14 @@ fn name(ns: &str, base: &str) -> Result<Name, BridgeError> {
     })
 }
 
+/// `n` after the process's `-r from:=to` rules ([`crate::ros::remap`]).
+fn remapped(node: &Node, n: &Name) -> Result<Name, BridgeError> {
+    crate::ros::remap::resolve(node, n).map_err(|reason| BridgeError::Name {
+        name: n.to_string(),
+        reason,
+    })
+}
+
 fn create<T>(what: &str, r: Result<T, impl std::fmt::Debug>) -> Result<T, BridgeError> {
     r.map_err(|e| BridgeError::Create {
         what: what.to_string(),
@@ -83,6 +91,7 @@ fn publisher<T: RosType + Serialize>(
     qos: ros2_client::QosProfile,
 ) -> Result<Publisher<T>, BridgeError> {
     let what = format!("topic {topic:?}");
+    let topic = &remapped(node, topic)?;
     let t = create(&what, node.create_topic(topic, T::type_name(), &qos))?;
     create(&what, node.create_publisher::<T>(&t, Some(qos)))
 }
@@ -263,7 +272,7 @@ impl BridgeNode {
         let request_topic = create(
             "topic imc/plan_control_request",
             node.create_topic(
-                &name("imc", "plan_control_request")?,
+                &remapped(&node, &name("imc", "plan_control_request")?)?,
                 msg::PlanControl::type_name(),
                 &qos::commands(),
             ),
@@ -280,7 +289,7 @@ impl BridgeNode {
         let status_topic = create(
             "topic formation status",
             node.create_topic(
-                &status_name,
+                &remapped(&node, &status_name)?,
                 msg::FormationStatus::type_name(),
                 &qos::telemetry(),
             ),
@@ -294,14 +303,14 @@ impl BridgeNode {
             "service plan_control",
             node.create_server::<msg::PlanControlRequest, msg::PlanControlResponse>(
                 ServiceMapping::Enhanced,
-                &name("", "plan_control")?,
+                &remapped(&node, &name("", "plan_control")?)?,
                 &ServiceTypeName::new(msg::PACKAGE, "PlanControl"),
                 qos::service(),
                 qos::service(),
             ),
         )?;
         let trigger = |node: &mut Node, base: &str| {
-            let n = name("", base)?;
+            let n = remapped(node, &name("", base)?)?;
             create(
                 &format!("service {base}"),
                 node.create_server::<TriggerRequest, TriggerResponse>(

@@ -190,13 +190,18 @@ fn topic_name(namespace: &str, base: &str) -> Result<Name, CoordinatorError> {
     Name::new(namespace, base).map_err(|e| create_err(format!("name {namespace}/{base}"), e))
 }
 
+/// `name` after the process's `-r from:=to` rules ([`crate::ros::remap`]).
+fn remapped(node: &Node, name: Name) -> Result<Name, CoordinatorError> {
+    crate::ros::remap::resolve(node, &name).map_err(|e| create_err(format!("name {name}"), e))
+}
+
 fn publisher<M: Serialize + RosType>(
     node: &mut Node,
     namespace: &str,
     base: &str,
     qos: ros2_client::QosProfile,
 ) -> Result<Publisher<M>, CoordinatorError> {
-    let name = topic_name(namespace, base)?;
+    let name = remapped(node, topic_name(namespace, base)?)?;
     let topic = node
         .create_topic(&name, M::type_name(), &qos)
         .map_err(|e| create_err(format!("topic {namespace}/{base}"), e))?;
@@ -218,7 +223,7 @@ fn subscribe<M: DeserializeOwned + RosType + Send + Sync + 'static>(
     } else {
         format!("/{vehicle}/{base_ns}")
     };
-    let name = topic_name(&ns, base)?;
+    let name = remapped(node, topic_name(&ns, base)?)?;
     let topic = node
         .create_topic(&name, M::type_name(), &qos)
         .map_err(|e| create_err(format!("topic {ns}/{base}"), e))?;
@@ -291,7 +296,7 @@ where
     let server = node
         .create_server::<Req, Resp>(
             ServiceMapping::Enhanced,
-            &topic_name(NAMESPACE, name)?,
+            &remapped(node, topic_name(NAMESPACE, name)?)?,
             &type_name,
             qos::service(),
             qos::service(),
@@ -377,6 +382,7 @@ fn subscribe_map_origin(
 ) -> Result<(), CoordinatorError> {
     let topic_text = format!("/{}map_origin", frames.prefix);
     let name = Name::parse(&topic_text).map_err(|e| create_err(topic_text.clone(), e))?;
+    let name = remapped(node, name)?;
     let topic = node
         .create_topic(&name, NavSatFix::type_name(), &qos::latched())
         .map_err(|e| create_err(topic_text.clone(), e))?;

@@ -90,6 +90,9 @@ impl ViewNode {
         let spinner = create("spinner", node.spinner())?;
         let status_name = create("name", Name::new("/formation", "status"))?;
         let events_name = create("name", Name::new("/formation", "events"))?;
+        // The process's `-r from:=to` rules (e.g. a replay under another name).
+        let status_name = create("name", crate::ros::remap::resolve(&node, &status_name))?;
+        let events_name = create("name", crate::ros::remap::resolve(&node, &events_name))?;
         let status_topic = create(
             "topic /formation/status",
             node.create_topic(
