@@ -5,7 +5,7 @@
 # the TF tree, markers and shipped RViz/Foxglove views of a live team (test_viz).
 #
 #   launch_scripts/test_rclpy.sh            # all modules
-#   launch_scripts/test_rclpy.sh test_cdr   # one module (test_cdr, test_bridge, test_coordinator, test_viz)
+#   launch_scripts/test_rclpy.sh test_cdr   # one module (test_cdr, test_bridge, test_params, test_coordinator, test_viz)
 #
 # Installs/refreshes the venv (launch_scripts/setup_rclpy.sh) when needed, builds
 # the Rust binaries, keeps DDS on loopback on a random domain. Exits non-zero on

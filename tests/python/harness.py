@@ -1,12 +1,19 @@
 """A tiny test runner (no pytest needed): test modules define `test_*` functions;
 `run.py` calls them in order and prints "N passed, N failed" as its last line.
 
-Shared helpers: paths, building messages from JSON, the CDR padding walker.
+Shared helpers: paths, building messages from JSON, the CDR padding walker, and
+the rigs the live modules start: a simulated three-vehicle team (`Team`: lauv_sim
+--team, one imc_bridge for the three, formation_coordinator, all separate
+processes on loopback) and the processes' logs.
 """
 
 import importlib
+import math
 import os
+import socket
+import subprocess
 import sys
+import tempfile
 import time
 import traceback
 
@@ -171,6 +178,120 @@ def wait_until(pred, timeout, interval=0.05, spin=None):
         if spin is None:
             time.sleep(interval)
     return pred()
+
+
+def free_port():
+    """A TCP port free on 127.0.0.1 now."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def east_of(lat, lon, metres):
+    """The point `metres` east of (lat, lon) (spherical, for start positions)."""
+    return lat, lon + math.degrees(metres / (6371000.0 * math.cos(math.radians(lat))))
+
+
+# The demo mission (config/missions/demo.yaml): the master's lead-in point X;
+# the slaves sit 30 m east and west of it, each heading north (for A).
+DEMO_X = (41.1850, -8.7062)
+DEMO_VEHICLES = ["lauv_1", "lauv_2", "lauv_3"]
+DEMO_OFFSETS_EAST = [0.0, 30.0, -30.0]
+
+
+class Processes:
+    """Child processes of one module, each logging to <folder>/<name>.log."""
+
+    def __init__(self, prefix):
+        self._tmp = tempfile.TemporaryDirectory(prefix=prefix)
+        self.dir = self._tmp.name
+        self.procs = []
+        self.logs = {}
+
+    def start(self, name, args, rust_log="info,rustdds=error,ros2_client=error"):
+        log = open(os.path.join(self.dir, f"{name}.log"), "w", encoding="utf-8")
+        self.logs[name] = log.name
+        env = dict(os.environ, RUST_LOG=rust_log)
+        p = subprocess.Popen([cargo_bin(name)] + args, env=env, stdout=log, stderr=subprocess.STDOUT)
+        self.procs.append(p)
+        return p
+
+    def start_sim(self, name, imc_id, port, start=None):
+        """One lauv_sim on TCP `port` (no UDP, no announces), optionally at start=(lat, lon)."""
+        args = ["--name", name, "--imc-id", imc_id, "--tcp-port", str(port), "--no-udp",
+                "--discovery-port", "0", "--boot-time", "0.5"]
+        if start is not None:
+            args += ["--lat", str(start[0]), "--lon", str(start[1])]
+        return self.start("lauv_sim", args, rust_log="warn,rustdds=error")
+
+    def log_tail(self, name="formation_coordinator", lines=30):
+        try:
+            with open(self.logs[name], encoding="utf-8", errors="replace") as f:
+                return f"\n--- last lines of {name}.log ---\n" + "".join(f.readlines()[-lines:])
+        except (KeyError, OSError):
+            return ""
+
+    def stop(self):
+        """Last started first (the coordinator before the bridges, the sims last), each
+        waited for: the next module's team never meets this one's processes."""
+        for p in reversed(self.procs):
+            if p.poll() is None:
+                p.terminate()
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+        self.procs.clear()
+        self._tmp.cleanup()
+
+
+def team_files(folder, sim_prefix, bridge_header=(), vehicles=DEMO_VEHICLES,
+               offsets_east=DEMO_OFFSETS_EAST, origin=DEMO_X):
+    """The lauv_sim --team file and the imc_bridge --vehicles file of a team on
+    free ports; `bridge_header`: lines before `vehicles:` (e.g. a `bridge:` block)."""
+    ports = [free_port() for _ in vehicles]
+    sims = ["vehicles:"]
+    bridges = list(bridge_header) + ["vehicles:"]
+    for i, (name, east, port) in enumerate(zip(vehicles, offsets_east, ports)):
+        lat, lon = east_of(origin[0], origin[1], east)
+        sims += [
+            f"  - name: {sim_prefix}-{i + 1}",
+            f"    imc_id: {0xD1 + i}",
+            f"    lat_deg: {lat:.7f}",
+            f"    lon_deg: {lon:.7f}",
+            "    heading_deg: 0.0",
+            f"    tcp_port: {port}",
+            "    udp_port: null",
+            "    announce_ports: []",
+            "    boot_time_s: 0.5",
+        ]
+        bridges += [
+            f"  - name: {name}",
+            f"    link: tcp://127.0.0.1:{port}",
+            f"    bridge_imc_id: {0x4001 + i}",
+            f"    vehicle_imc_id: {0xD1 + i}",
+        ]
+    team = os.path.join(folder, "team.yaml")
+    bridges_file = os.path.join(folder, "vehicles.yaml")
+    with open(team, "w", encoding="utf-8") as f:
+        f.write("\n".join(sims) + "\n")
+    with open(bridges_file, "w", encoding="utf-8") as f:
+        f.write("\n".join(bridges) + "\n")
+    return team, bridges_file
+
+
+class Team(Processes):
+    """The simulated demo team: lauv_sim --team, imc_bridge --vehicles (one
+    process, three nodes) and formation_coordinator with `coordinator_args`."""
+
+    def __init__(self, prefix, sim_prefix, coordinator_args, bridge_header=()):
+        super().__init__(prefix)
+        self.vehicles = list(DEMO_VEHICLES)
+        team, bridges = team_files(self.dir, sim_prefix, bridge_header)
+        self.start("lauv_sim", ["--team", team])
+        self.start("imc_bridge", ["--vehicles", bridges, "--localhost-only"])
+        self.start("formation_coordinator", ["--localhost"] + list(coordinator_args))
 
 
 def run_modules(module_names):

@@ -3,23 +3,13 @@ lists the bridge's topics and services with the right types, telemetry arrives
 with correct values, plan_control and the Trigger services work."""
 
 import math
-import os
-import socket
-import subprocess
 import time
 
-from harness import cargo_bin, wait_until
+from harness import Processes, free_port, wait_until
 
 VEHICLE = "lauv_py"
 START = (41.185, -8.7062)
-PROCS = []
 CTX = {}
-
-
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def dune_displace(lat, lon, hae, n, e, d):
@@ -55,18 +45,13 @@ def metres(lat1, lon1, lat2, lon2):
 
 def setup_module():
     import rclpy
-    port = _free_port()
-    env = dict(os.environ, RUST_LOG="warn,rustdds=error")
-    PROCS.append(subprocess.Popen(
-        [cargo_bin("lauv_sim"), "--name", "lauv-py-1", "--imc-id", "0x00D1", "--tcp-port", str(port),
-         "--no-udp", "--discovery-port", "0", "--lat", str(START[0]), "--lon", str(START[1]),
-         "--boot-time", "0.5"],
-        env=env))
+    port = free_port()
+    procs = Processes("test_bridge_")
+    CTX["procs"] = procs
+    procs.start_sim("lauv-py-1", "0x00D1", port, start=START)
     time.sleep(0.5)
-    PROCS.append(subprocess.Popen(
-        [cargo_bin("imc_bridge"), "--name", VEHICLE, "--link", f"tcp://127.0.0.1:{port}",
-         "--imc-id", "0x4011", "--localhost-only"],
-        env=env))
+    procs.start("imc_bridge", ["--name", VEHICLE, "--link", f"tcp://127.0.0.1:{port}",
+                               "--imc-id", "0x4011", "--localhost-only"], rust_log="warn,rustdds=error")
     rclpy.init()
     CTX["node"] = rclpy.create_node("rclpy_test_peer")
 
@@ -78,13 +63,9 @@ def teardown_module():
         node.destroy_node()
     if rclpy.ok():
         rclpy.shutdown()
-    for p in PROCS:
-        p.terminate()
-    for p in PROCS:
-        try:
-            p.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            p.kill()
+    procs = CTX.get("procs")
+    if procs is not None:
+        procs.stop()
 
 
 def _spin(t):

@@ -8,100 +8,32 @@ README's example script (examples/rclpy/run_team.py) drives the same team.
 Every wait is for a condition, with generous timeouts (a loaded 2-core machine
 runs this next to cargo builds)."""
 
-import math
 import os
-import socket
 import subprocess
 import sys
-import tempfile
 import time
 
-from harness import ROOT, cargo_bin, wait_until
+from harness import DEMO_VEHICLES, ROOT, Team, wait_until
 
 MISSION = os.path.join(ROOT, "config", "missions", "demo.yaml")
 SCRIPT = os.path.join(ROOT, "examples", "rclpy", "run_team.py")
-VEHICLES = ["lauv_1", "lauv_2", "lauv_3"]
-# demo.yaml: the master's lead-in point X is (41.1850, -8.7062), the slaves sit
-# 30 m east and west of it; each sim starts there, heading north (for A).
-X = (41.1850, -8.7062)
-OFFSETS_EAST = [0.0, 30.0, -30.0]
-PROCS = []
+# The demo team (harness.Team): each sim starts at its lead-in point of demo.yaml.
+VEHICLES = DEMO_VEHICLES
 CTX = {}
-LOGS = {}
-
-
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _east(lat, lon, metres):
-    return lat, lon + math.degrees(metres / (6371000.0 * math.cos(math.radians(lat))))
-
-
-def _team_files(folder):
-    ports = [_free_port() for _ in VEHICLES]
-    sims = ["vehicles:"]
-    bridges = [
-        "bridge:",
-        "  watchdog:",
-        "    timeout_s: 5.0",
-        "vehicles:",
-    ]
-    for i, (name, east, port) in enumerate(zip(VEHICLES, OFFSETS_EAST, ports)):
-        lat, lon = _east(X[0], X[1], east)
-        sims += [
-            f"  - name: lauv-py-{i + 1}",
-            f"    imc_id: {0xD1 + i}",
-            f"    lat_deg: {lat:.7f}",
-            f"    lon_deg: {lon:.7f}",
-            "    heading_deg: 0.0",
-            f"    tcp_port: {port}",
-            "    udp_port: null",
-            "    announce_ports: []",
-            "    boot_time_s: 0.5",
-        ]
-        bridges += [
-            f"  - name: {name}",
-            f"    link: tcp://127.0.0.1:{port}",
-            f"    bridge_imc_id: {0x4001 + i}",
-            f"    vehicle_imc_id: {0xD1 + i}",
-        ]
-    team = os.path.join(folder, "team.yaml")
-    vehicles = os.path.join(folder, "vehicles.yaml")
-    with open(team, "w", encoding="utf-8") as f:
-        f.write("\n".join(sims) + "\n")
-    with open(vehicles, "w", encoding="utf-8") as f:
-        f.write("\n".join(bridges) + "\n")
-    return team, vehicles
-
-
-def _start(name, args):
-    log = open(os.path.join(CTX["dir"], f"{name}.log"), "w", encoding="utf-8")
-    LOGS[name] = log.name
-    env = dict(os.environ, RUST_LOG="info,rustdds=error,ros2_client=error")
-    PROCS.append(subprocess.Popen([cargo_bin(name)] + args, env=env, stdout=log,
-                                  stderr=subprocess.STDOUT))
 
 
 def _log_tail(name="formation_coordinator", lines=30):
-    try:
-        with open(LOGS[name], encoding="utf-8", errors="replace") as f:
-            return f"\n--- last lines of {name}.log ---\n" + "".join(f.readlines()[-lines:])
-    except (KeyError, OSError):
-        return ""
+    team = CTX.get("team")
+    return team.log_tail(name, lines) if team else ""
 
 
 def setup_module():
     import rclpy
     from imc_ros_msgs.msg import FormationEvent, FormationStatus, PlanControl, PlanControlState
-    CTX["tmp"] = tempfile.TemporaryDirectory(prefix="test_coordinator_")
-    CTX["dir"] = CTX["tmp"].name
-    team, vehicles = _team_files(CTX["dir"])
-    _start("lauv_sim", ["--team", team])
-    _start("imc_bridge", ["--vehicles", vehicles, "--localhost-only"])
-    _start("formation_coordinator", ["--localhost"])
+    team = Team("test_coordinator_", "lauv-py", [],
+                bridge_header=["bridge:", "  watchdog:", "    timeout_s: 5.0"])
+    CTX["team"] = team
+    CTX["dir"] = team.dir
     rclpy.init()
     node = rclpy.create_node("rclpy_operator_test")
     CTX["node"] = node
@@ -134,16 +66,9 @@ def teardown_module():
     if rclpy.ok():
         rclpy.shutdown()
     # The coordinator first (so no bridge parks for lack of it), the sims last.
-    for p in reversed(PROCS):
-        p.terminate()
-        try:
-            p.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            p.kill()
-            p.wait()
-    tmp = CTX.get("tmp")
-    if tmp is not None:
-        tmp.cleanup()
+    team = CTX.get("team")
+    if team is not None:
+        team.stop()
 
 
 def _spin(t):

@@ -1,18 +1,18 @@
 """imc_bridge started the ROS way (--ros-args -r __ns:= -p ... --params-file in
 the ROS format) and its declared parameters seen from rclpy: listed, read,
-described (description, range, read-only), set (accepted and refused)."""
+described (description, range, read-only), set (accepted and refused), set
+atomically (all or nothing); the same for formation_coordinator (every flag a
+parameter, the run-time ones take effect); every accepted change announced on
+/parameter_events, and no refused one."""
 
 import os
-import socket
-import subprocess
-import tempfile
 import time
 
-from harness import cargo_bin, wait_until
+from harness import Processes, free_port, wait_until
 
 VEHICLE = "lauv_pp"
 NODE = f"/{VEHICLE}/imc_bridge"
-PROCS = []
+COORD = "/formation/formation_coordinator"
 CTX = {}
 
 PARAMS_FILE = f"""
@@ -32,33 +32,36 @@ PARAMS_FILE = f"""
 """
 
 
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+def _events_qos():
+    # rclcpp's parameter events QoS: Reliable, Volatile, KeepLast(1000).
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    return QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
 
 
 def setup_module():
     import rclpy
-    port = _free_port()
-    CTX["port"] = port
-    env = dict(os.environ, RUST_LOG="warn,rustdds=error")
-    PROCS.append(subprocess.Popen(
-        [cargo_bin("lauv_sim"), "--name", "lauv-pp-1", "--imc-id", "0x00D3", "--tcp-port", str(port),
-         "--no-udp", "--discovery-port", "0", "--boot-time", "0.5"],
-        env=env))
-    fd, path = tempfile.mkstemp(suffix=".yaml")
-    with os.fdopen(fd, "w") as f:
-        f.write(PARAMS_FILE)
-    CTX["file"] = path
-    time.sleep(0.5)
-    PROCS.append(subprocess.Popen(
-        [cargo_bin("imc_bridge"), "--localhost-only", "--ros-args",
-         "-r", f"__ns:=/{VEHICLE}", "-p", f"link:=tcp://127.0.0.1:{port}", "-p", "imc_id:=16402",
-         "--params-file", path, "-p", "limits.max_maneuvers:=50"],
-        env=env))
+    from rcl_interfaces.msg import ParameterEvent
     rclpy.init()
     CTX["node"] = rclpy.create_node("rclpy_params_peer")
+    CTX["events"] = []
+    CTX["node"].create_subscription(ParameterEvent, "/parameter_events", CTX["events"].append,
+                                    _events_qos())
+    port = free_port()
+    CTX["port"] = port
+    procs = Processes("test_params_")
+    CTX["procs"] = procs
+    procs.start_sim("lauv-pp-1", "0x00D3", port)
+    path = os.path.join(procs.dir, "params.yaml")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(PARAMS_FILE)
+    time.sleep(0.5)
+    procs.start("imc_bridge", [
+        "--localhost-only", "--ros-args",
+        "-r", f"__ns:=/{VEHICLE}", "-p", f"link:=tcp://127.0.0.1:{port}", "-p", "imc_id:=16402",
+        "--params-file", path, "-p", "limits.max_maneuvers:=50"], rust_log="warn,rustdds=error")
+    procs.start("formation_coordinator", [
+        "--localhost", "--ros-args", "-p", "rate:=8.0", "-p", "reply_timeout:=20.0"])
 
 
 def teardown_module():
@@ -68,39 +71,62 @@ def teardown_module():
         node.destroy_node()
     if rclpy.ok():
         rclpy.shutdown()
-    for p in PROCS:
-        p.terminate()
-    for p in PROCS:
-        try:
-            p.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            p.kill()
-    if "file" in CTX:
-        os.unlink(CTX["file"])
+    procs = CTX.get("procs")
+    if procs is not None:
+        procs.stop()
 
 
-def _call(srv_type, service, request, timeout=30.0):
+def _tail(node):
+    procs = CTX.get("procs")
+    if procs is None:
+        return ""
+    return procs.log_tail("formation_coordinator" if node == COORD else "imc_bridge")
+
+
+def _call(srv_type, service, request, timeout=30.0, node=NODE):
     import rclpy
-    name = f"{NODE}/{service}"
+    name = f"{node}/{service}"
     client = CTX["node"].create_client(srv_type, name)
-    assert client.wait_for_service(timeout_sec=30.0), f"service {name} not available"
+    assert client.wait_for_service(timeout_sec=60.0), f"service {name} not available" + _tail(node)
     future = client.call_async(request)
     rclpy.spin_until_future_complete(CTX["node"], future, timeout_sec=timeout)
-    assert future.done(), f"{name} did not answer within {timeout} s"
+    assert future.done(), f"{name} did not answer within {timeout} s" + _tail(node)
     return future.result()
 
 
-def _get(names):
+def _get(names, node=NODE):
     from rcl_interfaces.srv import GetParameters
-    return _call(GetParameters, "get_parameters", GetParameters.Request(names=names)).values
+    return _call(GetParameters, "get_parameters", GetParameters.Request(names=names), node=node).values
 
 
-def _set(name, value):
+def _param(name, value):
     from rcl_interfaces.msg import Parameter
-    from rcl_interfaces.srv import SetParameters
     from rclpy.parameter import Parameter as P
-    p = Parameter(name=name, value=P(name, value=value).get_parameter_value())
-    return _call(SetParameters, "set_parameters", SetParameters.Request(parameters=[p])).results[0]
+    return Parameter(name=name, value=P(name, value=value).get_parameter_value())
+
+
+def _set(name, value, node=NODE):
+    from rcl_interfaces.srv import SetParameters
+    return _call(SetParameters, "set_parameters",
+                 SetParameters.Request(parameters=[_param(name, value)]), node=node).results[0]
+
+
+def _set_atomically(pairs, node=NODE):
+    from rcl_interfaces.srv import SetParametersAtomically
+    req = SetParametersAtomically.Request(parameters=[_param(n, v) for n, v in pairs])
+    return _call(SetParametersAtomically, "set_parameters_atomically", req, node=node).result
+
+
+def _spin(t):
+    import rclpy
+    rclpy.spin_once(CTX["node"], timeout_sec=t)
+
+
+def _changed(node, name):
+    """The values of `name` in every /parameter_events change announced by `node`."""
+    from rclpy.parameter import parameter_value_to_python
+    return [parameter_value_to_python(p.value) for e in CTX["events"] if e.node == node
+            for p in e.changed_parameters if p.name == name]
 
 
 def test_bridge_started_the_ros_way_is_in_the_graph():
@@ -177,3 +203,80 @@ def test_set_refused_changes_nothing():
     assert v[0].string_value == f"tcp://127.0.0.1:{CTX['port']}"
     assert v[1].double_value in (2.5, 2.0)
     assert v[2].double_value == 3.0
+
+
+def test_accepted_changes_are_announced_and_refused_ones_not():
+    # Sets above: watchdog.timeout_s 2.0 and limits.max_depth_m 12.0 accepted;
+    # link, the loosening ones and the bad types refused.
+    assert wait_until(lambda: 2.0 in _changed(NODE, "watchdog.timeout_s")
+                      and 12.0 in _changed(NODE, "limits.max_depth_m"), 20.0, spin=_spin), \
+        f"no ParameterEvent for the accepted sets: {CTX['events'][-5:]}"
+    r = _set("limits.max_text_len", 200)
+    assert r.successful, r.reason
+    assert wait_until(lambda: 200 in _changed(NODE, "limits.max_text_len"), 20.0, spin=_spin)
+    for refused in ("link", "watchdog.enabled", "limits.max_speed_mps", "no_such_parameter"):
+        assert not _changed(NODE, refused), f"{refused}: refused, but announced"
+    infos = CTX["node"].get_publishers_info_by_topic("/parameter_events")
+    from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+    ours = [i for i in infos if i.node_name == "imc_bridge" and i.node_namespace == f"/{VEHICLE}"]
+    assert any(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE
+               and i.qos_profile.durability == DurabilityPolicy.VOLATILE for i in ours), infos
+
+
+def test_set_atomically_is_all_or_nothing():
+    before = _get(["watchdog.timeout_s", "limits.max_depth_m"])
+    # Each is valid for the table; the second loosens a limit, so the bridge
+    # refuses the whole request and the first must not be applied either.
+    r = _set_atomically([("watchdog.timeout_s", 1.5), ("limits.max_speed_mps", 100.0)])
+    assert not r.successful and "start-up" in r.reason, r
+    after = _get(["watchdog.timeout_s", "limits.max_depth_m"])
+    assert after[0].double_value == before[0].double_value, (before, after)
+    r = _set_atomically([("watchdog.timeout_s", 1.5), ("limits.max_depth_m", 10.0)])
+    assert r.successful, r.reason
+    v = _get(["watchdog.timeout_s", "limits.max_depth_m"])
+    assert (v[0].double_value, v[1].double_value) == (1.5, 10.0), v
+    # One event holding both changes.
+    assert wait_until(lambda: any(
+        e.node == NODE and {p.name for p in e.changed_parameters} == {"watchdog.timeout_s", "limits.max_depth_m"}
+        for e in CTX["events"]), 20.0, spin=_spin), CTX["events"][-3:]
+    assert _changed(NODE, "watchdog.timeout_s").count(1.5) == 1, "the refused atomic set was announced"
+
+
+def _coord_log():
+    return CTX["procs"].log_tail("formation_coordinator", lines=400)
+
+
+def test_coordinator_flags_are_declared_parameters():
+    from rcl_interfaces.srv import DescribeParameters, ListParameters
+    names = _call(ListParameters, "list_parameters", ListParameters.Request(), node=COORD).result.names
+    for n in ["rate", "reply_timeout", "telemetry_timeout", "trail", "frame_prefix", "mission",
+              "autostart", "time_limit", "summary", "ready_timeout", "prepare_timeout", "simulate",
+              "bridges", "watchdog_timeout", "domain_id", "localhost"]:
+        assert n in names, f"{n} not listed: {names}"
+    v = _get(["rate", "reply_timeout", "telemetry_timeout", "localhost", "mission"], node=COORD)
+    assert v[0].double_value == 8.0 and v[1].double_value == 20.0, "-p rate / reply_timeout"
+    assert v[2].double_value == 3.0 and v[3].bool_value is True and v[4].string_value == "", v
+    d = _call(DescribeParameters, "describe_parameters",
+              DescribeParameters.Request(names=["rate", "mission"]), node=COORD).descriptors
+    assert not d[0].read_only and d[0].type == 3 and "Hz" in d[0].description, d[0]
+    assert d[0].floating_point_range and d[0].floating_point_range[0].to_value == 100.0, d[0]
+    assert d[1].read_only and "restart" in d[1].additional_constraints, d[1]
+
+
+def test_coordinator_set_takes_effect_or_is_refused():
+    r = _set("rate", 5.0, node=COORD)
+    assert r.successful, r.reason
+    assert _get(["rate"], node=COORD)[0].double_value == 5.0
+    # The loop runs at the new rate (it says so when it takes the change in).
+    assert wait_until(lambda: "/formation/status now at 5 Hz" in _coord_log(), 20.0, spin=_spin), \
+        _coord_log()[-2000:]
+    assert wait_until(lambda: 5.0 in _changed(COORD, "rate"), 20.0, spin=_spin), CTX["events"][-3:]
+    r = _set("rate", 1000.0, node=COORD)
+    assert not r.successful and "outside" in r.reason, r
+    r = _set("mission", "other.yaml", node=COORD)
+    assert not r.successful and "read-only" in r.reason, r
+    r = _set_atomically([("trail", 60.0), ("simulate", True)], node=COORD)
+    assert not r.successful and "read-only" in r.reason, r
+    v = _get(["rate", "trail", "simulate"], node=COORD)
+    assert (v[0].double_value, v[1].double_value, v[2].bool_value) == (5.0, 600.0, False), v
+    assert 1000.0 not in _changed(COORD, "rate") and not _changed(COORD, "trail")

@@ -15,22 +15,14 @@ Every wait is for a condition, with generous timeouts."""
 import json
 import math
 import os
-import socket
-import subprocess
-import tempfile
 
-from harness import ROOT, cargo_bin, wait_until
+from harness import DEMO_VEHICLES, ROOT, Team, wait_until
 
 MISSION = os.path.join(ROOT, "config", "missions", "demo.yaml")
 RVIZ = os.path.join(ROOT, "config", "imc_ros2.rviz")
 FOXGLOVE = os.path.join(ROOT, "config", "foxglove_layout.json")
-VEHICLES = ["lauv_1", "lauv_2", "lauv_3"]
-# demo.yaml: the master's lead-in point X; the slaves sit 30 m east and west of it.
-X = (41.1850, -8.7062)
-OFFSETS_EAST = [0.0, 30.0, -30.0]
-PROCS = []
+VEHICLES = DEMO_VEHICLES
 CTX = {}
-LOGS = {}
 
 # WGS-84
 A = 6378137.0
@@ -83,62 +75,9 @@ def _stamp(h):
     return (h.stamp.sec, h.stamp.nanosec)
 
 
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _east(lat, lon, metres):
-    return lat, lon + math.degrees(metres / (6371000.0 * math.cos(math.radians(lat))))
-
-
-def _team_files(folder):
-    ports = [_free_port() for _ in VEHICLES]
-    sims = ["vehicles:"]
-    bridges = ["vehicles:"]
-    for i, (name, east, port) in enumerate(zip(VEHICLES, OFFSETS_EAST, ports)):
-        lat, lon = _east(X[0], X[1], east)
-        sims += [
-            f"  - name: lauv-viz-{i + 1}",
-            f"    imc_id: {0xD1 + i}",
-            f"    lat_deg: {lat:.7f}",
-            f"    lon_deg: {lon:.7f}",
-            "    heading_deg: 0.0",
-            f"    tcp_port: {port}",
-            "    udp_port: null",
-            "    announce_ports: []",
-            "    boot_time_s: 0.5",
-        ]
-        bridges += [
-            f"  - name: {name}",
-            f"    link: tcp://127.0.0.1:{port}",
-            f"    bridge_imc_id: {0x4001 + i}",
-            f"    vehicle_imc_id: {0xD1 + i}",
-        ]
-    team = os.path.join(folder, "team.yaml")
-    vehicles = os.path.join(folder, "vehicles.yaml")
-    with open(team, "w", encoding="utf-8") as f:
-        f.write("\n".join(sims) + "\n")
-    with open(vehicles, "w", encoding="utf-8") as f:
-        f.write("\n".join(bridges) + "\n")
-    return team, vehicles
-
-
-def _start(name, args):
-    log = open(os.path.join(CTX["dir"], f"{name}.log"), "w", encoding="utf-8")
-    LOGS[name] = log.name
-    env = dict(os.environ, RUST_LOG="info,rustdds=error,ros2_client=error")
-    PROCS.append(subprocess.Popen([cargo_bin(name)] + args, env=env, stdout=log,
-                                  stderr=subprocess.STDOUT))
-
-
 def _log_tail(name="formation_coordinator", lines=30):
-    try:
-        with open(LOGS[name], encoding="utf-8", errors="replace") as f:
-            return f"\n--- last lines of {name}.log ---\n" + "".join(f.readlines()[-lines:])
-    except (KeyError, OSError):
-        return ""
+    team = CTX.get("team")
+    return team.log_tail(name, lines) if team else ""
 
 
 def _qos(depth, latched):
@@ -153,7 +92,7 @@ def _spin(t):
     rclpy.spin_once(CTX["node"], timeout_sec=t)
 
 
-def _keep(store, limit=4000):
+def _keep(store, limit=600):
     def cb(m):
         store.append(m)
         del store[:-limit]
@@ -167,12 +106,7 @@ def setup_module():
     from sensor_msgs.msg import NavSatFix
     from tf2_msgs.msg import TFMessage
     from visualization_msgs.msg import MarkerArray
-    CTX["tmp"] = tempfile.TemporaryDirectory(prefix="test_viz_")
-    CTX["dir"] = CTX["tmp"].name
-    team, vehicles = _team_files(CTX["dir"])
-    _start("lauv_sim", ["--team", team])
-    _start("imc_bridge", ["--vehicles", vehicles, "--localhost-only"])
-    _start("formation_coordinator", ["--localhost", "--mission", MISSION])
+    CTX["team"] = Team("test_viz_", "lauv-viz", ["--mission", MISSION])
     rclpy.init()
     node = rclpy.create_node("rclpy_viz_test")
     CTX["node"] = node
@@ -201,16 +135,9 @@ def teardown_module():
         node.destroy_node()
     if rclpy.ok():
         rclpy.shutdown()
-    for p in reversed(PROCS):
-        p.terminate()
-        try:
-            p.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            p.kill()
-            p.wait()
-    tmp = CTX.get("tmp")
-    if tmp is not None:
-        tmp.cleanup()
+    team = CTX.get("team")
+    if team is not None:
+        team.stop()
 
 
 def _statics():
@@ -245,10 +172,14 @@ def test_tf_tree_is_complete_and_consistent_with_the_fixes():
     origin = (o.latitude, o.longitude, o.altitude)
     assert o.header.frame_id == "map", o.header
 
-    # /tf: <v>/odom -> <v>/base_link with the stamps and poses of the odom messages.
+    # /tf: <v>/odom -> <v>/base_link with the stamps and poses of the odom messages,
+    # paired with a fix of the same stamp that rests on GNSS. (Not just any fix: the
+    # three topics reach rclpy through separate readers, so right after the first
+    # GpsFix the newest /tf seen may still be one from before it, whose fix is
+    # honestly dead-reckoned - a race that failed this test after other modules.)
     def matched(v):
         odoms = {_stamp(m.header): m for m in CTX["odom"][v]}
-        fixes = {_stamp(m.header): m for m in CTX["fix"][v]}
+        fixes = {_stamp(m.header): m for m in CTX["fix"][v] if m.status.status == 0}
         for m in reversed(CTX["tf"]):
             for t in m.transforms:
                 if t.child_frame_id == f"{v}/base_link":
@@ -263,7 +194,7 @@ def test_tf_tree_is_complete_and_consistent_with_the_fixes():
         assert wait_until(lambda v=v: CTX["fix"][v] and CTX["fix"][v][-1].status.status == 0, 30.0,
                           spin=_spin), f"{v}: never a GNSS fix: {CTX['fix'][v][-1:]}"
         got = wait_until(lambda v=v: matched(v), 30.0, spin=_spin)
-        assert got, f"{v}: no /tf transform with the stamp of an odom and a fix message"
+        assert got, f"{v}: no /tf transform with the stamp of an odom and a GNSS fix message"
         t, odom, fix = got
         assert t.header.frame_id == f"{v}/odom" and odom.header.frame_id == f"{v}/odom", t.header
         assert odom.child_frame_id == f"{v}/base_link", odom.child_frame_id
