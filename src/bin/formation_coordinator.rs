@@ -32,6 +32,11 @@ use imc_ros2::ros::participant::{DdsSettings, DiscoveryRange, create_context};
 ///   formation_coordinator --simulate --localhost --autostart --summary s.json \
 ///     --mission config/missions/scenarios/slave_b_falls_behind.yaml
 ///
+/// ROS arguments (after --ros-args): -p NAME:=VALUE for any flag (also declared
+/// parameters of /formation/formation_coordinator; rate, reply_timeout,
+/// telemetry_timeout and trail may be set at run time), --params-file FILE,
+/// -r FROM:=TO (topic / service remap), --log-level LEVEL.
+///
 /// Environment: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST or
 /// ROS_LOCALHOST_ONLY=1 (or --localhost) keeps DDS on loopback, RUST_LOG (default
 /// info; rustdds and ros2_client stay at warn unless named) filters the logs.

@@ -26,7 +26,8 @@ use imc_ros2::ros::participant::{DiscoveryRange, create_context};
 /// name), -r __node:=NAME, -p NAME:=VALUE (any flag below, e.g. link, imc_id, or
 /// a key of the `bridge:` section, nested keys dotted: watchdog.timeout_s),
 /// --params-file FILE (ROS format: `/lauv_1/imc_bridge: ros__parameters: ...`,
-/// `/**` for every node), --log-level LEVEL. For example:
+/// `/**` for every node), -r FROM:=TO (topic / service remap, relative names per
+/// vehicle: -r imc/estimated_state:=nav/state), --log-level LEVEL. For example:
 ///   imc_bridge --ros-args -r __ns:=/lauv_1 -p link:=tcp://127.0.0.1:6006
 ///
 /// Environment: ROS_DOMAIN_ID (domain), ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST

@@ -14,6 +14,9 @@ use imc_ros2::ros::view::{ViewNode, render};
 /// distance, TC1 error in units of epsilon, link), team progress and ETA, and
 /// the last 8 events. Redrawn in place (ANSI) unless --plain or --once.
 ///
+/// ROS arguments (after --ros-args): -p NAME:=VALUE for any flag, --params-file
+/// FILE, -r FROM:=TO (e.g. -r /formation/status:=/team_a/status), --log-level.
+///
 /// Environment: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST or
 /// ROS_LOCALHOST_ONLY=1 (or --localhost) keeps DDS on loopback; RUST_LOG
 /// (default warn, to standard error).

@@ -328,6 +328,7 @@ def _foxglove_names():
         if "followTf" in panel:
             frames.append(panel["followTf"])
         frames += [layer["frameId"] for layer in panel.get("layers", {}).values() if "frameId" in layer]
+        frames += [f.removeprefix("frame:") for f in panel.get("transforms", {})]
     return topics, frames
 
 
