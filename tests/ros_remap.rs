@@ -1,8 +1,9 @@
 //! `--ros-args -r from:=to` applied by a running bridge: with the process's
-//! rules installed, its estimated state is published under the new name (a
-//! relative rule, expanded in the vehicle's namespace) and its diagnostics
-//! under an absolute one, seen by a Rust ROS peer on loopback. One test: the
-//! rules are per process.
+//! rules installed, its estimated state is published under a new name (a
+//! relative rule, expanded in the vehicle's namespace), its vehicle state under
+//! an absolute one (a rule for `imc_bridge:` nodes), a rule for another node
+//! changes nothing, and its stop_plan service answers under a new name; seen by
+//! a Rust ROS peer on loopback. One test: the rules are per process.
 #![allow(clippy::unwrap_used)]
 
 mod dds_domain;
@@ -12,7 +13,9 @@ use std::time::Duration;
 
 use imc_ros2::ros::msg::*;
 use imc_ros2::ros::qos;
+use imc_ros2::ros::std_types::{TriggerRequest, TriggerResponse};
 use ros_common::*;
+use ros2_client::{Name, ServiceMapping, ServiceTypeName};
 
 const WAIT: Duration = Duration::from_secs(30);
 
@@ -28,6 +31,8 @@ async fn a_remapped_topic_is_published_under_its_new_name() {
             "imc_bridge:imc/vehicle_state:=/elsewhere/vehicle_state",
             "-r",
             "other_node:link:=/not_for_the_bridge",
+            "-r",
+            "stop_plan:=halt",
         ]
         .map(std::ffi::OsString::from),
     )
