@@ -56,5 +56,26 @@ async fn a_remapped_topic_is_published_under_its_new_name() {
     // A rule for another node leaves the bridge's own name alone.
     link.wait_for("link state under its own name", WAIT, |_| true)
         .await;
+    // Services are remapped too: stop_plan answers as /lauv_rm/halt.
+    let halt = peer
+        .node
+        .create_client::<TriggerRequest, TriggerResponse>(
+            ServiceMapping::Enhanced,
+            &Name::new("/lauv_rm", "halt").unwrap(),
+            &ServiceTypeName::new("std_srvs", "Trigger"),
+            qos::service(),
+            qos::service(),
+        )
+        .unwrap();
+    tokio::time::timeout(WAIT, halt.wait_for_service(&peer.node))
+        .await
+        .expect("stop_plan not served as /lauv_rm/halt");
+    tokio::time::timeout(
+        Duration::from_secs(40),
+        halt.async_call_service(TriggerRequest::default()),
+    )
+    .await
+    .expect("the remapped service did not answer")
+    .unwrap();
     drop(bridge);
 }
