@@ -26,7 +26,8 @@ use imc_ros2::ros::participant::{DiscoveryRange, create_context};
 /// name), -r __node:=NAME, -p NAME:=VALUE (any flag below, e.g. link, imc_id, or
 /// a key of the `bridge:` section, nested keys dotted: watchdog.timeout_s),
 /// --params-file FILE (ROS format: `/lauv_1/imc_bridge: ros__parameters: ...`,
-/// `/**` for every node), --log-level LEVEL. For example:
+/// `/**` for every node), -r FROM:=TO (topic / service remap, relative names per
+/// vehicle: -r imc/estimated_state:=nav/state), --log-level LEVEL. For example:
 ///   imc_bridge --ros-args -r __ns:=/lauv_1 -p link:=tcp://127.0.0.1:6006
 ///
 /// Environment: ROS_DOMAIN_ID (domain), ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
@@ -127,7 +128,8 @@ fn ros_cli() -> anyhow::Result<(Cli, NodeArgs)> {
         None => "/".into(),
     };
     let mut ros = NodeArgs::from_env(&Cli::command(), name_ns, "imc_bridge")?;
-    ros.require_no_topic_remaps()?;
+    // Topic and service remaps apply to every bridge node of the process.
+    imc_ros2::ros::args::install_remaps(&ros.ros)?;
     let given = imc_ros2::ros::args::flag_value(&ros.argv, "name");
     if ros.namespace != "/" && given.is_none() {
         let name = ros.namespace.trim_start_matches('/');

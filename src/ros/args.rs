@@ -543,22 +543,37 @@ fn expand(ns: &str, node: &str, name: &str) -> String {
 
 /// Does the node key of a parameter file (`/a/b`, `b` = `/b`, with `*` for one
 /// token and `**` for any number of them) match the fully qualified node name?
+///
+/// Dynamic programming over (key token, name token): O(key tokens x name
+/// tokens), so a file with a long key of many `**` cannot stall the start-up
+/// (backtracking over each `**` would be exponential in the key length).
 pub fn node_key_matches(key: &str, node_fqn: &str) -> bool {
     let key = key.strip_prefix('/').unwrap_or(key);
     let fqn = node_fqn.strip_prefix('/').unwrap_or(node_fqn);
-    let k: Vec<&str> = key.split('/').collect();
     let n: Vec<&str> = fqn.split('/').collect();
-    fn m(k: &[&str], n: &[&str]) -> bool {
-        match k.split_first() {
-            None => n.is_empty(),
-            Some((&"**", rest)) => (0..=n.len()).any(|i| m(rest, &n[i..])),
-            Some((t, rest)) => match n.split_first() {
-                Some((first, nrest)) => (*t == "*" || t == first) && m(rest, nrest),
-                None => false,
-            },
+    // reach[j]: the key tokens seen so far match the first j name tokens.
+    let mut reach = vec![false; n.len() + 1];
+    reach[0] = true;
+    for t in key.split('/') {
+        let mut next = vec![false; n.len() + 1];
+        if t == "**" {
+            // Any number of tokens: reachable from any shorter reachable prefix.
+            let mut any = false;
+            for (j, r) in reach.iter().enumerate() {
+                any |= *r;
+                next[j] = any;
+            }
+        } else {
+            for (j, token) in n.iter().enumerate() {
+                next[j + 1] = reach[j] && (t == "*" || t == *token);
+            }
         }
+        if !next.contains(&true) {
+            return false;
+        }
+        reach = next;
     }
-    m(&k, &n)
+    reach[n.len()]
 }
 
 /// The parameters a ROS parameter file gives the node `node_fqn`, entries in file
@@ -867,6 +882,13 @@ impl NodeArgs {
     /// cannot honour: `__ns` / `__node` changing the name, topic remaps, and
     /// parameters that are no flag. `why` says why the name is fixed.
     pub fn require_plain(&self, ns: &str, node: &str, why: &str) -> Result<(), RosArgsError> {
+        self.require_fixed_name(ns, node, why)?;
+        self.require_no_topic_remaps()
+    }
+
+    /// Refuses `__ns` / `__node` changing the node's name and parameters that
+    /// are no flag; topic remaps are allowed (see [`crate::ros::remap`]).
+    pub fn require_fixed_name(&self, ns: &str, node: &str, why: &str) -> Result<(), RosArgsError> {
         if self.namespace != ns || self.node != node {
             return Err(RosArgsError::Remap {
                 rule: format!(
@@ -877,7 +899,6 @@ impl NodeArgs {
                 reason: format!("this node's name is fixed: {why}"),
             });
         }
-        self.require_no_topic_remaps()?;
         match self.extra.first() {
             Some(p) => Err(RosArgsError::Param {
                 rule: p.name.clone(),
@@ -903,8 +924,9 @@ impl NodeArgs {
     }
 }
 
-/// The whole hook of an executable whose node name and topic names are fixed
-/// (`ns`/`node`; `why` says why): parameters may only set its flags. Returns
+/// The whole hook of an executable whose node name is fixed (`ns`/`node`;
+/// `why` says why): parameters may only set its flags, topic and service remaps
+/// (`-r from:=to`) are installed for its nodes ([`crate::ros::remap`]). Returns
 /// its parsed arguments (clap exits on its own errors) and the ROS arguments.
 pub fn parse_fixed<C: clap::Parser>(
     ns: &str,
@@ -912,8 +934,17 @@ pub fn parse_fixed<C: clap::Parser>(
     why: &str,
 ) -> Result<(C, RosArgs), RosArgsError> {
     let args = NodeArgs::from_env(&C::command(), |_| ns.to_string(), node)?;
-    args.require_plain(ns, node, why)?;
+    args.require_fixed_name(ns, node, why)?;
+    install_remaps(&args.ros)?;
     Ok((C::parse_from(args.argv), args.ros))
+}
+
+/// Installs the process's `-r from:=to` rules (once per process).
+pub fn install_remaps(ros: &RosArgs) -> Result<(), RosArgsError> {
+    crate::ros::remap::install(ros).map_err(|reason| RosArgsError::Remap {
+        rule: "-r".into(),
+        reason,
+    })
 }
 
 #[cfg(test)]

@@ -75,6 +75,14 @@ fn name(ns: &str, base: &str) -> Result<Name, BridgeError> {
     })
 }
 
+/// `n` after the process's `-r from:=to` rules ([`crate::ros::remap`]).
+fn remapped(node: &Node, n: &Name) -> Result<Name, BridgeError> {
+    crate::ros::remap::resolve(node, n).map_err(|reason| BridgeError::Name {
+        name: n.to_string(),
+        reason,
+    })
+}
+
 fn create<T>(what: &str, r: Result<T, impl std::fmt::Debug>) -> Result<T, BridgeError> {
     r.map_err(|e| BridgeError::Create {
         what: what.to_string(),
@@ -88,6 +96,7 @@ fn publisher<T: RosType + Serialize>(
     qos: ros2_client::QosProfile,
 ) -> Result<Publisher<T>, BridgeError> {
     let what = format!("topic {topic:?}");
+    let topic = &remapped(node, topic)?;
     let t = create(&what, node.create_topic(topic, T::type_name(), &qos))?;
     create(&what, node.create_publisher::<T>(&t, Some(qos)))
 }
@@ -260,7 +269,7 @@ impl BridgeNode {
         let request_topic = create(
             "topic imc/plan_control_request",
             node.create_topic(
-                &name("imc", "plan_control_request")?,
+                &remapped(&node, &name("imc", "plan_control_request")?)?,
                 msg::PlanControl::type_name(),
                 &qos::commands(),
             ),
@@ -277,7 +286,7 @@ impl BridgeNode {
         let status_topic = create(
             "topic formation status",
             node.create_topic(
-                &status_name,
+                &remapped(&node, &status_name)?,
                 msg::FormationStatus::type_name(),
                 &qos::telemetry(),
             ),
@@ -291,14 +300,14 @@ impl BridgeNode {
             "service plan_control",
             node.create_server::<msg::PlanControlRequest, msg::PlanControlResponse>(
                 ServiceMapping::Enhanced,
-                &name("", "plan_control")?,
+                &remapped(&node, &name("", "plan_control")?)?,
                 &ServiceTypeName::new(msg::PACKAGE, "PlanControl"),
                 qos::service(),
                 qos::service(),
             ),
         )?;
         let trigger = |node: &mut Node, base: &str| {
-            let n = name("", base)?;
+            let n = remapped(node, &name("", base)?)?;
             create(
                 &format!("service {base}"),
                 node.create_server::<TriggerRequest, TriggerResponse>(
@@ -361,8 +370,7 @@ impl BridgeNode {
             }
         })];
         let hook_inner = inner.clone();
-        let apply: ApplyHook =
-            Arc::new(move |name, value| apply_parameter(&hook_inner, name, value));
+        let apply: ApplyHook = Arc::new(move |batch| apply_parameters(&hook_inner, batch));
         tasks.extend(param_services::spawn(&mut node, table, apply).map_err(|e| {
             BridgeError::Create {
                 what: "parameter services".into(),
@@ -450,18 +458,20 @@ fn audit(inner: &Inner, mut r: AuditRecord) {
 
 // ---------------------------------------------------------------- telemetry
 
-/// Makes an accepted `set_parameters` value take effect (the table checked its
-/// type and range); refuses a change that breaks a cross-check.
-fn apply_parameter(
+/// Makes accepted `set_parameters` values take effect, all of them or none (the
+/// table checked their types and ranges); refuses a batch that breaks a
+/// cross-check.
+fn apply_parameters(
     inner: &Inner,
-    name: &str,
-    value: &ros2_client::ParameterValue,
+    batch: &[(String, ros2_client::ParameterValue)],
 ) -> Result<(), String> {
     let mut sh = inner.shared();
-    let (live, timeout) = sh.live.changed(name, value, &inner.settings)?;
+    let (live, timeout) = sh.live.changed(batch, &inner.settings)?;
     sh.watchdog.set_timeout(timeout);
     sh.live = live;
-    tracing::info!("{}: parameter {name} set to {value:?}", inner.name);
+    for (name, value) in batch {
+        tracing::info!("{}: parameter {name} set to {value:?}", inner.name);
+    }
     Ok(())
 }
 

@@ -128,19 +128,21 @@ impl Live {
 }
 
 impl Live {
-    /// The live values after the accepted `set_parameters` of `name` to `value` (the
-    /// table checked its type and range), with the watchdog timeout to set; `Err` refuses
-    /// a change that is not a run-time parameter, loosens the start-up configuration
-    /// `settings` ([`Live::loosens`]) or breaks a cross-check (nothing changes then).
+    /// The live values after the accepted `set_parameters` of a whole batch (the
+    /// table checked each type and range), with the watchdog timeout to set; `Err`
+    /// refuses the batch - all of it - when one change is not a run-time parameter,
+    /// or the result loosens the start-up configuration `settings`
+    /// ([`Live::loosens`]) or breaks a cross-check (nothing changes then).
     pub fn changed(
         &self,
-        name: &str,
-        value: &V,
+        batch: &[(String, V)],
         settings: &NodeSettings,
     ) -> Result<(Live, std::time::Duration), String> {
         let mut live = self.clone();
-        if !live.apply(name, value) {
-            return Err(format!("{name} cannot change while the bridge runs"));
+        for (name, value) in batch {
+            if !live.apply(name, value) {
+                return Err(format!("{name} cannot change while the bridge runs"));
+            }
         }
         if let Some(why) = live.loosens(&Live::from_settings(settings)) {
             return Err(why);
@@ -431,14 +433,14 @@ mod tests {
         let s = settings();
         let start = Live::from_settings(&s);
         let (live, timeout) = start
-            .changed("watchdog.timeout_s", &V::Double(2.5), &s)
+            .changed(&[("watchdog.timeout_s".into(), V::Double(2.5))], &s)
             .unwrap();
         assert_eq!(timeout, std::time::Duration::from_millis(2500));
         assert_eq!(live.watchdog_timeout_s, 2.5);
         assert_eq!(live.limits, start.limits);
         // Read-only, looser than at start, or below the park speed: refused.
         let e = start
-            .changed("link", &V::String("x".into()), &s)
+            .changed(&[("link".into(), V::String("x".into()))], &s)
             .unwrap_err();
         assert!(e.contains("cannot change"), "{e}");
         let e = start

@@ -16,6 +16,7 @@
 //! * [`scenario`]: mission files with an optional `faults:` section.
 //! * [`timing`]: control-loop tick durations for the summary.
 //! * [`clock`]: the node's time - monotonic, on the epoch scale read once at start.
+//! * [`params`]: its declared ROS parameters (the flags), some settable at run time.
 //! * [`node`]: the ROS node (DDS IO around the core).
 //!
 //! # Heartbeat
@@ -34,6 +35,7 @@ pub mod journal;
 pub mod markers;
 pub mod mission_log;
 pub mod node;
+pub mod params;
 pub mod scenario;
 pub mod simulate;
 pub mod timing;

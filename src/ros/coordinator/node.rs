@@ -109,6 +109,9 @@ pub struct CoordinatorOptions {
     /// The bridges' limits and fences; missions exceeding them are refused at
     /// load (empty: not checked).
     pub envelopes: super::Envelopes,
+    /// Read-only ROS parameters mirroring the executable's other start-up
+    /// flags (see [`super::params`]); the run-time ones come from the fields above.
+    pub startup_params: Vec<crate::ros::params::ParamSpec>,
 }
 
 impl Default for CoordinatorOptions {
@@ -122,6 +125,7 @@ impl Default for CoordinatorOptions {
             frame_prefix: String::new(),
             trail_s: 600.0,
             envelopes: super::Envelopes::new(),
+            startup_params: Vec::new(),
         }
     }
 }
@@ -181,13 +185,18 @@ fn topic_name(namespace: &str, base: &str) -> Result<Name, CoordinatorError> {
     Name::new(namespace, base).map_err(|e| create_err(format!("name {namespace}/{base}"), e))
 }
 
+/// `name` after the process's `-r from:=to` rules ([`crate::ros::remap`]).
+fn remapped(node: &Node, name: Name) -> Result<Name, CoordinatorError> {
+    crate::ros::remap::resolve(node, &name).map_err(|e| create_err(format!("name {name}"), e))
+}
+
 fn publisher<M: Serialize + RosType>(
     node: &mut Node,
     namespace: &str,
     base: &str,
     qos: ros2_client::QosProfile,
 ) -> Result<Publisher<M>, CoordinatorError> {
-    let name = topic_name(namespace, base)?;
+    let name = remapped(node, topic_name(namespace, base)?)?;
     let topic = node
         .create_topic(&name, M::type_name(), &qos)
         .map_err(|e| create_err(format!("topic {namespace}/{base}"), e))?;
@@ -209,7 +218,7 @@ fn subscribe<M: DeserializeOwned + RosType + Send + Sync + 'static>(
     } else {
         format!("/{vehicle}/{base_ns}")
     };
-    let name = topic_name(&ns, base)?;
+    let name = remapped(node, topic_name(&ns, base)?)?;
     let topic = node
         .create_topic(&name, M::type_name(), &qos)
         .map_err(|e| create_err(format!("topic {ns}/{base}"), e))?;
@@ -282,7 +291,7 @@ where
     let server = node
         .create_server::<Req, Resp>(
             ServiceMapping::Enhanced,
-            &topic_name(NAMESPACE, name)?,
+            &remapped(node, topic_name(NAMESPACE, name)?)?,
             &type_name,
             qos::service(),
             qos::service(),
@@ -341,6 +350,8 @@ pub struct Coordinator {
     viz: Viz,
     /// The time given to the core (see [`super::clock`]).
     clock: MissionClock,
+    /// Run-time parameters as `set_parameters` left them.
+    live: Arc<std::sync::Mutex<super::params::Live>>,
 }
 
 /// The TF and marker output.
@@ -368,6 +379,7 @@ fn subscribe_map_origin(
 ) -> Result<(), CoordinatorError> {
     let topic_text = format!("/{}map_origin", frames.prefix);
     let name = Name::parse(&topic_text).map_err(|e| create_err(topic_text.clone(), e))?;
+    let name = remapped(node, name)?;
     let topic = node
         .create_topic(&name, NavSatFix::type_name(), &qos::latched())
         .map_err(|e| create_err(topic_text.clone(), e))?;
@@ -410,10 +422,18 @@ impl Coordinator {
         let node_name =
             NodeName::new(NAMESPACE, NODE_NAME).map_err(|e| create_err("node name", e))?;
         let mut node = context
-            .new_node(node_name, NodeOptions::new().enable_rosout(true))
+            .new_node(
+                node_name,
+                // Our own parameter services (descriptions, ranges, refusals).
+                NodeOptions::new()
+                    .enable_rosout(true)
+                    .start_parameter_services(false),
+            )
             .map_err(|e| create_err("node", e))?;
         let spinner = node.spinner().map_err(|e| create_err("spinner", e))?;
         tokio::spawn(spinner.spin());
+        let live = super::params::spawn(&mut node, &opts)
+            .map_err(|e| create_err("parameter services", e))?;
         let status = publisher(&mut node, NAMESPACE, "status", qos::telemetry())?;
         let events = publisher(&mut node, NAMESPACE, "events", qos::commands())?;
         let (ops_tx, ops) = mpsc::channel(OPS_CAPACITY);
@@ -512,6 +532,7 @@ impl Coordinator {
             participant: context.domain_participant(),
             viz,
             clock: MissionClock::started_now(),
+            live,
         };
         if let Some(text) = c.opts.mission.clone() {
             let now = c.clock.now();
@@ -887,6 +908,26 @@ impl Coordinator {
         finished
     }
 
+    /// Takes in the run-time parameters; `Some(period)` when the rate changed.
+    fn take_live(&mut self) -> Option<Duration> {
+        let l = *self
+            .live
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        self.core.set_timeouts(l.reply_timeout, l.telemetry_timeout);
+        self.opts.core.reply_timeout = l.reply_timeout;
+        self.opts.core.telemetry_timeout = l.telemetry_timeout;
+        self.opts.trail_s = l.trail_s;
+        self.viz.view.trail_s = l.trail_s;
+        if l.rate_hz == self.opts.rate_hz {
+            return None;
+        }
+        self.opts.rate_hz = l.rate_hz;
+        self.timing.set_period(1.0 / l.rate_hz);
+        info!("{NAMESPACE}/status now at {} Hz", l.rate_hz);
+        Some(Duration::from_secs_f64(1.0 / l.rate_hz))
+    }
+
     /// Runs until `shutdown` resolves or, headless, until the mission ends.
     pub async fn run(mut self, shutdown: impl Future<Output = ()>) -> RunResult {
         let period = Duration::from_secs_f64(1.0 / self.opts.rate_hz);
@@ -913,6 +954,10 @@ impl Coordinator {
                 }
                 Some(op) = self.ops.recv() => self.handle_op(op, self.clock.now()),
                 _ = ticker.tick() => {
+                    if let Some(period) = self.take_live() {
+                        ticker = tokio::time::interval(period);
+                        ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+                    }
                     if let Some(o) = self.timed_tick(clock) {
                         outcome = Some(o);
                         break;
