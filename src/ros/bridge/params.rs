@@ -444,12 +444,12 @@ mod tests {
             .unwrap_err();
         assert!(e.contains("cannot change"), "{e}");
         let e = start
-            .changed("limits.max_speed_mps", &V::Double(100.0), &s)
+            .changed(&[("limits.max_speed_mps".into(), V::Double(100.0))], &s)
             .unwrap_err();
         assert!(e.contains("start-up value"), "{e}");
         let below = f64::from(s.watchdog.speed_mps) / 2.0;
         let e = start
-            .changed("limits.max_speed_mps", &V::Double(below), &s)
+            .changed(&[("limits.max_speed_mps".into(), V::Double(below))], &s)
             .unwrap_err();
         assert!(e.contains("below watchdog.speed_mps"), "{e}");
     }

@@ -33,7 +33,6 @@ use serde::de::DeserializeOwned;
 use tokio::sync::{mpsc, oneshot};
 use tracing::{info, warn};
 
-use crate::clock::epoch_now;
 use crate::formation::controller::Phase;
 use crate::geo::Wgs84;
 use crate::ros::RosType;
