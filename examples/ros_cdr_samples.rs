@@ -359,6 +359,66 @@ fn samples() -> anyhow::Result<Vec<String>> {
             },
         )?,
         line(
+            "imc_ros_msgs/action/ExecutePlan_Goal",
+            &ExecutePlanGoal {
+                plan_id: "stored".into(),
+                plan_specification: vec![plan_specification()],
+                flags: PlanControl::FLG_IGNORE_ERRORS,
+            },
+        )?,
+        line(
+            "imc_ros_msgs/action/ExecutePlan_Result",
+            &ExecutePlanResult {
+                outcome: ExecutePlanResult::OUTCOME_CANCELED,
+                info: "plan stopped".into(),
+                plan_id: "p".into(),
+                request_id: 513,
+            },
+        )?,
+        line(
+            "imc_ros_msgs/action/ExecutePlan_Feedback",
+            &ExecutePlanFeedback {
+                state: PlanControlState::STATE_EXECUTING,
+                plan_id: "p".into(),
+                progress: 41.5,
+                eta: 120,
+                man_id: "goto_2".into(),
+                man_type: 450,
+            },
+        )?,
+        line(
+            "imc_ros_msgs/action/RunMission_Goal",
+            &RunMissionGoal {
+                mission_yaml: "name: t\nteam: []\n".into(),
+            },
+        )?,
+        line(
+            "imc_ros_msgs/action/RunMission_Result",
+            &RunMissionResult {
+                success: true,
+                outcome: "completed".into(),
+                summary_json: "{\"outcome\": \"completed\"}".into(),
+                errors: vec!["e1".into()],
+            },
+        )?,
+        line(
+            "imc_ros_msgs/action/RunMission_Feedback",
+            &RunMissionFeedback {
+                phase: FormationStatus::PHASE_RUNNING,
+                team_progress: 12.5,
+                team_eta: 300.25,
+                members: vec![FormationMember {
+                    name: "lauv_1".into(),
+                    behaviour: FormationMember::BEHAVIOUR_PATH_FOLLOWING,
+                    progress: 12.5,
+                    error: 1.25,
+                    epsilon: 5.0,
+                    link_ok: true,
+                    ..Default::default()
+                }],
+            },
+        )?,
+        line(
             "sensor_msgs/msg/NavSatFix",
             &NavSatFix {
                 header: header(1_765_500_008, "lauv_1/base_link"),
@@ -606,6 +666,12 @@ fn decode_any(ros_type: &str, bytes: &[u8]) -> anyhow::Result<String> {
         "imc_ros_msgs/srv/LoadMission_Response" => decode::<LoadMissionResponse>(bytes),
         "imc_ros_msgs/srv/TeamMember_Request" => decode::<TeamMemberRequest>(bytes),
         "imc_ros_msgs/srv/TeamMember_Response" => decode::<TeamMemberResponse>(bytes),
+        "imc_ros_msgs/action/ExecutePlan_Goal" => decode::<ExecutePlanGoal>(bytes),
+        "imc_ros_msgs/action/ExecutePlan_Result" => decode::<ExecutePlanResult>(bytes),
+        "imc_ros_msgs/action/ExecutePlan_Feedback" => decode::<ExecutePlanFeedback>(bytes),
+        "imc_ros_msgs/action/RunMission_Goal" => decode::<RunMissionGoal>(bytes),
+        "imc_ros_msgs/action/RunMission_Result" => decode::<RunMissionResult>(bytes),
+        "imc_ros_msgs/action/RunMission_Feedback" => decode::<RunMissionFeedback>(bytes),
         "sensor_msgs/msg/NavSatFix" => decode::<NavSatFix>(bytes),
         "nav_msgs/msg/Odometry" => decode::<Odometry>(bytes),
         "nav_msgs/msg/Path" => decode::<Path>(bytes),

@@ -5,6 +5,8 @@ find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
 find_package(std_msgs REQUIRED)
 find_package(builtin_interfaces REQUIRED)
+# Actions (action/*.action) need action_msgs (GoalInfo, GoalStatus) too.
+find_package(action_msgs REQUIRED)
 
 # Keep this list in the order the Rust mirror structs (src/ros/msg/) document.
 rosidl_generate_interfaces(${PROJECT_NAME}
@@ -27,7 +29,9 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/PlanControl.srv"
   "srv/LoadMission.srv"
   "srv/TeamMember.srv"
-  DEPENDENCIES std_msgs builtin_interfaces
+  "action/ExecutePlan.action"
+  "action/RunMission.action"
+  DEPENDENCIES std_msgs builtin_interfaces action_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

@@ -4,6 +4,7 @@
 //!
 //! Built on `ros2-client`/`rustdds`: no ROS installation is needed.
 
+pub mod action;
 pub mod args;
 pub mod backoff;
 pub mod bridge;

@@ -21,12 +21,15 @@ def cargo_bin(name, example=False):
 
 
 def ros_class(ros_type):
-    """'pkg/msg/Name' or 'pkg/srv/Name_Request' -> the rclpy class."""
+    """'pkg/msg/Name', 'pkg/srv/Name_Request' or 'pkg/action/Name_Goal' -> the rclpy class."""
     pkg, kind, name = ros_type.split("/")
     module = importlib.import_module(f"{pkg}.{kind}")
     if kind == "srv" and ("_Request" in name or "_Response" in name):
         service, part = name.rsplit("_", 1)
         return getattr(getattr(module, service), part)
+    if kind == "action":
+        action, part = name.rsplit("_", 1)
+        return getattr(getattr(module, action), part)
     return getattr(module, name)
 
 

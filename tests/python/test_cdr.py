@@ -31,11 +31,14 @@ def test_every_custom_interface_has_a_sample():
     import os
     from harness import ROOT
     names = set()
-    for kind in ("msg", "srv"):
+    for kind in ("msg", "srv", "action"):
         for f in os.listdir(os.path.join(ROOT, "msg", kind)):
             base = f.rsplit(".", 1)[0]
             if kind == "msg":
                 names.add(f"imc_ros_msgs/msg/{base}")
+            elif kind == "action":
+                for part in ("Goal", "Result", "Feedback"):
+                    names.add(f"imc_ros_msgs/action/{base}_{part}")
             else:
                 names.add(f"imc_ros_msgs/srv/{base}_Request")
                 names.add(f"imc_ros_msgs/srv/{base}_Response")

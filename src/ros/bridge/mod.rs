@@ -15,10 +15,13 @@
 //!   to the client that sent the request, the in-flight limit.
 //! * [`status`]: LinkState / diagnostics messages from the link state.
 //! * [`translate`]: pure IMC packet -> published messages (also used offline).
+//! * [`execute`]: the `execute_plan` action's decisions (goal request, one goal at a
+//!   time, following the plan to its end, feedback, results), pure.
 //! * [`node`]: the async node (publishers, services, loops).
 
 pub mod audit;
 pub mod config;
+pub mod execute;
 pub mod fence;
 pub mod freshness;
 pub mod node;

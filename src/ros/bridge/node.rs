@@ -6,8 +6,10 @@
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
+use ros2_client::action::{ActionServerQosPolicies, GoalEndStatus, GoalId};
 use ros2_client::{
-    Context, Name, Node, NodeName, NodeOptions, Publisher, ServiceMapping, ServiceTypeName,
+    ActionTypeName, Context, Name, Node, NodeName, NodeOptions, Publisher, ServiceMapping,
+    ServiceTypeName,
 };
 use serde::Serialize;
 use tokio::task::JoinHandle;
@@ -15,6 +17,7 @@ use tokio::task::JoinHandle;
 use crate::imc;
 use crate::link::{self, LinkError, LinkHandle, RequestOutcome};
 use crate::ros::RosType;
+use crate::ros::action::{ActionHost, Incoming, goal_hex};
 use crate::ros::convert::RequestError;
 use crate::ros::msg;
 use crate::ros::param_services::{self, ApplyHook};
@@ -30,6 +33,7 @@ use crate::ros::backoff::ReceiveBackoff;
 
 use super::audit::{self, Action, AuditRecord, Graph, Journal, Outcome};
 use super::config::{NodeSettings, ParkAction};
+use super::execute::{self, PlanFollower};
 use super::fence::{self, BreachMonitor};
 use super::freshness::{CoordinatorClock, JUDGE_WAIT, Verdict};
 use super::params::{self, Live};
@@ -161,6 +165,8 @@ struct Inner {
     pubs: Pubs,
     shared: Mutex<Shared>,
     journal: Mutex<Journal>,
+    /// The vehicle's last PlanControlState (the `execute_plan` goals follow it).
+    plan_control_state: tokio::sync::watch::Sender<Option<msg::PlanControlState>>,
 }
 
 impl Inner {
@@ -313,6 +319,19 @@ impl BridgeNode {
                 ),
             )
         };
+        let execute_plan = create(
+            "action execute_plan",
+            node.create_action_server::<
+                msg::ExecutePlanGoal,
+                msg::ExecutePlanResult,
+                msg::ExecutePlanFeedback,
+            >(
+                ServiceMapping::Enhanced,
+                &name("", "execute_plan")?,
+                &ActionTypeName::new(msg::PACKAGE, "ExecutePlan"),
+                action_qos(),
+            ),
+        )?;
         let abort_server = trigger(&mut node, "abort")?;
         let stop_server = trigger(&mut node, "stop_plan")?;
 
@@ -353,6 +372,7 @@ impl BridgeNode {
                 graph: Graph::default(),
             }),
             journal: Mutex::new(journal),
+            plan_control_state: tokio::sync::watch::Sender::new(None),
             settings,
             link,
             pubs,
@@ -380,6 +400,10 @@ impl BridgeNode {
         tasks.push(tokio::spawn(coordinator_loop(inner.clone(), requests)));
         tasks.push(tokio::spawn(status_loop(inner.clone(), statuses)));
         tasks.push(tokio::spawn(plan_control_service(inner.clone(), pc_server)));
+        tasks.push(tokio::spawn(execute_plan_loop(
+            inner.clone(),
+            Arc::new(ActionHost::new(execute_plan, &format!("{ns}/execute_plan"))),
+        )));
         tasks.push(tokio::spawn(trigger_service(
             inner.clone(),
             abort_server,
@@ -540,6 +564,7 @@ fn on_packet(inner: &Arc<Inner>, pkt: &imc::Packet) {
                     m.state == msg::PlanControlState::STATE_EXECUTING,
                     m.plan_id.clone(),
                 );
+                inner.plan_control_state.send_replace(Some(m.clone()));
                 publish(&p.plan_control_state, "plan_control_state", m);
             }
             Output::PlanControlReply(mut m) => {
@@ -1420,5 +1445,215 @@ async fn stop_call(inner: &Inner, guid: String) -> TriggerResponse {
     TriggerResponse {
         success: r.success,
         message: r.info,
+    }
+}
+
+// ------------------------------------------------------------- execute_plan action
+
+/// QoS of an action server, as rcl_action's defaults: services and feedback Reliable +
+/// Volatile, status Reliable + TransientLocal depth 1.
+pub(crate) fn action_qos() -> ActionServerQosPolicies {
+    ActionServerQosPolicies {
+        goal_service: qos::service(),
+        result_service: qos::service(),
+        cancel_service: qos::service(),
+        feedback_publisher: qos::telemetry(),
+        status_publisher: qos::latched(),
+    }
+}
+
+type PlanAction =
+    ActionHost<msg::ExecutePlanGoal, msg::ExecutePlanResult, msg::ExecutePlanFeedback>;
+
+/// The goal running on this vehicle, and how to cancel it (the canceling client).
+struct RunningGoal {
+    goal_id: GoalId,
+    hex: String,
+    cancel: Option<tokio::sync::oneshot::Sender<Client>>,
+}
+
+/// The running-goal slot (plain values behind the lock: a poisoned lock is consistent).
+fn lock(r: &Mutex<Option<RunningGoal>>) -> std::sync::MutexGuard<'_, Option<RunningGoal>> {
+    r.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// Feedback period of a running goal (the task asks for at least 1 Hz).
+const FEEDBACK_PERIOD: Duration = Duration::from_millis(500);
+
+/// `/<v>/execute_plan`: one goal at a time (a second one is rejected, see
+/// [`execute`]); every goal's START and every cancel's STOP go through [`submit`].
+async fn execute_plan_loop(inner: Arc<Inner>, host: Arc<PlanAction>) {
+    let running: Arc<Mutex<Option<RunningGoal>>> = Arc::new(Mutex::new(None));
+    loop {
+        match host.next().await {
+            Incoming::Goal(g) => {
+                let hex = goal_hex(&g.goal_id);
+                let client = Client {
+                    source: Source::Action,
+                    guid: g.client_guid.clone(),
+                    name: format!("execute_plan/{hex}"),
+                    own_request_id: None,
+                };
+                let busy = lock(&running).as_ref().map(|r| r.hex.clone());
+                let admitted = execute::admit(busy.as_deref())
+                    .and_then(|()| execute::start_request(&g.goal))
+                    .and_then(|mut pc| {
+                        pc.header = now_header("");
+                        checked(&inner, &pc, true)
+                            .map(|_| pc)
+                            .map_err(|e| format!("rejected by imc_bridge: {e}"))
+                    });
+                let pc = match admitted {
+                    Ok(pc) => pc,
+                    Err(why) => {
+                        tracing::warn!("{}: execute_plan goal {hex} rejected: {why}", inner.name);
+                        let plan = execute::start_request(&g.goal)
+                            .map(|p| p.plan_id)
+                            .unwrap_or_default();
+                        let mut r = audit_base(&inner, &client, "START".into(), &plan, epoch_now());
+                        r.reason = why;
+                        audit(&inner, r);
+                        host.reject(g);
+                        continue;
+                    }
+                };
+                if !host.accept(&g) {
+                    continue;
+                }
+                let (cancel_tx, cancel_rx) = tokio::sync::oneshot::channel();
+                *lock(&running) = Some(RunningGoal {
+                    goal_id: g.goal_id,
+                    hex: hex.clone(),
+                    cancel: Some(cancel_tx),
+                });
+                let (inner, host, running) = (inner.clone(), host.clone(), running.clone());
+                tokio::spawn(async move {
+                    let (status, result) =
+                        run_plan_goal(&inner, &host, g.goal_id, pc, client, cancel_rx).await;
+                    tracing::info!(
+                        "{}: execute_plan goal {hex} ended {status:?}: {}",
+                        inner.name,
+                        result.info
+                    );
+                    {
+                        let mut r = lock(&running);
+                        if r.as_ref().is_some_and(|r| r.goal_id == g.goal_id) {
+                            *r = None;
+                        }
+                    }
+                    host.finish(&g.goal_id, status, result);
+                });
+            }
+            Incoming::Cancel(c) => {
+                let canceler = Client {
+                    source: Source::Action,
+                    guid: c.client_guid.clone(),
+                    name: "execute_plan/cancel".into(),
+                    own_request_id: None,
+                };
+                let mut canceling = Vec::new();
+                if let Some(r) = lock(&running).as_mut()
+                    && c.goals.contains(&r.goal_id)
+                    && let Some(tx) = r.cancel.take()
+                    && tx.send(canceler).is_ok()
+                {
+                    canceling.push(r.goal_id);
+                }
+                host.answer_cancel(c, &canceling);
+            }
+        }
+    }
+}
+
+/// Runs one accepted goal to its end: START, then the vehicle's plan state until the
+/// plan ends or the goal is canceled (STOP). Returns the goal's end and result.
+async fn run_plan_goal(
+    inner: &Inner,
+    host: &PlanAction,
+    goal_id: GoalId,
+    start: msg::PlanControl,
+    client: Client,
+    mut cancel: tokio::sync::oneshot::Receiver<Client>,
+) -> (GoalEndStatus, msg::ExecutePlanResult) {
+    let plan_id = start.plan_id.clone();
+    let fail = |outcome: u8, info: String, request_id: u16| {
+        let r = msg::ExecutePlanResult {
+            outcome,
+            info,
+            plan_id: plan_id.clone(),
+            request_id,
+        };
+        (GoalEndStatus::Aborted, r)
+    };
+    let mut states = inner.plan_control_state.subscribe();
+    let wait = service_wait(inner, 0.0);
+    let (request_id, start_info) = match submit(inner, client, &start, wait).await {
+        Submitted::Replied(o) if o.final_reply.r#type == imc::PlanControlType::SUCCESS => (
+            o.request_id,
+            o.final_reply.info.to_string_lossy().into_owned(),
+        ),
+        Submitted::Replied(o) => {
+            let info = o.final_reply.info.to_string_lossy().into_owned();
+            return fail(msg::ExecutePlanResult::OUTCOME_FAILED, info, o.request_id);
+        }
+        Submitted::Rejected(why) => {
+            return fail(msg::ExecutePlanResult::OUTCOME_REJECTED, why, 0);
+        }
+        Submitted::TimedOut {
+            request_id, info, ..
+        } => return fail(msg::ExecutePlanResult::OUTCOME_LINK, info, request_id),
+        Submitted::Link(why) => return fail(msg::ExecutePlanResult::OUTCOME_LINK, why, 0),
+    };
+    // Only states received after the vehicle confirmed the START tell the plan's fate.
+    states.borrow_and_update();
+    let mut follower = PlanFollower::new(&plan_id);
+    let mut tick = tokio::time::interval(FEEDBACK_PERIOD);
+    loop {
+        tokio::select! {
+            changed = states.changed() => {
+                if changed.is_err() {
+                    return fail(msg::ExecutePlanResult::OUTCOME_LINK, "bridge stopping".into(), request_id);
+                }
+                let Some(s) = states.borrow_and_update().clone() else { continue };
+                if let Some(ending) = follower.on_state(&s) {
+                    host.feedback(goal_id, execute::feedback(&s));
+                    let r = execute::ending_result(&ending, &plan_id, request_id, &start_info);
+                    let status = if ending == execute::Ending::Completed {
+                        GoalEndStatus::Succeeded
+                    } else {
+                        GoalEndStatus::Aborted
+                    };
+                    return (status, r);
+                }
+            }
+            _ = tick.tick() => {
+                let fb = states.borrow().as_ref().map(execute::feedback).unwrap_or_else(|| {
+                    msg::ExecutePlanFeedback {
+                        plan_id: plan_id.clone(),
+                        progress: -1.0,
+                        eta: -1,
+                        man_type: msg::PlanControlState::MAN_TYPE_NONE,
+                        ..Default::default()
+                    }
+                });
+                host.feedback(goal_id, fb);
+            }
+            canceler = &mut cancel => {
+                let Ok(canceler) = canceler else { continue };
+                let stop = msg::PlanControl {
+                    r#type: msg::PlanControl::TYPE_REQUEST,
+                    op: msg::PlanControl::OP_STOP,
+                    plan_id: plan_id.clone(),
+                    header: now_header(""),
+                    ..Default::default()
+                };
+                let s = submit(inner, canceler, &stop, wait).await;
+                let confirmed = matches!(&s, Submitted::Replied(o)
+                    if o.final_reply.r#type == imc::PlanControlType::SUCCESS);
+                let (r, canceled) = execute::cancel_result(confirmed, &s.info(), &plan_id, request_id);
+                let status = if canceled { GoalEndStatus::Canceled } else { GoalEndStatus::Aborted };
+                return (status, r);
+            }
+        }
     }
 }

@@ -51,7 +51,7 @@ pub enum Source {
     Abort,
     /// The bridge's own watchdog (parking the vehicle).
     Watchdog,
-    /// A ROS action server (none yet; it must submit through the same entry point).
+    /// The `/<v>/execute_plan` action (goal START, cancel STOP).
     Action,
 }
 

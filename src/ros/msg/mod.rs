@@ -3,11 +3,16 @@
 //! rclpy's (proved by `tests/python/`). Constants are associated consts named
 //! as in the `.msg` files.
 
+mod actions;
 mod formation;
 mod plan;
 mod services;
 mod telemetry;
 
+pub use actions::{
+    ExecutePlanFeedback, ExecutePlanGoal, ExecutePlanResult, RunMissionFeedback, RunMissionGoal,
+    RunMissionResult,
+};
 pub use formation::{FormationEvent, FormationMember, FormationStatus};
 pub use plan::{
     Goto, Loiter, Maneuver, PlanControl, PlanManeuver, PlanSpecification, PlanTransition,
