@@ -1450,9 +1450,9 @@ async fn stop_call(inner: &Inner, guid: String) -> TriggerResponse {
 
 // ------------------------------------------------------------- execute_plan action
 
-/// QoS of an action server, as rcl_action's defaults: services and feedback Reliable +
+/// QoS of this project's action servers, as rcl_action's defaults: services and feedback Reliable +
 /// Volatile, status Reliable + TransientLocal depth 1.
-pub(crate) fn action_qos() -> ActionServerQosPolicies {
+pub fn action_qos() -> ActionServerQosPolicies {
     ActionServerQosPolicies {
         goal_service: qos::service(),
         result_service: qos::service(),

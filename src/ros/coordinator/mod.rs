@@ -12,6 +12,8 @@
 //! * [`markers`]: `/formation/markers` for RViz / Foxglove.
 //! * [`envelope`]: missions checked against the bridges' limits and fences.
 //! * [`autostart`]: the headless driver (prepare, start, end).
+//! * [`mission_action`]: the `run_mission` action's decisions (one goal at a time,
+//!   feedback, result).
 //! * [`scenario`]: mission files with an optional `faults:` section.
 //! * [`timing`]: control-loop tick durations for the summary.
 //! * [`node`]: the ROS node (DDS IO around the core).
@@ -29,6 +31,7 @@ pub mod envelope;
 pub mod inbox;
 pub mod journal;
 pub mod markers;
+pub mod mission_action;
 pub mod node;
 pub mod scenario;
 pub mod simulate;

@@ -11,7 +11,9 @@
 //! * `/tf_static`: `map -> formation` (the paths' and markers' frame), once the
 //!   bridges' `/map_origin` is heard (latched, tf2_ros's QoS);
 //! * `load_mission` (imc_ros_msgs/srv/LoadMission), `prepare`, `start`, `abort`,
-//!   `replan` (std_srvs/Trigger), `detach`, `attach` (imc_ros_msgs/srv/TeamMember).
+//!   `replan` (std_srvs/Trigger), `detach`, `attach` (imc_ros_msgs/srv/TeamMember);
+//! * the `run_mission` action (imc_ros_msgs/action/RunMission, see
+//!   [`super::mission_action`]).
 //!
 //! Per member it subscribes `/<vehicle>/imc/estimated_state` (best effort, so it
 //! matches any telemetry writer), `imc/vehicle_state`, `imc/plan_control_state`
@@ -24,9 +26,10 @@ use std::sync::Arc;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use futures::{StreamExt, pin_mut};
+use ros2_client::action::GoalId;
 use ros2_client::{
-    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, ServiceMapping,
-    ServiceTypeName,
+    ActionTypeName, Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher,
+    ServiceMapping, ServiceTypeName,
 };
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -36,11 +39,12 @@ use tracing::{info, warn};
 use crate::formation::controller::Phase;
 use crate::geo::Wgs84;
 use crate::ros::RosType;
+use crate::ros::action::{ActionHost, CancelRequest, Incoming, NewGoal, goal_hex};
 use crate::ros::backoff::ReceiveBackoff;
 use crate::ros::msg::{
     EstimatedState, FormationEvent, FormationStatus, LinkState, LoadMissionRequest,
-    LoadMissionResponse, PlanControl, PlanControlState, TeamMemberRequest, TeamMemberResponse,
-    VehicleState,
+    LoadMissionResponse, PlanControl, PlanControlState, RunMissionFeedback, RunMissionGoal,
+    RunMissionResult, TeamMemberRequest, TeamMemberResponse, VehicleState,
 };
 use crate::ros::qos;
 use crate::ros::std_types::{NavSatFix, Path, TriggerRequest, TriggerResponse};
@@ -52,6 +56,7 @@ use super::core::{Core, CoreOptions};
 use super::inbox::Inbox;
 use super::journal::{Outcome, Summary};
 use super::markers::MarkerView;
+use super::mission_action;
 use super::timing::LoopTiming;
 
 /// Namespace of the node, its topics and services.
@@ -168,6 +173,17 @@ enum Op {
     Load(String, oneshot::Sender<LoadMissionResponse>),
     Trigger(Trigger, oneshot::Sender<TriggerResponse>),
     Member(bool, String, oneshot::Sender<TeamMemberResponse>),
+    MissionGoal(NewGoal<RunMissionGoal>),
+    MissionCancel(CancelRequest),
+}
+
+type MissionAction = ActionHost<RunMissionGoal, RunMissionResult, RunMissionFeedback>;
+
+/// The `run_mission` goal being run.
+struct MissionGoal {
+    id: GoalId,
+    auto: Autostart,
+    last_feedback: f64,
 }
 
 struct MemberIo {
@@ -344,6 +360,8 @@ pub struct Coordinator {
     timing: LoopTiming,
     participant: rustdds::DomainParticipant,
     viz: Viz,
+    run_mission: Arc<MissionAction>,
+    mission_goal: Option<MissionGoal>,
 }
 
 /// The TF and marker output.
@@ -478,10 +496,11 @@ impl Coordinator {
             &mut node,
             "attach",
             member_type(),
-            ops_tx,
+            ops_tx.clone(),
             |r: TeamMemberRequest, tx| Op::Member(true, r.vehicle, tx),
             busy_member,
         )?;
+        let run_mission = run_mission_server(&mut node, ops_tx)?;
         let inbound = Arc::new(Inbox::new(INBOX_CAPACITY, Inbound::is_telemetry));
         tf::check_prefix(&opts.frame_prefix).map_err(|e| create_err("frame prefix", e))?;
         let frames = FrameNames::new(&opts.frame_prefix);
@@ -514,6 +533,8 @@ impl Coordinator {
             timing,
             participant: context.domain_participant(),
             viz,
+            run_mission,
+            mission_goal: None,
         };
         if let Some(text) = c.opts.mission.clone() {
             let now = epoch_now();
@@ -789,8 +810,104 @@ impl Coordinator {
                 };
                 let _ = tx.send(TeamMemberResponse { success, message });
             }
+            Op::MissionGoal(g) => self.mission_goal_received(g, now),
+            Op::MissionCancel(c) => self.mission_cancel_received(c, now),
         }
         self.flush(now);
+    }
+
+    /// A `run_mission` goal: rejected while one runs (see [`mission_action`]), else
+    /// accepted, its mission loaded and driven like a headless run.
+    fn mission_goal_received(&mut self, g: NewGoal<RunMissionGoal>, now: f64) {
+        let hex = goal_hex(&g.goal_id);
+        if let Err(why) = mission_action::admit(self.mission_goal.is_some(), self.core.phase()) {
+            warn!(
+                "run_mission goal {hex} of {} rejected: {why}",
+                g.client_guid
+            );
+            self.run_mission.reject(g);
+            return;
+        }
+        if !self.run_mission.accept(&g) {
+            return;
+        }
+        info!("run_mission goal {hex} of {} accepted", g.client_guid);
+        match self.load(&g.goal.mission_yaml, now) {
+            Ok(_) => {
+                let opts = self.opts.autostart.unwrap_or_default();
+                self.mission_goal = Some(MissionGoal {
+                    id: g.goal_id,
+                    auto: Autostart::new(opts, now),
+                    last_feedback: f64::NEG_INFINITY,
+                });
+            }
+            Err(errors) => {
+                let (status, result) = mission_action::rejected(errors);
+                self.run_mission.finish(&g.goal_id, status, result);
+            }
+        }
+    }
+
+    /// A cancel of the running `run_mission` goal aborts the team.
+    fn mission_cancel_received(&mut self, c: CancelRequest, now: f64) {
+        let Some(goal) = self.mission_goal.take_if(|m| c.goals.contains(&m.id)) else {
+            self.run_mission.answer_cancel(c, &[]);
+            return;
+        };
+        info!(
+            "run_mission goal {}: canceled by {}",
+            goal_hex(&goal.id),
+            c.client_guid
+        );
+        self.run_mission.answer_cancel(c, &[goal.id]);
+        let _ = self.trigger(Trigger::Abort, now);
+        let summary = self.core.summary(Outcome::Aborted, now);
+        let (status, result) = mission_action::result(Outcome::Aborted, summary.as_ref(), true);
+        self.run_mission.finish(&goal.id, status, result);
+    }
+
+    /// Drives the running `run_mission` goal one tick: prepare, start, feedback, end.
+    fn tick_mission_goal(&mut self, now: f64, status: &FormationStatus) {
+        let Some(phase) = self.core.phase() else {
+            return;
+        };
+        let (participant, seen) = (&self.participant, &self.seen);
+        let topics = std::cell::OnceCell::new();
+        let ready = self
+            .core
+            .team_ready(now, |v| Self::listening(&topics, participant, seen, v));
+        let Some(goal) = self.mission_goal.as_mut() else {
+            return;
+        };
+        if now - goal.last_feedback >= mission_action::FEEDBACK_PERIOD_S {
+            goal.last_feedback = now;
+            self.run_mission
+                .feedback(goal.id, mission_action::feedback(status));
+        }
+        match goal.auto.poll(now, phase, ready) {
+            AutoAction::Wait => {}
+            AutoAction::Prepare => {
+                let _ = self.trigger(Trigger::Prepare, now);
+            }
+            AutoAction::Start => {
+                let _ = self.trigger(Trigger::Start, now);
+            }
+            AutoAction::Finish { outcome, abort } => {
+                let id = goal.id;
+                self.mission_goal = None;
+                if abort {
+                    let _ = self.trigger(Trigger::Abort, now);
+                }
+                let summary = self.core.summary(outcome, now);
+                let (status, result) = mission_action::result(outcome, summary.as_ref(), false);
+                info!(
+                    "run_mission goal {} ended: {}",
+                    goal_hex(&id),
+                    result.outcome
+                );
+                self.run_mission.finish(&id, status, result);
+            }
+        }
     }
 
     fn trigger(&mut self, t: Trigger, now: f64) -> Result<String, String> {
@@ -846,6 +963,7 @@ impl Coordinator {
 
     fn tick(&mut self, now: f64) -> Option<Outcome> {
         let status = self.core.tick(now);
+        self.tick_mission_goal(now, &status);
         if let Err(e) = self.status.publish(status) {
             warn!("cannot publish the status: {e:?}");
         }
@@ -974,6 +1092,46 @@ fn trigger_response(r: Result<String, String>) -> TriggerResponse {
 /// a lost sample is replaced by the next one 50 ms later.
 fn estimated_state_qos() -> ros2_client::QosProfile {
     qos::telemetry().reliability_best_effort()
+}
+
+/// Creates `/formation/run_mission` and the task that forwards its goal and cancel
+/// requests to the loop (bounded: beyond [`OPS_CAPACITY`] a goal is rejected and a
+/// cancel refused at once).
+fn run_mission_server(
+    node: &mut Node,
+    ops: mpsc::Sender<Op>,
+) -> Result<Arc<MissionAction>, CoordinatorError> {
+    let server = node
+        .create_action_server::<RunMissionGoal, RunMissionResult, RunMissionFeedback>(
+            ServiceMapping::Enhanced,
+            &topic_name(NAMESPACE, "run_mission")?,
+            &ActionTypeName::new(crate::ros::msg::PACKAGE, "RunMission"),
+            crate::ros::bridge::node::action_qos(),
+        )
+        .map_err(|e| create_err(format!("action {NAMESPACE}/run_mission"), e))?;
+    let host = Arc::new(ActionHost::new(server, &format!("{NAMESPACE}/run_mission")));
+    let h = host.clone();
+    tokio::spawn(async move {
+        loop {
+            let op = match h.next().await {
+                Incoming::Goal(g) => Op::MissionGoal(g),
+                Incoming::Cancel(c) => Op::MissionCancel(c),
+            };
+            match ops.try_send(op) {
+                Ok(()) => {}
+                Err(mpsc::error::TrySendError::Full(op)) => {
+                    warn!("run_mission: refused, {OPS_CAPACITY} operations already pending");
+                    match op {
+                        Op::MissionGoal(g) => h.reject(g),
+                        Op::MissionCancel(c) => h.answer_cancel(c, &[]),
+                        _ => {}
+                    }
+                }
+                Err(mpsc::error::TrySendError::Closed(_)) => return,
+            }
+        }
+    });
+    Ok(host)
 }
 
 /// The ROS type name of a message (for the docs of custom tools).
