@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # colcon build of a workspace that contains this repository, then checks of the
 # install tree: the ament index lists imc_ros2 and imc_ros_msgs, every executable
-# in lib/imc_ros2/ runs --help, and rclpy imports the interfaces from the colcon
-# install space (not from the venv). Run by .ci/run.
+# in lib/imc_ros2/ runs --help, and rclpy imports the interfaces (messages, services
+# and the ExecutePlan/RunMission actions) from the colcon install space (not from the venv). Run by .ci/run.
 #
 #   launch_scripts/colcon_check.sh
 #   PROFILE=release launch_scripts/colcon_check.sh   # what a user builds (slow)
@@ -81,11 +81,17 @@ for pkg in ("imc_ros2", "imc_ros_msgs"):
 exe = os.path.join(get_package_prefix("imc_ros2"), "lib", "imc_ros2", "imc_bridge")
 assert os.access(exe, os.X_OK), exe
 import rclpy  # noqa: F401
-import imc_ros_msgs.msg, imc_ros_msgs.srv
-src = os.path.realpath(imc_ros_msgs.msg.__file__)
-assert src.startswith(ws + "/install/"), f"imc_ros_msgs imported from {src}"
+import imc_ros_msgs.msg, imc_ros_msgs.srv, imc_ros_msgs.action
+for mod in (imc_ros_msgs.msg, imc_ros_msgs.action):
+    src = os.path.realpath(mod.__file__)
+    assert src.startswith(ws + "/install/"), f"{mod.__name__} imported from {src}"
 m = imc_ros_msgs.msg.EstimatedState()
 assert hasattr(m, "header"), m
+# The actions (msg/action/): goal, result and feedback of both.
+from imc_ros_msgs.action import ExecutePlan, RunMission
+assert hasattr(ExecutePlan.Goal(), "plan_specification")
+assert hasattr(ExecutePlan.Feedback(), "progress") and hasattr(ExecutePlan.Result(), "outcome")
+assert hasattr(RunMission.Goal(), "mission_yaml") and hasattr(RunMission.Result(), "summary_json")
 sys.exit(0)
 PY
 T2=$(date +%s)

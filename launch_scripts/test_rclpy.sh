@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Runs the rclpy test suite (tests/python/) against the Rust code: CDR byte
 # equality for every message, a live imc_bridge + lauv_sim seen from rclpy, and a
-# formation team driven through the coordinator's services (test_coordinator), and
+# formation team driven through the coordinator's services (test_coordinator), the
+# execute_plan and run_mission actions from rclpy's ActionClient (test_actions), and
 # the TF tree, markers and shipped RViz/Foxglove views of a live team (test_viz).
 #
 #   launch_scripts/test_rclpy.sh            # all modules
-#   launch_scripts/test_rclpy.sh test_cdr   # one module (test_cdr, test_bridge, test_coordinator, test_viz)
+#   launch_scripts/test_rclpy.sh test_cdr   # one module (test_cdr, test_bridge, test_coordinator, test_actions, test_viz)
 #
 # Installs/refreshes the venv (launch_scripts/setup_rclpy.sh) when needed, builds
 # the Rust binaries, keeps DDS on loopback on a random domain. Exits non-zero on

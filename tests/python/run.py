@@ -11,7 +11,7 @@ from harness import run_modules  # noqa: E402
 # test_viz (TF tree, markers, RViz/Foxglove configs) is not in the default run yet:
 # after the merge of this session its GNSS-fix check fails and its set-up times out
 # when it runs after the other modules (open, issue 13). Run it by name.
-DEFAULT = ["test_cdr", "test_bridge", "test_params", "test_coordinator"]
+DEFAULT = ["test_cdr", "test_bridge", "test_params", "test_coordinator", "test_actions"]
 
 if __name__ == "__main__":
     mods = sys.argv[1:] or [m for m in DEFAULT
