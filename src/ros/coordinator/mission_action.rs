@@ -12,7 +12,12 @@
 //! * A mission that does not load is accepted and ends at once ABORTED with outcome
 //!   `rejected` and the validation errors (a rejected goal could not say why).
 //! * Cancel = abort the team (every member's plan stopped); the goal ends CANCELED.
-//! * The result carries the same summary as `--summary` writes (JSON), as of the end.
+//! * The result carries the summary `--summary` writes (compact JSON), as of the end,
+//!   within [`MAX_RESULT_SUMMARY`] bytes: beyond, its `events` list and then its
+//!   per-vehicle part are left out (and counted in `events_omitted` /
+//!   `vehicles_omitted`). Why: rustdds 0.15.1 sends fragmented samples that rclpy
+//!   (Fast DDS) never delivers - a 5 KB result did not arrive in 60 s - so the result
+//!   must fit one datagram. The full summary is the headless run's `--summary`.
 
 use ros2_client::action::GoalEndStatus;
 
@@ -20,6 +25,33 @@ use crate::formation::controller::Phase;
 use crate::ros::msg::{FormationStatus, RunMissionFeedback, RunMissionResult};
 
 use super::journal::{Outcome, Summary};
+
+/// Longest `summary_json` in a result, bytes (the result must fit one unfragmented
+/// DDS datagram of ~1.4 KB, see the module documentation).
+pub const MAX_RESULT_SUMMARY: usize = 900;
+
+/// The summary as compact JSON of at most `limit` bytes: whole if it fits, else
+/// without `events`, else without `vehicles` too (each replaced by its count).
+pub fn summary_text(summary: &Summary, limit: usize) -> String {
+    let Ok(mut v) = serde_json::to_value(summary) else {
+        return String::new();
+    };
+    let text = |v: &serde_json::Value| serde_json::to_string(v).unwrap_or_default();
+    for key in ["events", "vehicles", "loop_timing"] {
+        let t = text(&v);
+        if t.len() <= limit {
+            return t;
+        }
+        if let Some(obj) = v.as_object_mut()
+            && let Some(removed) = obj.remove(key)
+        {
+            let n = removed.as_array().map_or(1, Vec::len);
+            obj.insert(format!("{key}_omitted"), serde_json::Value::from(n));
+        }
+    }
+    let t = text(&v);
+    if t.len() <= limit { t } else { String::new() }
+}
 
 /// Feedback period, s (the task asks for at least 1 Hz).
 pub const FEEDBACK_PERIOD_S: f64 = 0.5;
@@ -64,7 +96,7 @@ pub fn result(
     canceled: bool,
 ) -> (GoalEndStatus, RunMissionResult) {
     let summary_json = summary
-        .and_then(|s| serde_json::to_string_pretty(s).ok())
+        .map(|s| summary_text(s, MAX_RESULT_SUMMARY))
         .unwrap_or_default();
     let (status, name) = if canceled {
         (GoalEndStatus::Canceled, "canceled")
@@ -135,6 +167,35 @@ mod tests {
             (s, r.outcome.as_str(), r.errors.len()),
             (GoalEndStatus::Aborted, "rejected", 1)
         );
+    }
+
+    #[test]
+    fn the_result_summary_fits_and_says_what_it_left_out() {
+        use super::super::journal::Journal;
+        let mut j = Journal::new("m", 0.0);
+        let small = j.summary(None, Outcome::Done, 1.0);
+        let whole = summary_text(&small, MAX_RESULT_SUMMARY);
+        let v: serde_json::Value = serde_json::from_str(&whole).unwrap();
+        assert_eq!(v["mission"], "m");
+        assert!(v.get("events").is_some() && v.get("events_omitted").is_none());
+        for i in 0..100 {
+            let e = crate::ros::msg::FormationEvent {
+                text: format!("event number {i} with some words"),
+                ..Default::default()
+            };
+            j.event("phase_change", &e, f64::from(i));
+        }
+        let big = j.summary(None, Outcome::Done, 200.0);
+        assert!(serde_json::to_string(&big).unwrap().len() > MAX_RESULT_SUMMARY);
+        let cut = summary_text(&big, MAX_RESULT_SUMMARY);
+        assert!(cut.len() <= MAX_RESULT_SUMMARY, "{}", cut.len());
+        let v: serde_json::Value = serde_json::from_str(&cut).unwrap();
+        assert_eq!(
+            (v["outcome"].as_str(), v["events_omitted"].as_u64()),
+            (Some("done"), Some(100))
+        );
+        assert!(v.get("events").is_none());
+        assert_eq!(summary_text(&big, 10), "");
     }
 
     #[test]
