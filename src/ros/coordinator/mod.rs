@@ -13,6 +13,8 @@
 //! * [`markers`]: `/formation/markers` for RViz / Foxglove.
 //! * [`envelope`]: missions checked against the bridges' limits and fences.
 //! * [`autostart`]: the headless driver (prepare, start, end).
+//! * [`mission_action`]: the `run_mission` action's decisions (one goal at a time,
+//!   feedback, result).
 //! * [`scenario`]: mission files with an optional `faults:` section.
 //! * [`timing`]: control-loop tick durations for the summary.
 //! * [`clock`]: the node's time - monotonic, on the epoch scale read once at start.
@@ -33,6 +35,7 @@ pub mod formation_msgs;
 pub mod inbox;
 pub mod journal;
 pub mod markers;
+pub mod mission_action;
 pub mod mission_log;
 pub mod node;
 pub mod params;
