@@ -1,6 +1,6 @@
 //! Formation reports, deterministic, one command:
 //!
-//! `cargo run --release --example formation_report [-- --seeds N] [--ideal-only]`
+//! `cargo run --release --example formation_report [-- --seeds N] [--ideal-only | --field-only]`
 //!
 //! 1. The comparison table: every formation scenario with every method variant
 //!    (the thesis' seed settings, stop-and-wait with our defaults, speed
@@ -23,6 +23,7 @@ fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut seeds = 10u64;
     let mut ideal_only = false;
+    let mut field_only = false;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -34,8 +35,19 @@ fn main() -> anyhow::Result<()> {
                     .ok_or_else(|| anyhow::anyhow!("--seeds needs a number in 1..=1000"))?;
             }
             "--ideal-only" => ideal_only = true,
-            other => anyhow::bail!("unknown argument '{other}' (--seeds N, --ideal-only)"),
+            "--field-only" => field_only = true,
+            other => {
+                anyhow::bail!("unknown argument '{other}' (--seeds N, --ideal-only, --field-only)")
+            }
         }
+    }
+    if field_only {
+        println!("## Realistic preset: field-like missions x method x {seeds} seeds\n");
+        print!(
+            "{}",
+            quality::table(&quality::rows(&field::field_cases(), seeds)?)
+        );
+        return Ok(());
     }
     println!("## Ideal model: every scenario x method\n");
     print!("{}", report::comparison_table(&scenarios::all())?);

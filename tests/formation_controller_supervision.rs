@@ -9,14 +9,18 @@ use imc_ros2::formation::controller::{
     AbortReason, EventKind, Fault, Input, LastOutcome, OpMode, Phase, PlanState, ReplyType,
     RequestOutcome, Strategy,
 };
-use imc_ros2::formation::mission::{MemberSpec, Role};
+use imc_ros2::formation::mission::{MemberSpec, Release, Role};
 use imc_ros2::formation::request::{CommandKind, PlanOp};
 use imc_ros2::formation::{Controller, FormationError};
 use imc_ros2::geo::Wgs84;
 
 #[test]
 fn phases_load_prepare_ready_start_done_with_start_skew() {
-    let mut c = Controller::new(load("slave_b_falls_behind.yaml"), 0.0).unwrap();
+    // The thesis's release: each member's prepare plan [X, A] ends (the formation
+    // release is tests/formation_release.rs).
+    let mut m = load("slave_b_falls_behind.yaml");
+    m.method.release = Release::Arrived;
+    let mut c = Controller::new(m, 0.0).unwrap();
     assert_eq!(c.phase(), Phase::Loaded);
     let loads: Vec<_> = std::iter::from_fn(|| c.poll_command()).collect();
     assert_eq!(loads.len(), 3);

@@ -45,7 +45,7 @@ fn example_sets_every_option() {
     let m = load("example.yaml");
     assert_eq!(m.constraints.epsilon, Epsilon::Percent(20.0));
     assert_eq!(m.method.kind, Method::StopAndWait);
-    assert_eq!(m.method.progress_source, ProgressSource::Geometric);
+    assert_eq!(m.method.progress_source, ProgressSource::Continuous);
     // Every key of the schema appears in the example: re-serialising the parsed
     // mission yields no key the example lacks.
     let text = std::fs::read_to_string(missions_dir().join("example.yaml")).unwrap();

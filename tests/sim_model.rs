@@ -280,3 +280,43 @@ fn result_barely_depends_on_the_step_size() {
     b.step(-1.0);
     assert_eq!(before, b.state());
 }
+
+/// DUNE's StationKeep (helper E's reading of DUNE's source): moving to the
+/// centre the propeller stops once inside the radius and within 5 s of it at
+/// the current speed, so the vehicle coasts onto the station and parks there; a
+/// radius of a few metres does not make it loop around the centre.
+#[test]
+fn station_keeping_parks_a_cruising_dune_lauv_inside_a_small_radius() {
+    let mut m = VehicleModel::new(ModelParams::dune(), start(), 0.0);
+    m.set_command(Guidance::Goto {
+        target: offset(500.0, 0.0),
+        speed_mps: 1.0,
+    });
+    run_until(&mut m, 0.05, 60.0, |_| false);
+    assert!(m.state().u_mps > 1.0, "cruising first");
+    let centre = offset(displacement(start(), m.state().position).north + 15.0, 0.0);
+    let radius = 4.0;
+    m.set_command(Guidance::StationKeeping {
+        center: centre,
+        radius_m: radius,
+        speed_mps: 1.0,
+    });
+    let mut entered = false;
+    let mut worst_after: f64 = 0.0;
+    let mut t = 0.0;
+    while t < 90.0 {
+        m.step(0.05);
+        t += 0.05;
+        let d = displacement(centre, m.state().position).horizontal_norm();
+        entered |= d <= radius;
+        if entered {
+            worst_after = worst_after.max(d);
+        }
+    }
+    assert!(entered, "never reached the station");
+    assert!(
+        worst_after <= radius + 0.2,
+        "left its {radius} m station after reaching it: {worst_after:.1} m"
+    );
+    assert!(m.state().u_mps < 0.2, "parked, u = {}", m.state().u_mps);
+}

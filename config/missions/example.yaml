@@ -61,9 +61,11 @@ method:
   # stop_and_wait (thesis: cooperative strategies CS1-CS5) or speed_sync (every
   # vehicle keeps moving, plan speeds nudged by progress error). Default stop_and_wait.
   kind: stop_and_wait
-  # geometric (arc length of the closest point of the full path; default) or
-  # vehicle (PlanControlState.plan_progress, the thesis).
-  progress_source: geometric
+  # continuous (arc length along the full path, continuous through corners: a
+  # position between two corner bisectors is interpolated between them; default),
+  # geometric (arc length of the closest point of the full path: jumps at corners)
+  # or vehicle (PlanControlState.plan_progress, the thesis).
+  progress_source: continuous
   # station_keeping (park at the current position; default) or stop (PlanControl
   # STOP, the vehicle drifts; the thesis).
   wait_behaviour: station_keeping
@@ -87,9 +89,26 @@ method:
   path_model: spherical
   # Lead-in distance of X before the first waypoint, m. Default 20 (thesis).
   lead_in: 20.0
-  # StationKeeping radius used for waiting, m. Default 10 (more than a LAUV coasts
-  # after its propeller stops, so it does not loop back to the centre).
+  # StationKeeping radius used for waiting, m, and the largest start-hold radius.
+  # Default 10 (more than a LAUV coasts after its propeller stops, so a vehicle
+  # told to wait at cruise does not loop back to the centre).
   station_keeping_radius: 10.0
+  # release: formation: the radius of the hold at the lead-in point follows the
+  # band: hold_radius_fraction * epsilon (the master: its slaves' smallest
+  # epsilon), at least 3 m, at most station_keeping_radius; 0 = always
+  # station_keeping_radius. Default 0.5.
+  hold_radius_fraction: 0.5
+  # When the prepared team is released: arrived (prepare plan [X, A] to its end,
+  # ready when all arrived; the thesis; default) or formation (each member comes
+  # to its lead-in point X along its first leg and holds there in StationKeeping;
+  # ready once all are at rest in their holds and every slave's TC1 error is
+  # within release_fraction * epsilon; the team then leaves X together).
+  release: arrived
+  # release: formation: every slave within this fraction of epsilon. Default 0.5.
+  release_fraction: 0.5
+  # release: formation: ready anyway this long after all reached their hold, s
+  # (an event says the formation was not reached); 0 = never. Default 120.
+  release_timeout: 120.0
   # Completion radius of the vehicles' Goto, m. Default 5. (Kept for older
   # files: collision avoidance no longer aims Gotos at a nearby point.)
   goto_tolerance: 5.0

@@ -160,8 +160,13 @@ pub enum Method {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum ProgressSource {
-    /// [ours] arc length of the closest point of the vehicle's full path.
+    /// [ours] arc length along the vehicle's full path, continuous through
+    /// corners: each leg owns the region between the bisectors of its corners and
+    /// a position is interpolated between them (`formation::progress`).
     #[default]
+    Continuous,
+    /// [ours, earlier] arc length of the closest point of the vehicle's full path
+    /// (jumps when the closest leg changes at a corner).
     Geometric,
     /// Seed: `PlanControlState.plan_progress` as the vehicle reports it.
     Vehicle,
@@ -176,6 +181,23 @@ pub enum WaitBehaviour {
     StationKeeping,
     /// Seed: PlanControl STOP (the vehicle drifts).
     Stop,
+}
+
+/// When the prepared team is released (phase Preparing -> Ready).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Release {
+    /// [ours] each member comes to its lead-in point X along its first leg and
+    /// holds there (StationKeeping, radius from epsilon); the team is ready once
+    /// every member is at rest in its hold and every slave's TC1 error is within
+    /// `release_fraction * epsilon`: it then leaves X together, in formation.
+    Formation,
+    /// Seed (and the default, measured better in the simulator's realistic
+    /// preset, see the README's "Formation quality"): each member flies its
+    /// prepare plan `[X, A]` to its end; ready when every member has arrived,
+    /// wherever the others are.
+    #[default]
+    Arrived,
 }
 
 /// How TC1 is checked.
@@ -258,9 +280,31 @@ pub struct MethodOptions {
     /// Distance of the lead-in point X before the first waypoint, m (thesis: 20).
     #[serde(default = "defaults::lead_in")]
     pub lead_in: f64,
-    /// Radius of the StationKeeping used for waiting, m.
+    /// Radius of the StationKeeping used for waiting, m, and the largest radius
+    /// of the start hold (see `hold_radius_fraction`).
     #[serde(default = "defaults::station_keeping_radius")]
     pub station_keeping_radius: f64,
+    /// [ours] `release: formation`: the radius of the hold at the lead-in point
+    /// follows the band: `hold_radius_fraction * epsilon` (the master: its
+    /// slaves' smallest epsilon), at least [`defaults::MIN_HOLD_RADIUS`] and at
+    /// most `station_keeping_radius`, so a vehicle holding there is never farther
+    /// from its station than the band allows. 0 = `station_keeping_radius`.
+    /// (Waits during the mission keep `station_keeping_radius`: a vehicle told to
+    /// wait at cruise coasts further than a band-sized circle and would loop.)
+    #[serde(default = "defaults::hold_radius_fraction")]
+    pub hold_radius_fraction: f64,
+    /// When the prepared team is released: `arrived` (seed, default) or `formation`.
+    #[serde(default)]
+    pub release: Release,
+    /// `release: formation`: ready when every slave's TC1 error is within this
+    /// fraction of epsilon.
+    #[serde(default = "defaults::release_fraction")]
+    pub release_fraction: f64,
+    /// `release: formation`: ready anyway this long after every member arrived at
+    /// its hold, s (the `Released` event says the formation was not reached);
+    /// 0 = wait for the formation however long it takes.
+    #[serde(default = "defaults::release_timeout")]
+    pub release_timeout: f64,
     /// Completion radius of the vehicles' Goto, m (kept for older mission files:
     /// collision avoidance no longer aims a Goto at a nearby point).
     #[serde(default = "defaults::goto_tolerance")]
@@ -283,6 +327,10 @@ impl Default for MethodOptions {
             path_model: PathModel::default(),
             lead_in: defaults::lead_in(),
             station_keeping_radius: defaults::station_keeping_radius(),
+            hold_radius_fraction: defaults::hold_radius_fraction(),
+            release: Release::default(),
+            release_fraction: defaults::release_fraction(),
+            release_timeout: defaults::release_timeout(),
             goto_tolerance: defaults::goto_tolerance(),
             speed_sync: SpeedSyncOptions::default(),
         }
@@ -298,6 +346,8 @@ impl MethodOptions {
             progress_source: ProgressSource::Vehicle,
             wait_behaviour: WaitBehaviour::Stop,
             tc1_check: Tc1Check::DistanceBand,
+            release: Release::Arrived,
+            hold_radius_fraction: 0.0,
             ..Self::default()
         }
     }
@@ -351,6 +401,21 @@ pub mod defaults {
     /// comes to rest inside the circle instead of looping back to its centre.
     pub fn station_keeping_radius() -> f64 {
         10.0
+    }
+    /// Smallest StationKeeping radius the band may ask for, m: a LAUV coasts and
+    /// turns on a few metres, a tighter circle only makes it loop.
+    pub const MIN_HOLD_RADIUS: f64 = 3.0;
+    /// StationKeeping radius in units of epsilon ([ours]; 0 = the fixed radius).
+    pub fn hold_radius_fraction() -> f64 {
+        0.5
+    }
+    /// Release when every slave is within this fraction of epsilon ([ours]).
+    pub fn release_fraction() -> f64 {
+        0.5
+    }
+    /// Release anyway this long after every member reached its hold, s.
+    pub fn release_timeout() -> f64 {
+        120.0
     }
     /// Goto completion radius, m (the LAUV simulator completes a Goto within 4 m).
     pub fn goto_tolerance() -> f64 {

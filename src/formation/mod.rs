@@ -6,6 +6,7 @@
 //! * [`mission`]: what the operator gives (YAML, `deny_unknown_fields`).
 //! * [`validate`]: method section 7.
 //! * [`plan`]: slave paths, lead-in points, path collision check, duration.
+//! * [`progress`]: progress along a path, continuous through corners.
 //! * [`request`]: the PlanControl requests the method sends, in domain form.
 //! * [`imc_plan`]: those requests as IMC messages, IMC observations as inputs.
 //! * [`controller`]: the state machine (phases, behaviours, TC1/TC2, CS1-CS5,
@@ -20,6 +21,7 @@ pub mod harness;
 pub mod imc_plan;
 pub mod mission;
 pub mod plan;
+pub mod progress;
 pub mod request;
 pub mod validate;
 

@@ -153,6 +153,43 @@ pub fn prepare_plan(base: &str, lead_in: Wgs84, first: Wgs84, depth: f64, speed:
     )
 }
 
+/// Prepare plan with a hold, id `<mission>_<vehicle>_prepare`: a Goto to the
+/// approach point `approach` (on the first leg's extension, behind X), a Goto to
+/// the lead-in point X, then StationKeeping at X (forever) until the team is
+/// released: the vehicle comes to rest at X heading along its first leg.
+pub fn prepare_hold_plan(
+    base: &str,
+    approach: Wgs84,
+    lead_in: Wgs84,
+    depth: f64,
+    radius: f64,
+    speed: f64,
+) -> PlanSpec {
+    let goto = |target| Maneuver::Goto {
+        target,
+        depth,
+        speed,
+    };
+    PlanSpec {
+        plan_id: format!("{base}_prepare"),
+        description: "get in formation: approach, lead-in X, hold there until released".into(),
+        maneuvers: vec![
+            ("approach".into(), goto(approach)),
+            ("lead_in".into(), goto(lead_in)),
+            (
+                "hold".into(),
+                Maneuver::StationKeeping {
+                    center: lead_in,
+                    depth,
+                    radius,
+                    duration: 0,
+                    speed,
+                },
+            ),
+        ],
+    }
+}
+
 /// Resume plan `"<plan> from WP k"` holding waypoints `k..` of the full path.
 pub fn resume_plan(
     base: &str,

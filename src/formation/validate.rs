@@ -281,6 +281,14 @@ impl Mission {
         c.in_range("method.lead_in", m.lead_in, 0.0, 10_000.0);
         c.positive("method.station_keeping_radius", m.station_keeping_radius);
         c.in_range("method.goto_tolerance", m.goto_tolerance, 0.0, 1000.0);
+        c.in_range(
+            "method.hold_radius_fraction",
+            m.hold_radius_fraction,
+            0.0,
+            10.0,
+        );
+        c.in_range("method.release_fraction", m.release_fraction, 0.05, 1.0);
+        c.in_range("method.release_timeout", m.release_timeout, 0.0, 3600.0);
         let s = &m.speed_sync;
         c.in_range("method.speed_sync.gain", s.gain, 0.0, 1000.0);
         c.in_range(

@@ -251,6 +251,12 @@ pub struct VehicleModel {
     extra_current: (f64, f64),
 }
 
+/// DUNE's time-of-arrival factor: a StationKeeping moving to its centre stops
+/// when the distance is within this many seconds at the current speed, s.
+pub const SK_ARRIVAL_FACTOR_S: f64 = 5.0;
+/// Smallest StationKeeping radius modelled, m.
+pub const SK_MIN_RADIUS_M: f64 = 0.5;
+
 /// Wraps an angle into `(-pi, pi]`.
 pub fn wrap_angle(a: f64) -> f64 {
     if !a.is_finite() {
@@ -359,9 +365,15 @@ impl VehicleModel {
     pub fn set_command(&mut self, guidance: Guidance) {
         self.guidance = guidance;
         self.arrived = false;
-        self.sk_moving = true;
         let here = [self.north, self.east];
         let end = self.local_point(guidance).unwrap_or(here);
+        // DUNE's StationKeep started inside its radius stops the propeller at once.
+        self.sk_moving = match guidance {
+            Guidance::StationKeeping { radius_m, .. } => {
+                (end[0] - here[0]).hypot(end[1] - here[1]) > radius_m.max(SK_MIN_RADIUS_M)
+            }
+            _ => true,
+        };
         let mut start = here;
         if let Guidance::Goto { .. } = guidance {
             if let Some(prev) = self.last_goto_end
@@ -581,15 +593,18 @@ impl VehicleModel {
                 speed_mps,
                 ..
             } => {
-                let inner = (radius_m * 0.5)
-                    .min(self.params.acceptance_radius_m)
-                    .max(0.5);
-                if self.sk_moving && dist <= inner {
+                // DUNE's StationKeep: moving to the centre, the propeller stops
+                // once inside the radius and "near" (distance / speed <= the 5 s
+                // time-of-arrival factor); it then coasts and drifts until the
+                // range exceeds the radius, and goes back.
+                let radius = radius_m.max(SK_MIN_RADIUS_M);
+                let near = dist <= SK_ARRIVAL_FACTOR_S * self.u.max(0.0);
+                if self.sk_moving && dist <= radius && near {
                     self.sk_moving = false;
-                } else if !self.sk_moving && dist > radius_m.max(inner) {
+                } else if !self.sk_moving && dist > radius {
                     self.sk_moving = true;
                 }
-                self.arrived = dist <= radius_m.max(inner);
+                self.arrived = dist <= radius;
                 if self.sk_moving {
                     (Some(self.clamp_speed(speed_mps)), Some(de.atan2(dn)))
                 } else {

@@ -30,7 +30,7 @@ constraints:
 
 method:
   kind: stop_and_wait
-  progress_source: geometric
+  progress_source: continuous
   wait_behaviour: station_keeping
   tc1_check: position_error
   lead_in: 20.0

@@ -197,7 +197,7 @@ const MORE = [
   ['constraints.master_wait_max', 'master wait max s', 'num'], ['constraints.master_waits_per_slave', 'master waits per slave', 'int'],
   ['constraints.resume_fraction', 'resume fraction', 'num'], ['constraints.infeasible_violations', 'infeasible after violations', 'int'],
   ['constraints.infeasible_duration', 'infeasible after s', 'num'], ['constraints.link_timeout', 'link timeout s', 'num'],
-  ['method.progress_source', 'progress source', ['geometric', 'vehicle']], ['method.wait_behaviour', 'wait behaviour', ['station_keeping', 'stop']],
+  ['method.progress_source', 'progress source', ['continuous', 'geometric', 'vehicle']], ['method.wait_behaviour', 'wait behaviour', ['station_keeping', 'stop']],
   ['method.tc1_check', 'TC1 check', ['position_error', 'distance_band']], ['method.path_model', 'path model', ['spherical', 'ellipsoidal']],
   ['method.prediction_horizon', 'TC2 prediction horizon s', 'num'], ['method.retreat_factor', 'retreat factor (x d_min)', 'num'],
   ['method.lead_in', 'lead-in m', 'num'], ['method.station_keeping_radius', 'station keeping radius m', 'num'],
@@ -211,7 +211,7 @@ function defaultDraft(names) {
     name: 'console_mission', team, waypoints: [], speed: 1.0, depth: 0.0,
     speed_limits: { min: 0.5, max: 2.0 },
     constraints: { epsilon: { percent: 20 }, d_min: 5.0, master_wait_max: 30, master_waits_per_slave: 1, resume_fraction: 0.5, infeasible_violations: 5, infeasible_duration: 60, link_timeout: 10 },
-    method: { kind: 'stop_and_wait', progress_source: 'geometric', wait_behaviour: 'station_keeping', tc1_check: 'position_error', prediction_horizon: 0, retreat_factor: 1.5, path_model: 'spherical', lead_in: 20, station_keeping_radius: 10, goto_tolerance: 5, speed_sync: { gain: 20, speed_threshold: 0.05, min_interval: 3 } },
+    method: { kind: 'stop_and_wait', progress_source: 'continuous', wait_behaviour: 'station_keeping', tc1_check: 'position_error', prediction_horizon: 0, retreat_factor: 1.5, path_model: 'spherical', lead_in: 20, station_keeping_radius: 10, goto_tolerance: 5, speed_sync: { gain: 20, speed_threshold: 0.05, min_interval: 3 } },
   };
   applyPreset(d, 'line_abreast', 30);
   return d;

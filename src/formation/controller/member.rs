@@ -47,6 +47,9 @@ pub(crate) struct Member {
     /// Ground velocity (east, north), m/s.
     pub vxy: [f64; 2],
     pub arc: f64,
+    /// The path prepared for continuous progress, and the leg of the last query.
+    pub track: crate::formation::progress::CornerProgress,
+    pub leg: usize,
     pub progress: f64,
     pub next_wp: usize,
     pub distance_to_master: f64,
@@ -84,7 +87,10 @@ pub(crate) struct Member {
 
 impl Member {
     pub fn new(plan: MemberPlan, base: String, speed: f64) -> Self {
+        let track = crate::formation::progress::CornerProgress::new(&plan.path);
         Self {
+            track,
+            leg: 0,
             plan,
             base,
             active: true,

@@ -49,13 +49,17 @@ pub use types::{
 
 use self::member::{CurrentPlan, Member};
 use super::error::FormationError;
-use super::mission::{MemberSpec, Method, Mission, Role, WaitBehaviour};
+use super::mission::{MemberSpec, Method, Mission, Release, Role, WaitBehaviour};
 use super::plan::{TeamPlan, check_path_collisions, displaced_waypoints, plan_team};
 use super::request::{
-    Command, CommandKind, MemberId, PlanOp, PlanSpec, goto_plan, mission_plan_id, prepare_plan,
-    resume_plan, wait_plan,
+    Command, CommandKind, MemberId, PlanOp, PlanSpec, goto_plan, mission_plan_id,
+    prepare_hold_plan, prepare_plan, resume_plan, wait_plan,
 };
 use crate::geo::{Path, Wgs84, lead_in_point};
+
+/// Shortest approach leg to the start hold, m (a LAUV needs a few metres to
+/// straighten out after a turn).
+const APPROACH_MIN: f64 = 15.0;
 
 /// Requests remembered for outcome tracking (oldest forgotten first).
 const REQUEST_HISTORY: usize = 256;
@@ -84,6 +88,8 @@ pub struct Controller {
     status: Status,
     started_at: Option<Time>,
     skew_reported: bool,
+    /// `release: formation`: when every active member had reached its hold.
+    all_arrived_at: Option<Time>,
     origin: Wgs84,
     cos_origin: f64,
 }
@@ -132,6 +138,7 @@ impl Controller {
             status,
             started_at: None,
             skew_reported: false,
+            all_arrived_at: None,
             origin,
             cos_origin: origin.lat.cos(),
         };
@@ -223,6 +230,7 @@ impl Controller {
                 phase: self.phase,
             });
         }
+        self.all_arrived_at = None;
         for id in 0..self.members.len() {
             if self.members[id].active {
                 self.members[id].arrived = false;
@@ -459,15 +467,63 @@ impl Controller {
 
     fn send_prepare(&mut self, id: MemberId) {
         let m = &self.members[id];
-        let first = m.plan.path.waypoints().first().copied().unwrap_or_default();
-        let spec = prepare_plan(
-            &m.base,
-            m.plan.lead_in,
-            first,
-            self.mission.depth,
-            self.mission.speed,
-        );
+        let spec = match self.mission.method.release {
+            Release::Arrived => {
+                let first = m.plan.path.waypoints().first().copied().unwrap_or_default();
+                prepare_plan(
+                    &m.base,
+                    m.plan.lead_in,
+                    first,
+                    self.mission.depth,
+                    self.mission.speed,
+                )
+            }
+            Release::Formation => {
+                let first = m.plan.path.waypoints().first().copied().unwrap_or_default();
+                // As far behind X as X is behind A, so the vehicle reaches X
+                // along the first leg and rests there heading the right way.
+                let approach = lead_in_point(
+                    m.plan.lead_in,
+                    first,
+                    self.mission.method.lead_in.max(APPROACH_MIN),
+                );
+                prepare_hold_plan(
+                    &m.base,
+                    approach,
+                    m.plan.lead_in,
+                    self.mission.depth,
+                    self.hold_radius(id),
+                    self.mission.speed,
+                )
+            }
+        };
         self.send(id, PlanOp::Start, Some(spec), CommandKind::Prepare);
+    }
+
+    /// Radius of member `id`'s hold at its lead-in point (`release: formation`), m: a
+    /// fraction of the band (the master's: its slaves' smallest epsilon), within
+    /// [`MIN_HOLD_RADIUS`](super::mission::defaults::MIN_HOLD_RADIUS) and
+    /// `station_keeping_radius`.
+    pub fn hold_radius(&self, id: MemberId) -> f64 {
+        let o = &self.mission.method;
+        if o.hold_radius_fraction <= 0.0 {
+            return o.station_keeping_radius;
+        }
+        let eps = match self.members.get(id) {
+            Some(m) if m.plan.role == Role::Slave => m.plan.epsilon,
+            _ => self
+                .members
+                .iter()
+                .filter(|m| m.plan.role == Role::Slave)
+                .map(|m| m.plan.epsilon)
+                .fold(f64::INFINITY, f64::min),
+        };
+        let r = o.hold_radius_fraction * eps;
+        if !r.is_finite() {
+            return o.station_keeping_radius;
+        }
+        r.max(super::mission::defaults::MIN_HOLD_RADIUS)
+            .min(o.station_keeping_radius)
     }
 
     /// Queue a request; a START becomes the member's current plan.

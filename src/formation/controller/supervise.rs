@@ -7,9 +7,9 @@ use super::types::{
     AbortReason, Behaviour, EventKind, Fault, Input, LastOutcome, OpMode, Phase, PlanState,
     ReplyType, RequestOutcome, Time,
 };
-use crate::formation::mission::Role;
+use crate::formation::mission::{Release, Role};
 use crate::formation::request::{CommandKind, MemberId, PlanOp};
-use crate::geo::Wgs84;
+use crate::geo::{Wgs84, haversine_distance};
 
 pub(super) fn handle_input(c: &mut Controller, input: Input<'_>, now: Time) {
     match input {
@@ -87,6 +87,8 @@ fn plan_control_state(
     now: Time,
 ) {
     let phase = c.phase;
+    // With a hold at X the prepare plan never ends; arrival is geometric.
+    let arrived_by_plan = c.mission.method.release == Release::Arrived;
     let Some(m) = c.members.get_mut(member) else {
         return;
     };
@@ -124,7 +126,7 @@ fn plan_control_state(
     m.plan_done = true;
     m.idle_since = None;
     match (phase, kind) {
-        (Phase::Preparing, CommandKind::Prepare) if !m.arrived => {
+        (Phase::Preparing, CommandKind::Prepare) if !m.arrived && arrived_by_plan => {
             m.arrived = true;
             c.emit(now, EventKind::Arrived { member });
         }
@@ -256,9 +258,14 @@ pub(super) fn tick(c: &mut Controller, now: Time) {
         }
     }
     match c.phase {
-        Phase::Preparing if c.members.iter().filter(|m| m.active).all(|m| m.arrived) => {
-            c.set_phase(Phase::Ready, now);
-        }
+        Phase::Preparing => match c.mission.method.release {
+            Release::Arrived => {
+                if c.members.iter().filter(|m| m.active).all(|m| m.arrived) {
+                    c.set_phase(Phase::Ready, now);
+                }
+            }
+            Release::Formation => release_in_formation(c, now),
+        },
         Phase::Running => {
             for id in 0..c.members.len() {
                 if stopped(&stopped_view(c, id), now, PLAN_STOPPED_GRACE) {
@@ -275,6 +282,64 @@ pub(super) fn tick(c: &mut Controller, now: Time) {
             }
         }
         _ => {}
+    }
+}
+
+/// A vehicle this slow is at rest in its hold (coasting ends below it), m/s.
+const HOLDING_SPEED: f64 = 0.3;
+
+/// `release: formation`: a member has arrived once it holds (at rest within its
+/// hold radius of its lead-in point); when all have, the team is ready as soon
+/// as all hold at once and every slave's TC1 error is within `release_fraction *
+/// epsilon` (or the release timeout passed).
+fn release_in_formation(c: &mut Controller, now: Time) {
+    let mut all_holding = true;
+    for id in 0..c.members.len() {
+        let r = c.hold_radius(id);
+        let m = &c.members[id];
+        if !m.active {
+            continue;
+        }
+        // Holding: inside its hold circle and at rest (not passing through X
+        // on the way to the approach point, nor on its way back after a drift).
+        let holding = m.speed <= HOLDING_SPEED
+            && m.position
+                .is_some_and(|p| haversine_distance(p, m.plan.lead_in) <= r);
+        all_holding &= holding;
+        if holding && !m.arrived {
+            c.members[id].arrived = true;
+            c.emit(now, EventKind::Arrived { member: id });
+        }
+    }
+    if !c.members.iter().filter(|m| m.active).all(|m| m.arrived) {
+        return;
+    }
+    let since = *c.all_arrived_at.get_or_insert(now);
+    let fraction = c.mission.method.release_fraction;
+    let mut worst: f64 = 0.0;
+    let mut known = true;
+    for (id, m) in c.members.iter().enumerate() {
+        if id == c.master || !m.active || m.plan.role != Role::Slave {
+            continue;
+        }
+        if !m.tc1_known || m.plan.epsilon <= 0.0 {
+            known = false;
+            continue;
+        }
+        worst = worst.max(m.error / m.plan.epsilon);
+    }
+    let in_formation = all_holding && known && worst <= fraction;
+    let timeout = c.mission.method.release_timeout;
+    let timed_out = timeout > 0.0 && now - since >= timeout;
+    if in_formation || timed_out {
+        c.emit(
+            now,
+            EventKind::Released {
+                worst,
+                timed_out: !in_formation,
+            },
+        );
+        c.set_phase(Phase::Ready, now);
     }
 }
 

@@ -270,10 +270,20 @@ pub enum EventKind {
         /// New phase.
         to: Phase,
     },
-    /// A member reached the end of its prepare plan.
+    /// A member reached the end of its prepare plan (`release: arrived`) or its
+    /// hold at the lead-in point (`release: formation`).
     Arrived {
         /// Member.
         member: MemberId,
+    },
+    /// `release: formation`: the prepared team is ready to start; `worst` is the
+    /// largest slave TC1 error then, in units of epsilon; `timed_out` when the
+    /// release timeout passed before the formation was reached.
+    Released {
+        /// Largest slave error, epsilon.
+        worst: f64,
+        /// Released by the timeout, not by the formation.
+        timed_out: bool,
     },
     /// Every member reported its mission plan executing; skew = latest - earliest, s.
     StartSkew {

@@ -20,17 +20,24 @@ pub(super) fn derive(c: &mut Controller, _now: Time) {
         let (s, co) = m.heading.sin_cos();
         m.vxy = [m.speed * s, m.speed * co];
         let len = m.plan.path.length();
-        if let Some(cp) = m.plan.path.closest_point(p) {
-            let last = m.plan.path.waypoints().len().saturating_sub(1);
+        let last = m.plan.path.waypoints().len().saturating_sub(1);
+        if source == ProgressSource::Continuous {
+            if let Some(pp) = m.track.locate(p, m.leg) {
+                m.leg = pp.leg;
+                m.next_wp = (pp.leg + 1).min(last);
+                m.arc = pp.arc;
+            }
+        } else if let Some(cp) = m.plan.path.closest_point(p) {
             m.next_wp = (cp.leg + 1).min(last);
             let geometric = cp.arc_length;
             m.arc = match source {
-                ProgressSource::Geometric => geometric,
                 ProgressSource::Vehicle => vehicle_arc(m).unwrap_or(m.arc),
+                _ => geometric,
             };
         }
+        // Negative on the lead-in (continuous progress): orders the approach.
         m.progress = if len > 0.0 {
-            (100.0 * m.arc / len).clamp(0.0, 100.0)
+            (100.0 * m.arc / len).clamp(-100.0, 100.0)
         } else {
             0.0
         };
@@ -108,7 +115,7 @@ pub(super) fn refresh_status(c: &mut Controller, now: Time) {
     for (row, m) in st.members.iter_mut().zip(&c.members) {
         row.active = m.active;
         row.behaviour = m.behaviour;
-        row.progress = m.progress;
+        row.progress = m.progress.max(0.0);
         row.link_ok = m.link_up;
         row.finished = m.finished;
         row.speed = m.plan_speed;
@@ -120,7 +127,7 @@ pub(super) fn refresh_status(c: &mut Controller, now: Time) {
             row.error = 0.0;
         }
         if m.active {
-            team_progress = team_progress.min(m.progress);
+            team_progress = team_progress.min(m.progress.max(0.0));
             let eta = match source {
                 ProgressSource::Vehicle if m.vehicle_eta >= 0.0 => m.vehicle_eta,
                 _ => (m.plan.path.length() - m.arc).max(0.0) / m.plan_speed.max(speed * 0.1),

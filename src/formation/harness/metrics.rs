@@ -35,6 +35,20 @@ pub struct Metrics {
     pub start_skew: Option<f64>,
     /// Smallest distance between two active vehicles while running, m.
     pub min_separation: f64,
+    /// Out-of-band episodes of the slaves (true positions): one starts when a
+    /// slave's error exceeds epsilon and ends when it is back below
+    /// [`RECOVERED`] epsilon (the TC1 debounce), so an error hovering at the
+    /// bound is one episode.
+    pub violations: u32,
+    /// Mean duration of those episodes, s (an episode still open at the end
+    /// counts up to the end); None without any.
+    pub time_out_per_violation: Option<f64>,
+    /// Mean error in epsilon over the [`AFTER_RECOVERY`] s that follow the end of
+    /// each episode (cut short by the next episode or the end); None without a
+    /// recovery.
+    pub error_after_recovery: Option<f64>,
+    /// Largest slave error at START (first running sample), epsilon.
+    pub start_error: f64,
     /// The pair of [`Metrics::min_separation`] and when (s after T0).
     pub min_separation_at: (usize, usize, f64),
 }
@@ -46,8 +60,25 @@ impl Metrics {
     }
 }
 
+/// An out-of-band episode ends below this fraction of epsilon.
+pub const RECOVERED: f64 = 0.9;
+/// Window after a recovery over which [`Metrics::error_after_recovery`] is taken, s.
+pub const AFTER_RECOVERY: f64 = 30.0;
+
+/// Per-slave episode state.
+#[derive(Debug, Default, Clone, Copy)]
+struct SlaveTrack {
+    out_since: Option<f64>,
+    recovered_at: Option<f64>,
+}
+
 #[derive(Debug, Default)]
 pub(super) struct Accumulator {
+    tracks: Vec<SlaveTrack>,
+    episodes: Vec<f64>,
+    after_sum: f64,
+    after_n: u64,
+    start_error: Option<f64>,
     sum: f64,
     n: u64,
     max: f64,
@@ -67,6 +98,13 @@ impl Accumulator {
         let Some(&mp) = positions.get(plan.master) else {
             return;
         };
+        if self.tracks.len() < plan.members.len() {
+            self.tracks
+                .resize(plan.members.len(), SlaveTrack::default());
+        }
+        let now = st.time;
+        let first = self.start_error.is_none();
+        let mut worst: f64 = 0.0;
         for (i, m) in plan.members.iter().enumerate() {
             let active = st.members.get(i).is_some_and(|r| r.active);
             if m.role != Role::Slave || !active || m.epsilon <= 0.0 {
@@ -82,6 +120,33 @@ impl Accumulator {
                 self.samples.push(e);
             }
             out |= e > 1.0;
+            worst = worst.max(e);
+            let tr = &mut self.tracks[i];
+            match tr.out_since {
+                None if e > 1.0 => {
+                    tr.out_since = Some(now);
+                    tr.recovered_at = None;
+                }
+                Some(since) if e < RECOVERED => {
+                    self.episodes.push(now - since);
+                    tr.out_since = None;
+                    tr.recovered_at = Some(now);
+                }
+                _ => {}
+            }
+            if tr.out_since.is_none()
+                && let Some(r) = tr.recovered_at
+            {
+                if now - r <= AFTER_RECOVERY {
+                    self.after_sum += e;
+                    self.after_n += 1;
+                } else {
+                    tr.recovered_at = None;
+                }
+            }
+        }
+        if first {
+            self.start_error = Some(worst);
         }
         if out {
             self.time_out += dt;
@@ -117,9 +182,20 @@ impl Accumulator {
             p95_error: percentile(&self.samples, 0.95),
             time_out: self.time_out,
             min_separation: self.min_sep.unwrap_or(f64::NAN),
+            start_error: self.start_error.unwrap_or(0.0),
+            error_after_recovery: (self.after_n > 0).then(|| self.after_sum / self.after_n as f64),
             min_separation_at: self.min_at,
             ..Metrics::default()
         };
+        let mut episodes = self.episodes.clone();
+        for tr in &self.tracks {
+            if let Some(since) = tr.out_since {
+                episodes.push((self.last_time - since).max(0.0));
+            }
+        }
+        m.violations = u32::try_from(episodes.len()).unwrap_or(u32::MAX);
+        m.time_out_per_violation =
+            (!episodes.is_empty()).then(|| episodes.iter().sum::<f64>() / episodes.len() as f64);
         let start = run.start_time.unwrap_or(0.0);
         m.mission_time = (self.last_time - start).max(0.0);
         for e in &run.events {

@@ -21,7 +21,7 @@ use std::sync::Arc;
 use rand::SeedableRng;
 use rand::rngs::SmallRng;
 
-pub use metrics::Metrics;
+pub use metrics::{AFTER_RECOVERY, Metrics, RECOVERED};
 
 use super::Controller;
 use super::controller::{Event, EventKind, Input, Phase};
@@ -193,11 +193,20 @@ pub enum Variant {
     Ours,
     /// Speed synchronisation with our defaults.
     SpeedSync,
+    /// Stop-and-wait with our defaults and the start in formation
+    /// (`release: formation`: hold at the lead-in points, released when every
+    /// slave is within `release_fraction * epsilon`).
+    FormationStart,
 }
 
 impl Variant {
     /// Every variant, in report order.
-    pub const ALL: [Variant; 3] = [Variant::Seed, Variant::Ours, Variant::SpeedSync];
+    pub const ALL: [Variant; 4] = [
+        Variant::Seed,
+        Variant::Ours,
+        Variant::FormationStart,
+        Variant::SpeedSync,
+    ];
 
     /// Report label.
     pub fn label(self) -> &'static str {
@@ -205,6 +214,7 @@ impl Variant {
             Variant::Seed => "seed",
             Variant::Ours => "ours",
             Variant::SpeedSync => "speed-sync",
+            Variant::FormationStart => "formation-start",
         }
     }
 
@@ -218,6 +228,10 @@ impl Variant {
             Variant::Ours => MethodOptions::default(),
             Variant::SpeedSync => MethodOptions {
                 kind: Method::SpeedSync,
+                ..MethodOptions::default()
+            },
+            Variant::FormationStart => MethodOptions {
+                release: super::mission::Release::Formation,
                 ..MethodOptions::default()
             },
         };

@@ -84,6 +84,22 @@ pub const COLUMNS: &[Column] = &[
         },
     },
     Column {
+        header: "violations",
+        cell: |r| stat(r, 0, |m| Some(f64::from(m.violations))),
+    },
+    Column {
+        header: "time out per violation (s)",
+        cell: |r| stat(r, 1, |m| m.time_out_per_violation),
+    },
+    Column {
+        header: "err after recovery (eps)",
+        cell: |r| stat(r, 2, |m| m.error_after_recovery),
+    },
+    Column {
+        header: "err at START (eps)",
+        cell: |r| stat(r, 2, |m| Some(m.start_error)),
+    },
+    Column {
         header: "mean err (eps)",
         cell: |r| stat(r, 2, |m| Some(m.mean_error)),
     },

@@ -325,6 +325,7 @@ pub fn event_name(k: &EventKind) -> &'static str {
     match k {
         EventKind::Phase { .. } => "phase",
         EventKind::Arrived { .. } => "arrived",
+        EventKind::Released { .. } => "released",
         EventKind::StartSkew { .. } => "start_skew",
         EventKind::Tc1Violated { .. } => "tc1_violated",
         EventKind::Tc1Restored { .. } => "tc1_restored",
@@ -366,6 +367,17 @@ pub fn event_message<'a>(e: &Event, name: impl Fn(MemberId) -> &'a str) -> Forma
             FormationEvent::INFO,
             vec![n(member)],
             format!("{} arrived at its start point (in formation)", n(member)),
+        ),
+        EventKind::Released { worst, timed_out } => (
+            FormationEvent::INFO,
+            vec![],
+            if timed_out {
+                format!(
+                    "release timeout: ready although a slave is {worst:.2} epsilon out of place"
+                )
+            } else {
+                format!("team in formation at its lead-in points (worst {worst:.2} epsilon): ready")
+            },
         ),
         EventKind::StartSkew { skew } => (
             FormationEvent::INFO,
