@@ -4,12 +4,14 @@
 //! inside a corner at distance `d` from both legs is at arc `L1 - d` on the first
 //! leg and `L1 + d` on the second, so its progress jumps by `2 d` in one tick, and a
 //! vehicle swinging wide outside a corner sits on a plateau at the corner. Both
-//! fire the wrong TC1 case. Here each leg owns the region between the bisectors
-//! of its two corners, and a point's position inside that region is interpolated
-//! between the two bisector lines: on the bisector of corner `k` every vehicle has
-//! exactly the arc length of waypoint `k`, whichever leg it is measured on, so
-//! progress is continuous across the change of leg, and on the leg line itself
-//! it is the plain arc length. Paths displaced by a fixed offset have the same
+//! fire the wrong TC1 case. Here, on the inside of a corner, each leg owns the
+//! region up to the corner's bisector and a point's position is interpolated
+//! between the leg's two boundary lines: on the bisector of corner `k` every
+//! vehicle has exactly the arc length of waypoint `k`, whichever leg it is
+//! measured on, so progress is continuous across the change of leg; on the leg
+//! line itself it is the plain arc length; outside a corner it is the plain
+//! projection (already continuous there: a vehicle swinging wide stays at the
+//! corner's arc until it comes back, as far behind as it really is). Paths displaced by a fixed offset have the same
 //! legs and corners, so the values of different vehicles are comparable.
 //!
 //! Pure: flat local coordinates (equirectangular about the first waypoint, exact
@@ -32,6 +34,10 @@ struct Leg {
     k0: f64,
     /// The end boundary is `x = len + k1 * y`.
     k1: f64,
+    /// Side of the inside of the turn at the start / end corner: +1 left, -1
+    /// right, 0 straight or no corner.
+    turn0: f64,
+    turn1: f64,
 }
 
 /// Where a position is along the path.
@@ -123,6 +129,16 @@ impl CornerProgress {
                     Some(&next) => boundary_slope(d, next, d),
                     None => 0.0,
                 };
+                let cross = |a: [f64; 2], b: [f64; 2]| a[0] * b[1] - a[1] * b[0];
+                let side = |x: f64| {
+                    if x.abs() < 1e-9 { 0.0 } else { x.signum() }
+                };
+                let turn0 = if k > 0 {
+                    side(cross(dirs[k - 1], d))
+                } else {
+                    0.0
+                };
+                let turn1 = dirs.get(k + 1).map_or(0.0, |&next| side(cross(d, next)));
                 let arc0 = path.arc_length_at_waypoint(k).unwrap_or(0.0);
                 Leg {
                     start: pts[k],
@@ -132,6 +148,8 @@ impl CornerProgress {
                     arc1: path.arc_length_at_waypoint(k + 1).unwrap_or(arc0),
                     k0,
                     k1,
+                    turn0,
+                    turn1,
                 }
             })
             .collect();
@@ -158,8 +176,16 @@ impl CornerProgress {
             let r = sub(q, leg.start);
             let x = dot(r, leg.dir);
             let y = dot(r, left(leg.dir));
-            let x0 = leg.k0 * y;
-            let x1 = leg.len + leg.k1 * y;
+            // Inside a corner the bisector interpolation; outside it the plain
+            // projection (continuous there: a vehicle swinging wide stays at
+            // the corner's arc until it turns back, it is not credited with
+            // progress along the next leg).
+            let x0 = if leg.turn0 * y > 0.0 { leg.k0 * y } else { 0.0 };
+            let x1 = if leg.turn1 * y > 0.0 {
+                leg.len + leg.k1 * y
+            } else {
+                leg.len
+            };
             // Far inside a sharp corner the two boundaries cross; keep the
             // interpolation defined (the vehicle is then far off the path anyway).
             let span = (x1 - x0).max(0.1 * leg.len).max(1e-6);
@@ -249,5 +275,21 @@ mod tests {
         // The closest point says 95 or 105 depending on the leg.
         let cl = path.closest_point(p).unwrap().arc_length;
         assert!((cl - corner).abs() > 4.0);
+    }
+
+    #[test]
+    fn swinging_wide_outside_the_corner_stays_at_the_corner() {
+        let (a, path) = l_path();
+        let cp = CornerProgress::new(&path);
+        let corner = path.arc_length_at_waypoint(1).unwrap();
+        // 8 m past the corner to the north (overshoot), then 8 m west of it.
+        for p in [
+            displace(a, Ned::new(108.0, 0.0, 0.0)),
+            displace(a, Ned::new(100.0, -8.0, 0.0)),
+            displace(a, Ned::new(106.0, -6.0, 0.0)),
+        ] {
+            let got = cp.locate(p, 0).unwrap();
+            assert!((got.arc - corner).abs() < 0.3, "{got:?} vs {corner}");
+        }
     }
 }
