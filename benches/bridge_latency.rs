@@ -34,21 +34,16 @@ use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use imc_ros2::clock::epoch_now;
 use imc_ros2::link;
 use imc_ros2::ros::bridge::BridgeNode;
-use imc_ros2::ros::bridge::config::{BridgeDefaults, VehicleConfig};
+use imc_ros2::ros::bridge::config::{BridgeDefaults, BridgeVehicle};
 use imc_ros2::ros::msg::EstimatedState;
 use imc_ros2::ros::participant::{DdsSettings, create_context};
-use imc_ros2::ros::soak::{ProcReading, load_average, percentile, read_proc};
 use imc_ros2::ros::{RosType, qos};
+use imc_ros2_dev::soak::{ProcReading, load_average, read_proc};
+use imc_ros2_dev::stats::percentile;
 use ros2_client::{Name, NodeName, NodeOptions};
-
-fn epoch_now() -> f64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap()
-        .as_secs_f64()
-}
 
 /// utime + stime of a process, seconds (USER_HZ = 100 on Linux); 0 if it is gone.
 fn cpu_seconds(pid: &str) -> f64 {
@@ -205,7 +200,7 @@ fn run_team(rt: &tokio::runtime::Runtime, n: usize, domain: u16, window: Duratio
         for (i, addr) in addrs.iter().enumerate() {
             let name = format!("v{i}");
             let settings = BridgeDefaults::default()
-                .node_settings(&VehicleConfig {
+                .node_settings(&BridgeVehicle {
                     name: name.clone(),
                     link: addr.clone(),
                     bridge_imc_id: 0x4100 + i as u16,

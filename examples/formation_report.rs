@@ -3,7 +3,7 @@
 //! `cargo run --release --example formation_report [-- --seeds N] [--ideal-only | --field-only]`
 //!
 //! 1. The comparison table: every formation scenario with every method variant
-//!    (the thesis' seed settings, stop-and-wait with our defaults, speed
+//!    (`thesis-rules`: the thesis' settings; `hysteresis`: stop-and-wait with our defaults; speed
 //!    synchronisation) on the simulator's ideal LAUVs.
 //! 2. The formation-quality table (README "Formation quality"): the reference
 //!    missions and the field-like missions of `config/missions/field/` x variant
@@ -17,7 +17,7 @@
 //! activations are strategy events (CS1..CS5) and collision avoidances (TC2);
 //! finish spread is first to last vehicle completing its mission plan.
 
-use imc_ros2::formation::harness::{field, quality, report, scenarios};
+use imc_ros2_dev::harness::{field, quality, report, scenarios};
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();

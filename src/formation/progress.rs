@@ -17,7 +17,7 @@
 //! Pure: flat local coordinates (equirectangular about the first waypoint, exact
 //! enough for missions of a few km), no allocation per query.
 
-use crate::geo::{EARTH_RADIUS, Path, Wgs84, normalize_lon};
+use crate::geo::{EARTH_RADIUS, WaypointPath, Wgs84, normalize_lon};
 
 /// One leg in local coordinates with its two bisector boundaries.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -94,7 +94,7 @@ fn boundary_slope(a: [f64; 2], b: [f64; 2], leg: [f64; 2]) -> f64 {
 
 impl CornerProgress {
     /// Prepare `path` (its own arc lengths are kept for the results).
-    pub fn new(path: &Path) -> Self {
+    pub fn new(path: &WaypointPath) -> Self {
         let w = path.waypoints();
         let origin = w.first().copied().unwrap_or_default();
         let cos0 = origin.lat.cos();
@@ -241,11 +241,11 @@ mod tests {
     use super::*;
     use crate::geo::{Ned, displace};
 
-    fn l_path() -> (Wgs84, Path) {
+    fn l_path() -> (Wgs84, WaypointPath) {
         let a = Wgs84::from_degrees(41.185, -8.706, 0.0);
         let b = displace(a, Ned::new(100.0, 0.0, 0.0));
         let c = displace(b, Ned::new(0.0, 80.0, 0.0));
-        (a, Path::new(vec![a, b, c]))
+        (a, WaypointPath::new(vec![a, b, c]))
     }
 
     #[test]

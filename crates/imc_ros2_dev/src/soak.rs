@@ -11,10 +11,11 @@ use std::collections::BTreeMap;
 use std::ops::ControlFlow;
 use std::path::Path;
 
-use crate::formation::Mission;
-use crate::formation::plan::plan_team;
-use crate::geo::bearing;
-use crate::imc::lsf::LsfReader;
+use crate::stats::percentile;
+use imc_ros2::formation::Mission;
+use imc_ros2::formation::plan::plan_team;
+use imc_ros2::geo::bearing;
+use imc_ros2::imc::lsf::LsfReader;
 
 /// Errors of the soak support.
 #[derive(Debug, thiserror::Error)]
@@ -176,18 +177,6 @@ pub struct LatencyStats {
     pub max: f64,
 }
 
-/// Nearest-rank percentile `p` (0..1) of sorted values; NaN when empty.
-pub fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let rank = ((sorted.len() as f64) * p).ceil().max(1.0) as usize;
-    sorted
-        .get(rank.min(sorted.len()) - 1)
-        .copied()
-        .unwrap_or(f64::NAN)
-}
-
 impl LatencyStats {
     /// Statistics of `values` (sorted here).
     pub fn of(values: &mut [f64]) -> LatencyStats {
@@ -287,8 +276,6 @@ mod tests {
         let mut v: Vec<f64> = (1..=100).rev().map(f64::from).collect();
         let s = LatencyStats::of(&mut v);
         assert_eq!((s.count, s.p50, s.p99, s.max), (100, 50.0, 99.0, 100.0));
-        assert!(percentile(&[], 0.5).is_nan());
-        assert_eq!(percentile(&[3.0], 0.99), 3.0);
     }
 
     #[test]
@@ -318,13 +305,14 @@ mod tests {
     fn generated_files_are_accepted_by_the_coordinator_the_simulator_and_the_bridge() {
         for n in [2, 3, 10, 50] {
             let text = mission_yaml(n).unwrap();
-            let mission = crate::ros::coordinator::parse_mission_file(&text)
+            let mission = imc_ros2::ros::coordinator::parse_mission_file(&text)
                 .unwrap()
                 .mission;
             assert_eq!(mission.team.len(), n);
             let plan = plan_team(&mission).unwrap();
-            let team = crate::sim::config::TeamConfig::from_yaml(&sim_team_yaml(&mission).unwrap())
-                .unwrap();
+            let team =
+                imc_ros2::sim::config::TeamConfig::from_yaml(&sim_team_yaml(&mission).unwrap())
+                    .unwrap();
             assert_eq!(team.vehicles.len(), n);
             let mut out = String::new();
             for (i, (v, m)) in team.vehicles.iter().zip(&plan.members).enumerate() {
@@ -341,7 +329,7 @@ mod tests {
                 );
             }
             let bridges =
-                crate::ros::bridge::BridgeFile::from_yaml(&bridge_team_yaml(&out, n).unwrap())
+                imc_ros2::ros::bridge::BridgeFile::from_yaml(&bridge_team_yaml(&out, n).unwrap())
                     .unwrap();
             assert!(bridges.dds.localhost_only);
             let nodes = bridges.node_settings().unwrap();
@@ -354,7 +342,7 @@ mod tests {
 
     #[test]
     fn estimated_states_are_counted_per_source_inside_the_window() {
-        use crate::imc::{EstimatedState, Header, Packet, lsf::LsfWriter};
+        use imc_ros2::imc::{EstimatedState, Header, Packet, lsf::LsfWriter};
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("Data.lsf");
         let mut w = LsfWriter::create(&path).unwrap();
@@ -380,7 +368,7 @@ mod tests {
             src: 1,
             ..Header::default()
         };
-        w.write_packet(&Packet::new(header, crate::imc::Heartbeat::default()))
+        w.write_packet(&Packet::new(header, imc_ros2::imc::Heartbeat::default()))
             .unwrap();
         w.finish().unwrap();
         let counts = count_estimated_states(&path, 10.0, 11.0).unwrap();
