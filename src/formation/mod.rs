@@ -7,6 +7,7 @@
 //! * [`validate`]: method section 7.
 //! * [`plan`]: slave paths, lead-in points, path collision check, duration.
 //! * [`error_stats`]: running TC1 error figures (mean, RMS, max) for summaries.
+//! * [`progress`]: progress along a path, continuous through corners.
 //! * [`request`]: the PlanControl requests the method sends, in domain form.
 //! * [`controller`]: the state machine (phases, behaviours, TC1/TC2, CS1-CS5,
 //!   faults, link loss, team changes, infeasibility, speed synchronisation).
@@ -20,6 +21,7 @@ mod error;
 pub mod error_stats;
 pub mod mission;
 pub mod plan;
+pub mod progress;
 pub mod request;
 pub mod validate;
 

@@ -305,6 +305,7 @@ pub fn event_name(k: &EventKind) -> &'static str {
     match k {
         EventKind::Phase { .. } => "phase",
         EventKind::Arrived { .. } => "arrived",
+        EventKind::Released { .. } => "released",
         EventKind::StartSkew { .. } => "start_skew",
         EventKind::Tc1Violated { .. } => "tc1_violated",
         EventKind::Tc1Restored { .. } => "tc1_restored",

@@ -24,6 +24,17 @@ pub fn event_message<'a>(e: &Event, name: impl Fn(MemberId) -> &'a str) -> Forma
             vec![n(member)],
             format!("{} arrived at its start point (in formation)", n(member)),
         ),
+        EventKind::Released { worst, timed_out } => (
+            FormationEvent::INFO,
+            vec![],
+            if timed_out {
+                format!(
+                    "release timeout: ready although a slave is {worst:.2} epsilon out of place"
+                )
+            } else {
+                format!("team in formation at its lead-in points (worst {worst:.2} epsilon): ready")
+            },
+        ),
         EventKind::StartSkew { skew } => (
             FormationEvent::INFO,
             vec![],

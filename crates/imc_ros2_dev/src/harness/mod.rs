@@ -21,7 +21,7 @@ use std::sync::Arc;
 use rand::SeedableRng;
 use rand::rngs::SmallRng;
 
-pub use metrics::Metrics;
+pub use metrics::{AFTER_RECOVERY, Metrics, RECOVERED};
 
 use imc_ros2::formation::Controller;
 use imc_ros2::formation::FormationError;
@@ -193,13 +193,18 @@ pub enum Variant {
     Hysteresis,
     /// Speed synchronisation with our defaults.
     SpeedSync,
+    /// Stop-and-wait with our defaults and the start in formation
+    /// (`release: formation`: hold at the lead-in points, released when every
+    /// slave is within `release_fraction * epsilon`).
+    FormationStart,
 }
 
 impl Variant {
     /// Every variant, in report order.
-    pub const ALL: [Variant; 3] = [
+    pub const ALL: [Variant; 4] = [
         Variant::ThesisRules,
         Variant::Hysteresis,
+        Variant::FormationStart,
         Variant::SpeedSync,
     ];
 
@@ -209,6 +214,7 @@ impl Variant {
             Variant::ThesisRules => "thesis-rules",
             Variant::Hysteresis => "hysteresis",
             Variant::SpeedSync => "speed-sync",
+            Variant::FormationStart => "formation-start",
         }
     }
 
@@ -222,6 +228,10 @@ impl Variant {
             Variant::Hysteresis => MethodOptions::default(),
             Variant::SpeedSync => MethodOptions {
                 kind: Method::SpeedSync,
+                ..MethodOptions::default()
+            },
+            Variant::FormationStart => MethodOptions {
+                release: imc_ros2::formation::mission::Release::Formation,
                 ..MethodOptions::default()
             },
         };
