@@ -1,24 +1,32 @@
 //! DDS Security between RustDDS participants with a keystore made by
 //! `imc_tool keystore` (only with `--features security`; loopback, a leased
-//! domain): a coordinator enclave's requests reach a bridge enclave, a viewer
-//! reads telemetry but its requests are refused, a participant without
-//! certificates discovers nothing, and Enforce without a keystore fails.
+//! domain), around a real bridge of lauv_sim in the bridge enclave:
+//! the coordinator enclave's requests (topic and service) reach it and are
+//! answered; a viewer reads telemetry but may not create a request writer or a
+//! service client; a bridge enclave may not answer the coordinator's services;
+//! a participant without certificates discovers nothing; Enforce without a
+//! keystore fails at start-up; a request flood from an authorised operator is
+//! bounded by the bridge's `max_in_flight` and leaves the running plan alone.
 #![cfg(feature = "security")]
 #![allow(clippy::unwrap_used)]
 
 mod dds_domain;
+mod ros_common;
 
 use std::path::Path;
 use std::time::Duration;
 
 use imc_ros2::ros::RosType;
-use imc_ros2::ros::msg::PlanControl;
+use imc_ros2::ros::msg::*;
 use imc_ros2::ros::participant::{DdsSettings, create_context_with};
 use imc_ros2::ros::qos;
 use imc_ros2::ros::security::SecurityEnv;
 use imc_ros2::ros::security::keystore::{self, Role};
-use imc_ros2::ros::std_types::NavSatFix;
-use ros2_client::{Context, Name, Node, NodeName, NodeOptions};
+use imc_ros2::ros::std_types::*;
+use ros_common::*;
+use ros2_client::{Context, Name, Node, ServiceMapping, ServiceTypeName};
+
+const WAIT: Duration = Duration::from_secs(40);
 
 fn env(ks: &Path, enclave: Option<&str>) -> SecurityEnv {
     SecurityEnv {
@@ -29,128 +37,318 @@ fn env(ks: &Path, enclave: Option<&str>) -> SecurityEnv {
     }
 }
 
-fn node(ctx: &Context, name: &str) -> Node {
-    let mut n = ctx
-        .new_node(NodeName::new("/t", name).unwrap(), NodeOptions::new())
-        .unwrap();
-    tokio::spawn(n.spinner().unwrap().spin());
-    n
-}
-
-async fn receives<T: RosType + serde::de::DeserializeOwned + 'static>(
-    sub: &ros2_client::Subscription<T>,
-    within: Duration,
-) -> bool {
-    tokio::time::timeout(within, sub.async_take()).await.is_ok()
-}
-
-// Measured 2026-12-17: the enclaves are accepted, the viewer reads the bridge
-// enclave's telemetry, but the coordinator enclave's request did not reach the
-// bridge enclave within 30 s (open: docs/security.md); ignored until found.
-#[ignore = "coordinator -> bridge request not delivered under RustDDS security (open)"]
-#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn only_authorised_enclaves_talk() {
-    let tmp = tempfile::tempdir().unwrap();
-    let ks = tmp.path().join("ks");
+/// A keystore with a bridge, coordinator, operator and viewer enclave.
+fn team_keystore(dir: &Path) -> std::path::PathBuf {
+    let ks = dir.join("ks");
     keystore::create(&ks).unwrap();
     let (from, to) = ("2020-01-01T00:00:00", "2099-01-01T00:00:00");
     for (e, r) in [
         ("/t/bridge", Role::Bridge),
         ("/t/coordinator", Role::Coordinator),
+        ("/t/operator", Role::Operator),
         ("/t/viewer", Role::Viewer),
     ] {
         keystore::add_enclave(&ks, e, r, from, to).unwrap();
     }
-    let d = dds_domain::lease();
-    let settings = DdsSettings::localhost(d);
+    ks
+}
 
-    // Enforce without the enclave: a clear error at start-up.
-    let err = create_context_with(settings, &env(&tmp.path().join("none"), Some("/t/x")))
-        .err()
+fn secured(domain: u16, ks: &Path, enclave: &str) -> Context {
+    create_context_with(DdsSettings::localhost(domain), &env(ks, Some(enclave))).unwrap()
+}
+
+fn pc_client(
+    node: &mut Node,
+    service: &str,
+) -> ros2_client::error::CreateResult<ros2_client::Client<PlanControlRequest, PlanControlResponse>>
+{
+    node.create_client::<PlanControlRequest, PlanControlResponse>(
+        ServiceMapping::Enhanced,
+        &Name::parse(service).unwrap(),
+        &ServiceTypeName::new("imc_ros_msgs", "PlanControl"),
+        qos::service(),
+        qos::service(),
+    )
+}
+
+fn request_writer(
+    node: &mut Node,
+    topic: &str,
+) -> ros2_client::error::CreateResult<ros2_client::Publisher<PlanControl>> {
+    let t = node
+        .create_topic(
+            &Name::parse(topic).unwrap(),
+            PlanControl::type_name(),
+            &qos::commands(),
+        )
+        .unwrap();
+    node.create_publisher::<PlanControl>(&t, Some(qos::commands()))
+}
+
+fn stamped(op: u8, request_id: u16, client: &str) -> PlanControl {
+    PlanControl {
+        header: Header {
+            stamp: Time::from_secs_f64(
+                std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .unwrap()
+                    .as_secs_f64(),
+            ),
+            frame_id: String::new(),
+        },
+        op,
+        request_id,
+        client: client.into(),
+        ..Default::default()
+    }
+}
+
+fn goto(north_m: f64) -> Maneuver {
+    let p = imc_ros2::geo::displace(
+        imc_ros2::geo::Wgs84::from_degrees(START.0, START.1, 0.0),
+        imc_ros2::geo::Ned::new(north_m, 0.0, 0.0),
+    );
+    Maneuver::goto(Goto {
+        timeout: 1000,
+        lat: p.lat,
+        lon: p.lon,
+        z: 0.0,
+        z_units: Goto::Z_UNITS_DEPTH,
+        speed: 1.0,
+        speed_units: Goto::SPEED_UNITS_METERS_PS,
+        roll: -1.0,
+        pitch: -1.0,
+        yaw: -1.0,
+        custom: String::new(),
+    })
+}
+
+async fn call(
+    node: &Node,
+    client: &ros2_client::Client<PlanControlRequest, PlanControlResponse>,
+    req: PlanControlRequest,
+) -> PlanControlResponse {
+    tokio::time::timeout(WAIT, client.wait_for_service(node))
+        .await
+        .expect("service not discovered");
+    tokio::time::timeout(WAIT, client.async_call_service(req))
+        .await
+        .expect("service call hung")
         .unwrap()
-        .to_string();
-    assert!(err.contains("Enforce") && err.contains("missing"), "{err}");
+}
 
-    let bridge_ctx = create_context_with(settings, &env(&ks, Some("/t/bridge"))).unwrap();
-    let coord_ctx = create_context_with(settings, &env(&ks, Some("/t/coordinator"))).unwrap();
-    let viewer_ctx = create_context_with(settings, &env(&ks, Some("/t/viewer"))).unwrap();
-    let plain_ctx = create_context_with(settings, &SecurityEnv::default()).unwrap();
-    let mut bridge = node(&bridge_ctx, "bridge");
-    let mut coord = node(&coord_ctx, "coordinator");
-    let mut viewer = node(&viewer_ctx, "viewer");
-    let mut plain = node(&plain_ctx, "plain");
+fn start_plan(plan_id: &str) -> PlanControlRequest {
+    PlanControlRequest {
+        op: PlanControl::OP_START,
+        plan_id: plan_id.into(),
+        maneuver: vec![goto(400.0)],
+        ..Default::default()
+    }
+}
 
-    let fix_name = Name::parse("/lauv_s/fix").unwrap();
-    let req_name = Name::parse("/lauv_s/imc/plan_control").unwrap();
-    let topic = |n: &mut Node, name: &Name, ty| n.create_topic(name, ty, &qos::commands()).unwrap();
+#[test]
+fn enforce_without_a_keystore_fails_at_start_up() {
+    let tmp = tempfile::tempdir().unwrap();
+    let err = create_context_with(
+        DdsSettings::localhost(dds_domain::lease()),
+        &env(&tmp.path().join("none"), Some("/t/x")),
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(
+        err.contains("Enforce") && err.contains("missing") && err.contains("cert.pem"),
+        "{err}"
+    );
+}
 
-    // Telemetry: the bridge publishes, the viewer reads, the plain participant not.
-    let t = topic(&mut bridge, &fix_name, NavSatFix::type_name());
-    let fix_pub = std::sync::Arc::new(bridge.create_publisher::<NavSatFix>(&t, None).unwrap());
-    let t = topic(&mut viewer, &fix_name, NavSatFix::type_name());
-    let viewer_fix = viewer.create_subscription::<NavSatFix>(&t, None).unwrap();
-    let t = topic(&mut plain, &fix_name, NavSatFix::type_name());
-    let plain_fix = plain.create_subscription::<NavSatFix>(&t, None).unwrap();
-    // Requests: the bridge subscribes; the coordinator's arrive, the viewer's not.
-    let t = topic(&mut bridge, &req_name, PlanControl::type_name());
-    let requests = bridge.create_subscription::<PlanControl>(&t, None).unwrap();
-    let t = topic(&mut coord, &req_name, PlanControl::type_name());
-    let coord_pub = std::sync::Arc::new(coord.create_publisher::<PlanControl>(&t, None).unwrap());
-    let t = topic(&mut viewer, &req_name, PlanControl::type_name());
-    // Access control may refuse the writer outright, or the bridge ignores it.
-    let viewer_pub = viewer.create_publisher::<PlanControl>(&t, None).ok();
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn only_authorised_enclaves_command_a_secured_bridge() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ks = team_keystore(tmp.path());
+    let d = dds_domain::lease();
+    let sim = start_sim("lauv-sec-1").await;
+    let _bridge = start_bridge_on(
+        secured(d, &ks, "/t/bridge"),
+        bridge_settings("lauv_s", sim.tcp_addr(), |_| {}),
+    );
+    let mut coord = Peer::on(secured(d, &ks, "/t/coordinator"));
+    let mut viewer = Peer::on(secured(d, &ks, "/t/viewer"));
+    let mut plain =
+        Peer::on(create_context_with(DdsSettings::localhost(d), &SecurityEnv::default()).unwrap());
 
-    let publish_for = |secs: u64| {
-        let (f, c) = (fix_pub.clone(), coord_pub.clone());
-        tokio::spawn(async move {
-            for _ in 0..secs * 5 {
-                let _ = f.publish(NavSatFix::default());
-                let _ = c.publish(PlanControl {
-                    request_id: 1,
-                    ..Default::default()
-                });
-                tokio::time::sleep(Duration::from_millis(200)).await;
-            }
+    // Telemetry: the viewer reads it, the participant without certificates not.
+    let viewer_fix = viewer.collect::<NavSatFix>("/lauv_s/fix", qos::telemetry());
+    let plain_fix = plain.collect::<NavSatFix>("/lauv_s/fix", qos::telemetry());
+    viewer_fix
+        .wait_for("the viewer reads the bridge's fix", WAIT, |_| true)
+        .await;
+
+    // The coordinator's service call is answered and executed.
+    let pcs = coord.collect::<PlanControlState>("/lauv_s/imc/plan_control_state", qos::latched());
+    let replies = coord.collect::<PlanControl>("/lauv_s/imc/plan_control_reply", qos::commands());
+    pcs.wait_for("vehicle ready", WAIT, |s| {
+        s.state == PlanControlState::STATE_READY
+    })
+    .await;
+    let client = pc_client(&mut coord.node, "/lauv_s/plan_control").unwrap();
+    let resp = call(&coord.node, &client, start_plan("sec")).await;
+    assert!(resp.success, "{resp:?}");
+    pcs.wait_for("plan executing", WAIT, |s| {
+        s.state == PlanControlState::STATE_EXECUTING && s.plan_id == "sec"
+    })
+    .await;
+    // The coordinator's topic request reaches the bridge and its reply comes back.
+    let w = request_writer(&mut coord.node, "/lauv_s/imc/plan_control_request").unwrap();
+    tokio::time::timeout(WAIT, w.wait_for_subscription(&coord.node))
+        .await
+        .expect("the bridge's request reader not matched");
+    w.publish(stamped(PlanControl::OP_GET, 7, "coordinator"))
+        .unwrap();
+    replies
+        .wait_for("the reply to the coordinator's topic request", WAIT, |r| {
+            r.request_id == 7 && r.client == "coordinator" && r.r#type == PlanControl::TYPE_SUCCESS
         })
+        .await;
+
+    // The viewer may not make a request writer nor a service client (access
+    // control refuses the DDS writer at creation), neither for a vehicle nor the team.
+    assert!(request_writer(&mut viewer.node, "/lauv_s/imc/plan_control_request").is_err());
+    assert!(pc_client(&mut viewer.node, "/lauv_s/plan_control").is_err());
+    assert!(
+        viewer
+            .node
+            .create_client::<TriggerRequest, TriggerResponse>(
+                ServiceMapping::Enhanced,
+                &Name::parse("/formation/abort").unwrap(),
+                &ServiceTypeName::new("std_srvs", "Trigger"),
+                qos::service(),
+                qos::service(),
+            )
+            .is_err()
+    );
+
+    // A bridge enclave may serve a vehicle's plan_control but not answer the
+    // coordinator's /formation/abort (its reply writer is refused).
+    let mut rogue = Peer::on(secured(d, &ks, "/t/bridge"));
+    let trigger_server = |n: &mut Node, s: &str| {
+        n.create_server::<TriggerRequest, TriggerResponse>(
+            ServiceMapping::Enhanced,
+            &Name::parse(s).unwrap(),
+            &ServiceTypeName::new("std_srvs", "Trigger"),
+            qos::service(),
+            qos::service(),
+        )
+        .map(|_| ())
     };
-    let feeder = publish_for(40);
-    let viewer_reads = receives(&viewer_fix, Duration::from_secs(30)).await;
-    let mut from_coordinator = false;
-    let deadline = tokio::time::Instant::now() + Duration::from_secs(30);
-    while tokio::time::Instant::now() < deadline {
-        if let Ok(Ok((r, _))) =
-            tokio::time::timeout(Duration::from_secs(1), requests.async_take()).await
-            && r.request_id == 1
-        {
-            from_coordinator = true;
-            break;
-        }
-    }
+    assert!(trigger_server(&mut rogue.node, "/lauv_x/stop_plan").is_ok());
+    assert!(trigger_server(&mut rogue.node, "/formation/abort").is_err());
+    assert!(trigger_server(&mut rogue.node, "/formation/start").is_err());
+
+    // The participant without certificates: no telemetry, no service.
+    let plain_client = pc_client(&mut plain.node, "/lauv_s/plan_control").unwrap();
     assert!(
-        from_coordinator,
-        "the coordinator's request reaches the bridge"
+        tokio::time::timeout(
+            Duration::from_secs(3),
+            plain_client.wait_for_service(&plain.node)
+        )
+        .await
+        .is_err(),
+        "a participant without certificates discovered the bridge's service"
     );
-    // The viewer's requests (id 2) never arrive; the plain participant reads nothing.
-    if let Some(p) = &viewer_pub {
-        for _ in 0..15 {
-            let _ = p.publish(PlanControl {
-                request_id: 2,
-                ..Default::default()
-            });
-            tokio::time::sleep(Duration::from_millis(200)).await;
-        }
-    }
-    let deadline = tokio::time::Instant::now() + Duration::from_secs(3);
-    while tokio::time::Instant::now() < deadline {
-        if let Ok(Ok((r, _))) =
-            tokio::time::timeout(Duration::from_millis(500), requests.async_take()).await
-        {
-            assert_ne!(r.request_id, 2, "a viewer's request reached the bridge");
-        }
-    }
+    assert_eq!(
+        plain_fix.len(),
+        0,
+        "a participant without certificates read telemetry"
+    );
+    assert!(viewer_fix.len() > 1);
+    sim.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn a_request_flood_is_bounded_and_the_running_plan_unharmed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ks = team_keystore(tmp.path());
+    let d = dds_domain::lease();
+    let sim = start_sim("lauv-sec-2").await;
+    let _bridge = start_bridge_on(
+        secured(d, &ks, "/t/bridge"),
+        bridge_settings("lauv_f", sim.tcp_addr(), |b| b.max_in_flight = 2),
+    );
+    let mut coord = Peer::on(secured(d, &ks, "/t/coordinator"));
+    let mut op = Peer::on(secured(d, &ks, "/t/operator"));
+    let pcs = coord.collect::<PlanControlState>("/lauv_f/imc/plan_control_state", qos::latched());
+    pcs.wait_for("vehicle ready", WAIT, |s| {
+        s.state == PlanControlState::STATE_READY
+    })
+    .await;
+    let client = pc_client(&mut coord.node, "/lauv_f/plan_control").unwrap();
     assert!(
-        !receives(&plain_fix, Duration::from_secs(2)).await,
-        "a participant without certificates reads nothing"
+        call(&coord.node, &client, start_plan("mission"))
+            .await
+            .success
     );
-    feeder.abort();
+    pcs.wait_for("plan executing", WAIT, |s| {
+        s.state == PlanControlState::STATE_EXECUTING && s.plan_id == "mission"
+    })
+    .await;
+
+    // An authorised operator floods the request topic: 40 GETs at once.
+    const N: u16 = 40;
+    let replies = op.collect::<PlanControl>("/lauv_f/imc/plan_control_reply", qos::commands());
+    let w = request_writer(&mut op.node, "/lauv_f/imc/plan_control_request").unwrap();
+    tokio::time::timeout(WAIT, w.wait_for_subscription(&op.node))
+        .await
+        .expect("the bridge's request reader not matched");
+    let guid = {
+        let gid = ros2_client::Gid::from(w.guid());
+        imc_ros2::ros::bridge::requests::guid_hex(&gid.as_bytes()[..16])
+    };
+    for id in 1..=N {
+        w.publish(stamped(PlanControl::OP_GET, id, "flood"))
+            .unwrap();
+    }
+    let finals = |rs: &[PlanControl]| -> Vec<PlanControl> {
+        rs.iter()
+            .filter(|r| r.client_guid == guid && r.r#type != PlanControl::TYPE_IN_PROGRESS)
+            .cloned()
+            .collect()
+    };
+    replies
+        .wait_for("a final reply to every flood request", WAIT, |_| {
+            finals(&replies.all()).len() >= N as usize
+        })
+        .await;
+    let f = finals(&replies.all());
+    let ids: std::collections::BTreeSet<u16> = f.iter().map(|r| r.request_id).collect();
+    assert_eq!(ids.len(), N as usize, "one final reply per request");
+    let refused: Vec<&PlanControl> = f
+        .iter()
+        .filter(|r| r.r#type == PlanControl::TYPE_FAILURE)
+        .collect();
+    assert!(!refused.is_empty(), "nothing refused beyond max_in_flight");
+    for r in &refused {
+        assert!(r.info.contains("requests already in flight"), "{}", r.info);
+    }
+    // Bounded: at most what the vehicle answered got through, the rest refused.
+    assert!(f.len() - refused.len() < N as usize);
+
+    // The coordinator's plan still runs and the bridge still serves it.
+    tokio::time::sleep(Duration::from_secs(1)).await;
+    let last = pcs.last().unwrap();
+    assert!(
+        last.state == PlanControlState::STATE_EXECUTING && last.plan_id == "mission",
+        "{last:?}"
+    );
+    let resp = call(
+        &coord.node,
+        &client,
+        PlanControlRequest {
+            op: PlanControl::OP_GET,
+            ..Default::default()
+        },
+    )
+    .await;
+    assert!(resp.success, "{resp:?}");
+    sim.shutdown().await;
 }

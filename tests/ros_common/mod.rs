@@ -103,7 +103,14 @@ pub struct Bridge {
 }
 
 pub fn start_bridge(domain: u16, settings: NodeSettings) -> Bridge {
-    let context = create_context(DdsSettings::localhost(domain)).unwrap();
+    start_bridge_on(
+        create_context(DdsSettings::localhost(domain)).unwrap(),
+        settings,
+    )
+}
+
+/// [`start_bridge`] on a context of the caller's (e.g. a secured one).
+pub fn start_bridge_on(context: Context, settings: NodeSettings) -> Bridge {
     let link = link::try_spawn(settings.link.clone()).unwrap();
     let node = BridgeNode::start(&context, settings, link.clone()).unwrap();
     Bridge {
@@ -121,7 +128,11 @@ pub struct Peer {
 
 impl Peer {
     pub fn new(domain: u16) -> Peer {
-        let context = create_context(DdsSettings::localhost(domain)).unwrap();
+        Peer::on(create_context(DdsSettings::localhost(domain)).unwrap())
+    }
+
+    /// A peer on a context of the caller's (e.g. a secured one).
+    pub fn on(context: Context) -> Peer {
         let mut node = context
             .new_node(
                 NodeName::new("/test", &format!("peer_{}", std::process::id())).unwrap(),

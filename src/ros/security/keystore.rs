@@ -89,7 +89,20 @@ pub fn subject_cn(enclave: &str) -> String {
 }
 
 /// The domain governance: authenticated participants only, join access
-/// control, everything encrypted, every topic access-controlled.
+/// control, every topic access-controlled; discovery, liveliness, whole RTPS
+/// messages and every topic's submessages encrypted.
+///
+/// `data_protection_kind` is `NONE` on purpose: RustDDS 0.15.1's payload
+/// protection does not work between its own participants (with
+/// `data_protection_kind` `ENCRYPT`, alone or with the other protections, every
+/// DATA payload fails `decode_serialized_payload` with an AES-GCM
+/// authentication error, `message_receiver.rs:721`, and no sample of a user
+/// topic is delivered; measured, see `docs/security.md`). The payload is still
+/// encrypted on the wire: `metadata_protection_kind` `ENCRYPT` encrypts the
+/// whole DATA submessage, payload included, with the writer's key, and
+/// `rtps_protection_kind` `ENCRYPT` the whole message again. What payload
+/// protection would add (a payload kept encrypted through a relay that may
+/// route but not read it) is not used here.
 pub fn governance_xml() -> String {
     "<?xml version=\"1.0\" encoding=\"UTF-8\"?>
 <dds xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\">
@@ -111,7 +124,7 @@ pub fn governance_xml() -> String {
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
           <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
-          <data_protection_kind>ENCRYPT</data_protection_kind>
+          <data_protection_kind>NONE</data_protection_kind>
         </topic_rule>
       </topic_access_rules>
     </domain_rule>
@@ -121,53 +134,86 @@ pub fn governance_xml() -> String {
     .to_string()
 }
 
+/// The parameter services every ROS node serves for itself (`/<node>/<name>`):
+/// every enclave may answer them (`rr/*/<name>Reply`). DDS permissions name
+/// topics, not nodes, so an enclave could answer another node's parameter
+/// call; it cannot answer any other service.
+pub const PARAMETER_SERVICES: [&str; 6] = [
+    "describe_parameters",
+    "get_parameter_types",
+    "get_parameters",
+    "list_parameters",
+    "set_parameters",
+    "set_parameters_atomically",
+];
+
+/// The services a bridge serves for its vehicle (`/<v>/<name>`).
+pub const BRIDGE_SERVICES: [&str; 3] = ["plan_control", "abort", "stop_plan"];
+
+/// The topics a bridge publishes (DDS names, `*` = the vehicle's namespace).
+const BRIDGE_TOPICS: [&str; 17] = [
+    "rt/*/imc/estimated_state",
+    "rt/*/imc/vehicle_state",
+    "rt/*/imc/plan_control_state",
+    "rt/*/imc/plan_control_reply",
+    "rt/*/imc/raw",
+    "rt/*/imc/audit",
+    "rt/*/fix",
+    "rt/*/odom",
+    "rt/*/link",
+    "rt/diagnostics",
+    "rt/formation/events",
+    "rt/tf",
+    "rt/tf_static",
+    // `/<frames.prefix>map_origin`, the team's latched map origin.
+    "rt/*map_origin",
+    // The bridge's action server `/<v>/execute_plan`: its feedback and status
+    // topics and the replies of its goal, cancel and result services.
+    "rt/*/execute_plan/_action/feedback",
+    "rt/*/execute_plan/_action/status",
+    "rr/*/execute_plan/_action/*Reply",
+];
+
+/// Service replies a bridge may never publish: the coordinator's services
+/// (`/formation/*`), whose names the bridge's `rr/*/<name>Reply` patterns
+/// would otherwise also match (`/formation/abort`). A deny rule, ahead of the
+/// allow rule; RustDDS applies a rule only to the action (publish) it names.
+const BRIDGE_DENIED: [&str; 1] = ["rr/formation/*"];
+
 /// DDS topic expressions of a role (ROS topic `/a/b` is DDS `rt/a/b`; a
-/// service `/a/s` is `rq/a/sRequest` and `rr/a/sReply`): (deny publish,
-/// publish, subscribe).
-fn rules(role: Role) -> (Vec<&'static str>, Vec<&'static str>, Vec<&'static str>) {
-    // Every node publishes its graph information and log.
-    let graph = ["ros_discovery_info", "rt/rosout", "rt/parameter_events"];
-    // Every node serves its own parameter services: it answers `rr/*` and reads `rq/*`.
+/// service `/a/s` is `rq/a/sRequest` and `rr/a/sReply`): (denied publish,
+/// publish, subscribe). Everything not listed is denied (`<default>DENY`).
+pub fn rules(role: Role) -> (Vec<String>, Vec<String>, Vec<String>) {
+    // Every node publishes its graph information and log and answers its own
+    // parameter services.
+    let mut publish: Vec<String> = ["ros_discovery_info", "rt/rosout", "rt/parameter_events"]
+        .iter()
+        .map(|t| t.to_string())
+        .collect();
+    publish.extend(PARAMETER_SERVICES.iter().map(|s| format!("rr/*/{s}Reply")));
+    let mut deny = Vec::new();
     match role {
-        Role::Coordinator | Role::Operator => (
-            vec![],
-            [&graph[..], &["rt/*", "rq/*", "rr/*"]].concat(),
-            vec!["*"],
-        ),
-        Role::Bridge => (
-            // A bridge never commands: only its telemetry, replies and events
-            // (an allow list: RustDDS 0.15 applies deny rules to reading too).
-            vec![],
-            [
-                &graph[..],
-                &[
-                    "rt/*/imc/estimated_state",
-                    "rt/*/imc/vehicle_state",
-                    "rt/*/imc/plan_control_state",
-                    "rt/*/imc/plan_control_reply",
-                    "rt/*/imc/raw",
-                    "rt/*/imc/audit",
-                    "rt/*/fix",
-                    "rt/*/odom",
-                    "rt/*/link",
-                    "rt/diagnostics",
-                    "rt/formation/events",
-                    "rr/*",
-                ],
-            ]
-            .concat(),
-            vec!["*"],
-        ),
-        Role::Viewer => (
-            // No topic but the graph's, no service call: it reads only.
-            vec![],
-            [&graph[..], &["rr/*"]].concat(),
-            vec!["*"],
-        ),
+        // May command: every topic, every service call, and answer its own
+        // services (the coordinator serves `/formation/*`).
+        Role::Coordinator | Role::Operator => {
+            publish.extend(["rt/*", "rq/*", "rr/*"].iter().map(|t| t.to_string()))
+        }
+        // A bridge never commands: only its telemetry, events, audit and the
+        // replies of its vehicle's services (an allow list: RustDDS 0.15 also
+        // applies deny rules to reading).
+        Role::Bridge => {
+            publish.extend(BRIDGE_TOPICS.iter().map(|t| t.to_string()));
+            publish.extend(BRIDGE_SERVICES.iter().map(|s| format!("rr/*/{s}Reply")));
+            deny.extend(BRIDGE_DENIED.iter().map(|t| t.to_string()));
+        }
+        // Reads only: no topic but the graph's, no service call, no service
+        // but its own parameters.
+        Role::Viewer => {}
     }
+    (deny, publish, vec!["*".to_string()])
 }
 
-fn topics(list: &[&str]) -> String {
+fn topics(list: &[String]) -> String {
     list.iter()
         .map(|t| format!("            <topic>{t}</topic>\n"))
         .collect()
@@ -432,6 +478,38 @@ mod tests {
         assert!("admin".parse::<Role>().is_err());
     }
 
+    /// Whether permissions XML `x` lets its subject publish DDS topic `t`:
+    /// the first rule whose publish list matches decides (deny rules come
+    /// first), else the default DENY; DDS Security matching (fnmatch, `*`
+    /// also matches `/`).
+    fn allows(x: &str, t: &str) -> bool {
+        for rule in x.split("<publish>").skip(1) {
+            let list = rule.split("</publish>").next().unwrap();
+            if list_matches(list, t) {
+                let before = &x[..x.find(list).unwrap()];
+                let deny = before.rfind("<deny_rule>") > before.rfind("<allow_rule>");
+                return !deny;
+            }
+        }
+        false
+    }
+
+    fn list_matches(publish: &str, t: &str) -> bool {
+        fn glob(p: &[u8], t: &[u8]) -> bool {
+            match (p.first(), t.first()) {
+                (None, None) => true,
+                (Some(b'*'), _) => glob(&p[1..], t) || (!t.is_empty() && glob(p, &t[1..])),
+                (Some(a), Some(b)) if a == b => glob(&p[1..], &t[1..]),
+                _ => false,
+            }
+        }
+        publish
+            .split("<topic>")
+            .skip(1)
+            .filter_map(|r| r.split("</topic>").next())
+            .any(|p| glob(p.as_bytes(), t.as_bytes()))
+    }
+
     #[test]
     fn a_viewer_may_publish_no_request_and_no_service_call() {
         let x = permissions_xml(
@@ -441,20 +519,64 @@ mod tests {
             "2036-01-01T00:00:00",
         );
         assert!(x.contains("<subject_name>CN=team.viewer</subject_name>"));
-        let publish = &x[x.find("<publish>").unwrap()..x.find("</publish>").unwrap()];
-        assert!(
-            !publish.contains("rt/*") && !publish.contains("rq/"),
-            "{publish}"
-        );
+        let publish = &x;
+        for t in [
+            "rt/lauv_1/imc/plan_control_request",
+            "rq/lauv_1/plan_controlRequest",
+            "rq/formation/startRequest",
+            "rr/lauv_1/plan_controlReply",
+            "rt/lauv_1/fix",
+        ] {
+            assert!(!allows(publish, t), "{t} in {publish}");
+        }
+        assert!(allows(publish, "rr/team/viewer/get_parametersReply"));
         assert!(x.contains("<default>DENY</default>"));
         let c = permissions_xml("/team/coordinator", Role::Coordinator, "a", "b");
-        let publish = &c[c.find("<publish>").unwrap()..c.find("</publish>").unwrap()];
-        assert!(publish.contains("<topic>rt/*</topic>") && publish.contains("<topic>rq/*</topic>"));
+        let publish = &c;
+        for t in [
+            "rt/lauv_1/imc/plan_control_request",
+            "rq/lauv_1/plan_controlRequest",
+            "rr/formation/startReply",
+        ] {
+            assert!(allows(publish, t), "{t}");
+        }
+    }
+
+    #[test]
+    fn a_bridge_answers_only_its_vehicles_services_and_commands_nothing() {
         let b = permissions_xml("/team/bridge", Role::Bridge, "a", "b");
-        let publish = &b[b.find("<publish>").unwrap()..b.find("</publish>").unwrap()];
-        assert!(publish.contains("<topic>rt/*/fix</topic>"));
-        assert!(!publish.contains("<topic>rt/*</topic>") && !publish.contains("rq/"));
-        assert!(!publish.contains("plan_control<"), "{publish}");
+        let publish = &b;
+        for t in [
+            "rt/lauv_1/fix",
+            "rt/lauv_1/imc/plan_control_reply",
+            "rt/tf",
+            "rt/map_origin",
+            "rt/team_a/map_origin",
+            "rt/formation/events",
+            "rr/lauv_1/plan_controlReply",
+            "rr/lauv_1/abortReply",
+            "rr/lauv_1/stop_planReply",
+            "rr/lauv_1/execute_plan/_action/send_goalReply",
+            "rt/lauv_1/execute_plan/_action/feedback",
+            "rr/imc_bridge/get_parametersReply",
+        ] {
+            assert!(allows(publish, t), "{t}");
+        }
+        for t in [
+            // Requests: topic, service calls, action goals.
+            "rt/lauv_1/imc/plan_control_request",
+            "rq/lauv_1/plan_controlRequest",
+            "rq/formation/startRequest",
+            "rq/lauv_1/execute_plan/_action/send_goalRequest",
+            // Replies of services it does not own: the coordinator's.
+            "rr/formation/startReply",
+            "rr/formation/abortReply",
+            "rr/formation/load_missionReply",
+            "rr/formation/run_mission/_action/send_goalReply",
+            "rt/formation/status",
+        ] {
+            assert!(!allows(publish, t), "{t} allowed to a bridge");
+        }
     }
 
     #[test]
@@ -464,6 +586,8 @@ mod tests {
         for k in ["discovery", "liveliness", "rtps"] {
             assert!(g.contains(&format!("<{k}_protection_kind>ENCRYPT")), "{k}");
         }
-        assert!(g.contains("<data_protection_kind>ENCRYPT"));
+        assert!(g.contains("<metadata_protection_kind>ENCRYPT"));
+        // Payload protection is off (RustDDS defect); the submessage carries it.
+        assert!(g.contains("<data_protection_kind>NONE"));
     }
 }
