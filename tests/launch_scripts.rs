@@ -66,6 +66,7 @@ fn scripts() -> Vec<PathBuf> {
         "demo_check.sh",
         "soak.sh",
         "colcon_check.sh",
+        "secure_team.sh",
     ]
     .iter()
     .map(|s| root().join("launch_scripts").join(s))

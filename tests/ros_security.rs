@@ -28,6 +28,10 @@ use ros2_client::{Context, Name, Node, ServiceMapping, ServiceTypeName};
 
 const WAIT: Duration = Duration::from_secs(40);
 
+/// One secured team at a time: two of them (nine secured participants and two
+/// simulators) in parallel on a loaded machine made a run hang once in three.
+static ONE_TEAM: tokio::sync::Mutex<()> = tokio::sync::Mutex::const_new(());
+
 fn env(ks: &Path, enclave: Option<&str>) -> SecurityEnv {
     SecurityEnv {
         enable: Some("true".into()),
@@ -164,6 +168,7 @@ fn enforce_without_a_keystore_fails_at_start_up() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn only_authorised_enclaves_command_a_secured_bridge() {
+    let _one = ONE_TEAM.lock().await;
     let tmp = tempfile::tempdir().unwrap();
     let ks = team_keystore(tmp.path());
     let d = dds_domain::lease();
@@ -267,6 +272,7 @@ async fn only_authorised_enclaves_command_a_secured_bridge() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn a_request_flood_is_bounded_and_the_running_plan_unharmed() {
+    let _one = ONE_TEAM.lock().await;
     let tmp = tempfile::tempdir().unwrap();
     let ks = team_keystore(tmp.path());
     let d = dds_domain::lease();

@@ -1,0 +1,124 @@
+#!/usr/bin/env bash
+# A short secured team run: DDS Security enforced on every process, with a
+# keystore made fresh by `imc_tool keystore`.
+#
+#   launch_scripts/secure_team.sh [--no-build] [OUT_DIR]
+#
+# Builds with `--features security` (debug), creates a keystore (a CA, the
+# governance, a bridge and a coordinator enclave), then runs on this host (DDS on
+# loopback, IMC on 127.0.0.1): one lauv_sim process with two LAUVs, one
+# imc_bridge in the bridge enclave, formation_coordinator headless in the
+# coordinator enclave on a 60 m two-vehicle mission. The mission must end `done`
+# (coordinator exit 0) and every DDS participant must have been secured (each log
+# names its enclave). About a minute after the build; the last line is the verdict.
+#
+# Environment: ROS_DOMAIN_ID (default: a random one), SECURE_TEAM_PORT0 (the
+# first simulator's TCP port, default 16106; the second uses the next),
+# IMC_ROS2_BIN (binaries built with --features security; default target/debug).
+set -uo pipefail
+cd "$(dirname "$0")/.." || exit 1
+ROOT=$(pwd)
+
+BUILD=1
+OUT=""
+for arg in "$@"; do
+  case "$arg" in
+    --no-build) BUILD=0 ;;
+    -h|--help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -*) echo "secure_team.sh: unknown option $arg (see --help)" >&2; exit 2 ;;
+    *) OUT=$arg ;;
+  esac
+done
+OUT=${OUT:-$(mktemp -d /tmp/secure_team.XXXXXX)}
+if [ -e "$OUT/ks" ]; then
+  echo "secure_team.sh: $OUT already holds a keystore" >&2
+  exit 1
+fi
+mkdir -p "$OUT" || exit 1
+OUT=$(cd "$OUT" && pwd)
+BIN=${IMC_ROS2_BIN:-$ROOT/target/debug}
+PORT0=${SECURE_TEAM_PORT0:-16106}
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-$(( (RANDOM % 200) + 20 ))}
+export RUST_LOG=${RUST_LOG:-info,rustdds=off,ros2_client=error}
+
+if [ "$BUILD" = 1 ]; then
+  echo "secure_team.sh: building with --features security"
+  (cd "$ROOT" && cargo build -q --features security --bin imc_tool --bin lauv_sim \
+    --bin imc_bridge --bin formation_coordinator) ||
+    { echo "secure_team.sh: FAILED: cargo build failed"; exit 1; }
+fi
+
+PIDS=()
+stop_all() {
+  local p
+  for p in "${PIDS[@]}"; do kill "$p" 2>/dev/null; done
+  for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
+}
+trap stop_all EXIT
+trap 'exit 130' INT TERM
+
+fail() { echo "secure_team.sh: FAILED: $*"; exit 1; }
+
+# The keystore, by the project's own command.
+KS=$OUT/ks
+"$BIN/imc_tool" keystore create "$KS" >"$OUT/keystore.log" 2>&1 || fail "keystore create (see $OUT/keystore.log)"
+for e in bridge coordinator; do
+  "$BIN/imc_tool" keystore enclave "$KS" /team/$e --role $e >>"$OUT/keystore.log" 2>&1 ||
+    fail "keystore enclave /team/$e (see $OUT/keystore.log)"
+done
+
+cat >"$OUT/team.yaml" <<EOF
+vehicles:
+  - { name: lauv-1, imc_id: 0x00D1, lat_deg: 41.18491, lon_deg: -8.7062, tcp_port: $PORT0,
+      udp_port: null, discovery_port: 0, announce_ports: [] }
+  - { name: lauv-2, imc_id: 0x00D2, lat_deg: 41.18473, lon_deg: -8.70596, tcp_port: $((PORT0 + 1)),
+      udp_port: null, discovery_port: 0, announce_ports: [] }
+EOF
+cat >"$OUT/vehicles.yaml" <<EOF
+dds: { domain_id: null, localhost_only: true }
+vehicles:
+  - { name: lauv_1, link: "tcp://127.0.0.1:$PORT0", bridge_imc_id: 0x4001, vehicle_imc_id: 0x00D1 }
+  - { name: lauv_2, link: "tcp://127.0.0.1:$((PORT0 + 1))", bridge_imc_id: 0x4002, vehicle_imc_id: 0x00D2 }
+EOF
+cat >"$OUT/mission.yaml" <<'EOF'
+name: secure_two_lauvs
+team:
+  - { name: lauv_1, role: master }
+  - { name: lauv_2, role: slave, east: 20.0, north: -20.0 }
+waypoints:
+  - { lat: 41.185, lon: -8.7062 }
+  - { lat: 41.18554, lon: -8.7062 }
+speed: 1.0
+depth: 0.0
+constraints:
+  epsilon: { percent: 20 }
+  d_min: 5.0
+  master_wait_max: 15.0
+  link_timeout: 10.0
+method:
+  lead_in: 10.0
+EOF
+
+export ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Enforce ROS_SECURITY_KEYSTORE=$KS
+echo "secure_team.sh: domain $ROS_DOMAIN_ID, keystore $KS, logs in $OUT"
+"$BIN/lauv_sim" --team "$OUT/team.yaml" >"$OUT/lauv_sim.log" 2>&1 &
+PIDS+=($!)
+sleep 1
+ROS_SECURITY_ENCLAVE_OVERRIDE=/team/bridge "$BIN/imc_bridge" --vehicles "$OUT/vehicles.yaml" \
+  >"$OUT/imc_bridge.log" 2>&1 &
+PIDS+=($!)
+ROS_SECURITY_ENCLAVE_OVERRIDE=/team/coordinator "$BIN/formation_coordinator" --localhost \
+  --mission "$OUT/mission.yaml" --autostart --summary "$OUT/summary.json" --time-limit 150 \
+  >"$OUT/formation_coordinator.log" 2>&1 &
+COORD=$!
+wait "$COORD"
+rc=$?
+
+for p in imc_bridge formation_coordinator; do
+  grep -q "DDS Security: enclave" "$OUT/$p.log" || fail "$p did not run secured (see $OUT/$p.log)"
+done
+[ "$rc" = 0 ] || fail "formation_coordinator exited $rc (see $OUT/formation_coordinator.log)"
+outcome=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1])).get("outcome"))' "$OUT/summary.json" 2>/dev/null)
+[ "$outcome" = "done" ] || fail "mission outcome ${outcome:-unknown} (see $OUT/summary.json)"
+echo "secure_team.sh: PASS: secured team (bridge and coordinator enclaves, Enforce), mission done"
