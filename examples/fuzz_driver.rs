@@ -59,7 +59,17 @@ fn missions() -> Vec<Vec<u8>> {
 }
 
 fn fences() -> Vec<Vec<u8>> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/fuzz/fence_config");
+    fixtures("fence_config")
+}
+
+fn keystore_inputs() -> Vec<Vec<u8>> {
+    fixtures("keystore_inputs")
+}
+
+fn fixtures(target: &str) -> Vec<Vec<u8>> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/fuzz")
+        .join(target);
     let mut out = Vec::new();
     if let Ok(entries) = std::fs::read_dir(dir) {
         for e in entries.flatten() {
@@ -116,12 +126,17 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().collect();
     let seconds: f64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(10.0);
     let seed: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
-    let targets: [(&str, Target, Vec<Vec<u8>>); 5] = [
+    let targets: [(&str, Target, Vec<Vec<u8>>); 6] = [
         ("stream_decoder", fuzzing::stream_decoder, frames()),
         ("json_line", fuzzing::json_line, json_lines()),
         ("mission_yaml", fuzzing::mission_yaml, missions()),
         ("ros_request", fuzzing::ros_request, ros_requests()),
         ("fence_config", fuzzing::fence_config, fences()),
+        (
+            "keystore_inputs",
+            fuzzing::keystore_inputs,
+            keystore_inputs(),
+        ),
     ];
     // Panics are reported by us, with the input saved; the default hook's message stays.
     let crash_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fuzz-crashes");

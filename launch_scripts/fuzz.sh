@@ -6,7 +6,7 @@
 # Targets (fuzz/fuzz_targets/, all calling imc_ros2::fuzzing): stream_decoder,
 # json_line (imc_tool encode), mission_yaml (parse + validate), ros_request
 # (PlanControl CDR + bridge validation), fence_config (bridge geofence YAML +
-# geometry).
+# geometry), keystore_inputs (SROS2 variables + keystore enclave arguments).
 #
 # With a nightly toolchain AND cargo-fuzz installed, runs real libFuzzer
 # (`cargo +nightly fuzz run TARGET -- -max_total_time=SECONDS`). Otherwise it says
@@ -19,7 +19,7 @@ cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:-60}
 SEED=${FUZZ_SEED:-1}
 export CARGO_INCREMENTAL=0
-TARGETS="stream_decoder json_line mission_yaml ros_request fence_config"
+TARGETS="stream_decoder json_line mission_yaml ros_request fence_config keystore_inputs"
 
 if rustup toolchain list 2>/dev/null | grep -q '^nightly' && cargo +nightly fuzz --version >/dev/null 2>&1; then
     echo "fuzz.sh: nightly + cargo-fuzz found: running libFuzzer, ${SECONDS_PER_TARGET}s per target"

@@ -110,6 +110,58 @@ pub fn fence_config(data: &[u8]) {
     }
 }
 
+/// Bytes (as UTF-8, lossily, split at NUL bytes) as what this crate reads about a
+/// keystore: the four SROS2 variables (`ROS_SECURITY_ENABLE`, `_STRATEGY`,
+/// `_KEYSTORE`, `_ENCLAVE_OVERRIDE`) resolved to an enclave directory, and the
+/// enclave and role arguments of `imc_tool keystore enclave` turned into a
+/// certificate subject and permissions XML. (The enclave's PEM, p7s and XML files
+/// themselves are parsed by RustDDS at start-up; `tests/ros_security.rs` feeds it
+/// corrupted ones.) Oracles: a resolved enclave directory lies inside the keystore's
+/// `enclaves/`; the permissions of an accepted enclave name and role are well-formed
+/// XML whose subject is the enclave's `CN` and which ends with `<default>DENY`.
+pub fn keystore_inputs(data: &[u8]) {
+    use crate::ros::security::keystore::{Role, permissions_xml, subject_cn};
+    use crate::ros::security::{SecurityEnv, SecurityPlan, check_enclave, resolve};
+    let text = String::from_utf8_lossy(data);
+    let mut parts = text.split('\0').map(|s| s.to_string());
+    let mut next = || parts.next();
+    let env = SecurityEnv {
+        enable: next(),
+        strategy: next(),
+        keystore: next(),
+        enclave_override: next(),
+    };
+    let role = next().unwrap_or_default();
+    for built in [true, false] {
+        if let Ok(SecurityPlan::Enclave { dir }) = resolve(&env, built, |_| Vec::new()) {
+            let ks = env.keystore.as_deref().unwrap_or_default().trim();
+            let root = std::path::Path::new(ks).join("enclaves");
+            assert!(
+                dir.starts_with(&root),
+                "{} outside {}",
+                dir.display(),
+                root.display()
+            );
+        }
+    }
+    let enclave = env.enclave_override.unwrap_or_default();
+    let (Ok(()), Ok(role)) = (check_enclave(&enclave), role.parse::<Role>()) else {
+        return;
+    };
+    let cn = subject_cn(&enclave);
+    let xml = permissions_xml(&enclave, role, "2020-01-01T00:00:00", "2030-01-01T00:00:00");
+    let mut reader = quick_xml::Reader::from_str(&xml);
+    loop {
+        match reader.read_event() {
+            Ok(quick_xml::events::Event::Eof) => break,
+            Ok(_) => {}
+            Err(e) => panic!("permissions of {enclave:?} are not XML: {e}"),
+        }
+    }
+    assert!(xml.contains(&format!("<subject_name>CN={cn}</subject_name>")));
+    assert!(xml.trim_end().ends_with("</dds>") && xml.contains("<default>DENY</default>"));
+}
+
 /// Bytes as the CDR of a ROS `PlanControl` request, then the bridge's validation.
 pub fn ros_request(data: &[u8]) {
     if let Ok(request) = from_cdr_bytes::<PlanControl>(data) {

@@ -44,6 +44,11 @@ fn fence_config_inputs() {
 }
 
 #[test]
+fn keystore_inputs_inputs() {
+    run_all("keystore_inputs", fuzzing::keystore_inputs);
+}
+
+#[test]
 fn ros_request_inputs() {
     run_all("ros_request", fuzzing::ros_request);
 }

@@ -166,6 +166,41 @@ fn enforce_without_a_keystore_fails_at_start_up() {
     );
 }
 
+/// Each enclave file corrupted in turn (garbage, then truncated to half): the
+/// secured start-up (RustDDS parses the PEM, p7s and XML) fails with an error,
+/// never a panic, and never runs unsecured.
+#[test]
+fn a_corrupted_enclave_file_fails_at_start_up() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ks = team_keystore(tmp.path());
+    let good = ks.join("enclaves/t/bridge");
+    let d = dds_domain::lease();
+    for (i, file) in imc_ros2::ros::security::ENCLAVE_FILES.iter().enumerate() {
+        let original = std::fs::read(good.join(file)).unwrap();
+        let bad: [Vec<u8>; 2] = [
+            b"-----BEGIN CERTIFICATE-----\nnot base64 \x01\x02\n".to_vec(),
+            original[..original.len() / 2].to_vec(),
+        ];
+        for (j, bytes) in bad.iter().enumerate() {
+            let name = format!("c{i}_{j}");
+            let dir = ks.join("enclaves/t").join(&name);
+            std::fs::create_dir_all(&dir).unwrap();
+            for f in imc_ros2::ros::security::ENCLAVE_FILES {
+                std::fs::copy(good.join(f), dir.join(f)).unwrap();
+            }
+            std::fs::write(dir.join(file), bytes).unwrap();
+            let r = create_context_with(
+                DdsSettings::localhost(d),
+                &env(&ks, Some(&format!("/t/{name}"))),
+            );
+            assert!(
+                r.is_err(),
+                "{file} corrupted ({j}): the participant started"
+            );
+        }
+    }
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn only_authorised_enclaves_command_a_secured_bridge() {
     let _one = ONE_TEAM.lock().await;

@@ -141,6 +141,10 @@ impl Peer {
             .unwrap();
         let spinner = node.spinner().unwrap();
         tokio::spawn(spinner.spin());
+        // The spinner creates its own readers first: let it, before the test
+        // creates topics (RustDDS 0.15.1 with security deadlocks on a topic
+        // created while a reader is, docs/security.md).
+        std::thread::sleep(std::time::Duration::from_millis(300));
         Peer { node, context }
     }
 

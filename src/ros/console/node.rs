@@ -108,12 +108,10 @@ impl ConsoleNode {
     ) -> Result<mpsc::Sender<CommandJob>, ConsoleNodeError> {
         let node_name = create("node name", NodeName::new("/", NODE_NAME))?;
         let mut node = create("node", context.new_node(node_name, NodeOptions::new()))?;
+        // Spawned once the start-up entities exist (RustDDS 0.15.1 with security
+        // deadlocks when the spinner creates its readers while a topic is created,
+        // docs/security.md).
         let spinner = create("spinner", node.spinner())?;
-        tokio::spawn(async move {
-            if let Err(e) = spinner.spin().await {
-                tracing::warn!("formation_console spinner ended: {e:?}");
-            }
-        });
         watch::<FormationStatus>(
             &mut node,
             "/formation",
@@ -148,6 +146,11 @@ impl ConsoleNode {
             replan: client(&mut node, "replan", trigger())?,
             detach: client(&mut node, "detach", member())?,
             attach: client(&mut node, "attach", member())?,
+        });
+        tokio::spawn(async move {
+            if let Err(e) = spinner.spin().await {
+                tracing::warn!("formation_console spinner ended: {e:?}");
+            }
         });
         let (tx, mut rx) = mpsc::channel::<CommandJob>(16);
         let context = context.clone();

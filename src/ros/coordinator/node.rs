@@ -415,8 +415,10 @@ impl Coordinator {
         let mut node = context
             .new_node(node_name, NodeOptions::new().enable_rosout(true))
             .map_err(|e| create_err("node", e))?;
+        // Spawned once every start-up entity exists: RustDDS 0.15.1 with security
+        // deadlocks when the spinner creates its readers while this thread
+        // creates a topic (lock-order inversion, docs/security.md).
         let spinner = node.spinner().map_err(|e| create_err("spinner", e))?;
-        tokio::spawn(spinner.spin());
         let status = publisher(&mut node, NAMESPACE, "status", qos::telemetry())?;
         let events = publisher(&mut node, NAMESPACE, "events", qos::commands())?;
         let (ops_tx, ops) = mpsc::channel(OPS_CAPACITY);
@@ -522,6 +524,7 @@ impl Coordinator {
                 c.auto = Some(Autostart::new(a, now));
             }
         }
+        tokio::spawn(spinner.spin());
         info!(
             "{NODE_NAME} up: {NAMESPACE}/status at {} Hz (the bridges' watchdog heartbeat)",
             c.opts.rate_hz
