@@ -7,7 +7,7 @@
 # Builds with `--features security` (debug), creates a keystore (a CA, the
 # governance, a bridge and a coordinator enclave), then runs on this host (DDS on
 # loopback, IMC on 127.0.0.1): one lauv_sim process with two LAUVs, one
-# imc_bridge in the bridge enclave, formation_coordinator headless in the
+# imc_bridge process per vehicle in the bridge enclave, formation_coordinator headless in the
 # coordinator enclave on a 60 m two-vehicle mission. The mission must end `done`
 # (coordinator exit 0) and every DDS participant must have been secured (each log
 # names its enclave). About a minute after the build; the last line is the verdict.
@@ -75,12 +75,16 @@ vehicles:
   - { name: lauv-2, imc_id: 0x00D2, lat_deg: 41.18473, lon_deg: -8.70596, tcp_port: $((PORT0 + 1)),
       udp_port: null, discovery_port: 0, announce_ports: [] }
 EOF
-cat >"$OUT/vehicles.yaml" <<EOF
+# One imc_bridge process per vehicle: under DDS Security, RustDDS 0.15.1 delivers
+# a writer's samples to one reader per participant only (docs/security.md), and
+# every bridge node reads /formation/status (its watchdog).
+for i in 1 2; do
+  cat >"$OUT/vehicles_$i.yaml" <<EOF
 dds: { domain_id: null, localhost_only: true }
 vehicles:
-  - { name: lauv_1, link: "tcp://127.0.0.1:$PORT0", bridge_imc_id: 0x4001, vehicle_imc_id: 0x00D1 }
-  - { name: lauv_2, link: "tcp://127.0.0.1:$((PORT0 + 1))", bridge_imc_id: 0x4002, vehicle_imc_id: 0x00D2 }
+  - { name: lauv_$i, link: "tcp://127.0.0.1:$((PORT0 + i - 1))", bridge_imc_id: 0x400$i, vehicle_imc_id: 0x00D$i }
 EOF
+done
 cat >"$OUT/mission.yaml" <<'EOF'
 name: secure_two_lauvs
 team:
@@ -105,9 +109,11 @@ echo "secure_team.sh: domain $ROS_DOMAIN_ID, keystore $KS, logs in $OUT"
 "$BIN/lauv_sim" --team "$OUT/team.yaml" >"$OUT/lauv_sim.log" 2>&1 &
 PIDS+=($!)
 sleep 1
-ROS_SECURITY_ENCLAVE_OVERRIDE=/team/bridge "$BIN/imc_bridge" --vehicles "$OUT/vehicles.yaml" \
-  >"$OUT/imc_bridge.log" 2>&1 &
-PIDS+=($!)
+for i in 1 2; do
+  ROS_SECURITY_ENCLAVE_OVERRIDE=/team/bridge "$BIN/imc_bridge" --vehicles "$OUT/vehicles_$i.yaml" \
+    >"$OUT/imc_bridge_$i.log" 2>&1 &
+  PIDS+=($!)
+done
 ROS_SECURITY_ENCLAVE_OVERRIDE=/team/coordinator "$BIN/formation_coordinator" --localhost \
   --mission "$OUT/mission.yaml" --autostart --summary "$OUT/summary.json" --time-limit 150 \
   >"$OUT/formation_coordinator.log" 2>&1 &
@@ -115,7 +121,7 @@ COORD=$!
 wait "$COORD"
 rc=$?
 
-for p in imc_bridge formation_coordinator; do
+for p in imc_bridge_1 imc_bridge_2 formation_coordinator; do
   grep -q "DDS Security: enclave" "$OUT/$p.log" || fail "$p did not run secured (see $OUT/$p.log)"
 done
 [ "$rc" = 0 ] || fail "formation_coordinator exited $rc (see $OUT/formation_coordinator.log)"

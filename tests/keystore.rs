@@ -101,7 +101,7 @@ fn a_team_keystore_verifies_with_openssl() {
     // A tampered permissions document no longer verifies.
     let p = enclave_dir(&ks, "/team/viewer").join("permissions.p7s");
     let text = std::fs::read_to_string(&p).unwrap();
-    let forged = text.replacen("<topic>rr/*</topic>", "<topic>rq/*</topic>", 1);
+    let forged = text.replacen("<topic>rt/rosout</topic>", "<topic>rq/*</topic>", 1);
     assert_ne!(forged, text);
     std::fs::write(&p, forged).unwrap();
     let v = openssl(&[

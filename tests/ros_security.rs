@@ -393,3 +393,35 @@ async fn a_request_flood_is_bounded_and_the_running_plan_unharmed() {
     assert!(resp.success, "{resp:?}");
     sim.shutdown().await;
 }
+
+/// Two readers of one topic in one secured participant (as `imc_bridge` has one
+/// `/formation/status` reader per vehicle node in its single participant), both
+/// of one writer in another. Measured 2026-12-17: see docs/security.md
+/// "Several readers"; run with `--ignored` to re-measure.
+#[ignore = "RustDDS 0.15.1 under DDS Security: a second reader of the same writer in one participant (docs/security.md)"]
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn two_readers_in_one_secured_participant_both_receive() {
+    let _one = ONE_TEAM.lock().await;
+    let tmp = tempfile::tempdir().unwrap();
+    let ks = team_keystore(tmp.path());
+    let d = dds_domain::lease();
+    let mut coord = Peer::on(secured(d, &ks, "/t/coordinator"));
+    let mut viewer = Peer::on(secured(d, &ks, "/t/viewer"));
+    let first = viewer.collect::<StdString>("/t/status", qos::telemetry());
+    let second = viewer.collect::<StdString>("/t/status", qos::telemetry());
+    let w = coord.publisher::<StdString>("/t/status", qos::telemetry());
+    tokio::time::timeout(WAIT, w.wait_for_subscription(&coord.node))
+        .await
+        .expect("viewer's reader not matched");
+    let deadline = tokio::time::Instant::now() + Duration::from_secs(15);
+    while tokio::time::Instant::now() < deadline && (first.len() == 0 || second.len() == 0) {
+        w.publish(StdString { data: "s".into() }).unwrap();
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+    eprintln!(
+        "first reader: {} samples, second: {}",
+        first.len(),
+        second.len()
+    );
+    assert!(first.len() > 0 && second.len() > 0);
+}
