@@ -447,8 +447,10 @@ impl Coordinator {
                     .start_parameter_services(false),
             )
             .map_err(|e| create_err("node", e))?;
+        // Spawned once every start-up entity exists: RustDDS 0.15.1 with security
+        // deadlocks when the spinner creates its readers while this thread
+        // creates a topic (lock-order inversion, docs/security.md).
         let spinner = node.spinner().map_err(|e| create_err("spinner", e))?;
-        tokio::spawn(spinner.spin());
         let live = super::params::spawn(&mut node, &opts)
             .map_err(|e| create_err("parameter services", e))?;
         let status = publisher(&mut node, NAMESPACE, "status", qos::telemetry())?;
@@ -561,6 +563,7 @@ impl Coordinator {
                 c.auto = Some(Autostart::new(a, now));
             }
         }
+        tokio::spawn(spinner.spin());
         info!(
             "{NODE_NAME} up: {NAMESPACE}/status at {} Hz (the bridges' watchdog heartbeat)",
             c.opts.rate_hz
