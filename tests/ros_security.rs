@@ -91,7 +91,7 @@ fn request_writer(
 
 fn stamped(op: u8, request_id: u16, client: &str) -> PlanControl {
     PlanControl {
-        header: Header {
+        header: RosHeader {
             stamp: Time::from_secs_f64(
                 std::time::SystemTime::now()
                     .duration_since(std::time::UNIX_EPOCH)

@@ -120,8 +120,8 @@ pub fn fence_config(data: &[u8]) {
 /// `enclaves/`; the permissions of an accepted enclave name and role are well-formed
 /// XML whose subject is the enclave's `CN` and which ends with `<default>DENY`.
 pub fn keystore_inputs(data: &[u8]) {
-    use crate::ros::security::keystore::{Role, permissions_xml, subject_cn};
-    use crate::ros::security::{SecurityEnv, SecurityPlan, check_enclave, resolve};
+    use imc_ros2::ros::security::keystore::{Role, permissions_xml, subject_cn};
+    use imc_ros2::ros::security::{SecurityEnv, SecurityPlan, check_enclave, resolve};
     let text = String::from_utf8_lossy(data);
     let mut parts = text.split('\0').map(|s| s.to_string());
     let mut next = || parts.next();
