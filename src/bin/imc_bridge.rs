@@ -39,6 +39,10 @@ struct Cli {
     /// Team file (YAML: dds, bridge defaults, vehicles); see config/vehicles.yaml.
     #[arg(long, conflicts_with_all = ["name", "link"])]
     vehicles: Option<PathBuf>,
+    /// Bridge only these vehicles of the --vehicles file (repeatable); under DDS
+    /// Security a process serves one vehicle (see docs/security.md).
+    #[arg(long, requires = "vehicles", value_name = "NAME")]
+    select: Vec<String>,
     /// ROS name of the single vehicle (namespace), e.g. lauv_1.
     #[arg(long, requires = "link")]
     name: Option<String>,
@@ -89,7 +93,22 @@ fn settings(
         if cli.raw {
             file.bridge.publish_raw = true;
         }
-        let nodes = file.node_settings()?;
+        let mut nodes = file.node_settings()?;
+        if !cli.select.is_empty() {
+            if let Some(unknown) = cli
+                .select
+                .iter()
+                .find(|n| !nodes.iter().any(|s| &s.name == *n))
+            {
+                let names: Vec<&str> = nodes.iter().map(|s| s.name.as_str()).collect();
+                bail!(
+                    "--select {unknown}: no such vehicle in {} (it has {})",
+                    path.display(),
+                    names.join(", ")
+                );
+            }
+            nodes.retain(|s| cli.select.contains(&s.name));
+        }
         return Ok((nodes, file.dds.domain_id, file.dds.localhost_only));
     }
     let (Some(name), Some(url)) = (&cli.name, &cli.link) else {
@@ -152,6 +171,12 @@ fn main() -> anyhow::Result<()> {
     for n in &mut nodes {
         n.node_name = ros.node.clone();
     }
+    let names: Vec<String> = nodes.iter().map(|n| n.name.clone()).collect();
+    imc_ros2::ros::security::check_bridge_process(
+        &imc_ros2::ros::security::SecurityEnv::from_process(),
+        &names,
+    )
+    .map_err(anyhow::Error::msg)?;
     let dds = cli.dds.settings(domain_id, localhost)?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()

@@ -72,6 +72,29 @@ pub enum SecurityPlan {
     },
 }
 
+/// Refuses a secured bridge process that would serve more than one vehicle.
+///
+/// RustDDS 0.15.1 delivers a writer's samples to only one of several readers of
+/// the same topic in a secured participant (`docs/security.md`), and every bridge
+/// node reads `/formation/status` for its watchdog: in one secured process serving
+/// several vehicles all watchdogs but one would never hear the coordinator, and a
+/// lost coordinator would leave those vehicles running. `Err` says what to do.
+pub fn check_bridge_process(env: &SecurityEnv, vehicles: &[String]) -> Result<(), String> {
+    let enabled = env.enable.as_deref().map(str::trim) == Some("true");
+    if !enabled || vehicles.len() <= 1 {
+        return Ok(());
+    }
+    Err(format!(
+        "ROS_SECURITY_ENABLE=true and this imc_bridge would serve {} vehicles ({}): \
+         under DDS Security run one imc_bridge per vehicle (--select NAME with the \
+         same --vehicles file), because RustDDS 0.15.1 delivers a topic to only one \
+         reader of a secured participant and the other vehicles' watchdogs would never \
+         hear the coordinator (docs/security.md)",
+        vehicles.len(),
+        vehicles.join(", ")
+    ))
+}
+
 /// Security asked for but impossible under `Enforce`, or a bad variable.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum SecurityError {
@@ -177,6 +200,20 @@ pub fn missing_files(dir: &Path) -> Vec<String> {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
+
+    #[test]
+    fn a_secured_bridge_process_serves_one_vehicle() {
+        let on = SecurityEnv {
+            enable: Some("true".into()),
+            ..SecurityEnv::default()
+        };
+        let two = ["lauv_1".to_string(), "lauv_2".to_string()];
+        let err = check_bridge_process(&on, &two).unwrap_err();
+        assert!(err.contains("2 vehicles (lauv_1, lauv_2)"), "{err}");
+        assert!(err.contains("--select"), "{err}");
+        assert_eq!(check_bridge_process(&on, &two[..1]), Ok(()));
+        assert_eq!(check_bridge_process(&SecurityEnv::default(), &two), Ok(()));
+    }
 
     fn env(enable: &str, strategy: Option<&str>, ks: Option<&str>, e: Option<&str>) -> SecurityEnv {
         SecurityEnv {
