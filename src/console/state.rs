@@ -391,8 +391,17 @@ impl ConsoleState {
         }
     }
 
-    /// The coordinator's status.
+    /// The coordinator's status. The error series are kept for the slaves of the
+    /// current mission only (a status without members - no mission loaded - keeps the
+    /// last mission's), so memory stays bounded however many missions are flown.
     pub fn on_status(&mut self, s: FormationStatus, now: f64) {
+        if !s.members.is_empty() {
+            self.series.retain(|name, _| {
+                s.members.iter().any(|m| {
+                    &m.name == name && m.role == crate::ros::msg::FormationMember::ROLE_SLAVE
+                })
+            });
+        }
         for m in &s.members {
             if m.role == crate::ros::msg::FormationMember::ROLE_SLAVE {
                 let series = self.series.entry(m.name.clone()).or_default();
@@ -819,6 +828,29 @@ mod tests {
         // An old status: the coordinator counts as gone.
         assert!(!st.snapshot(T0 + 10.0).coordinator_present);
         assert_eq!(st.phase(T0 + 10.0), None);
+    }
+
+    #[test]
+    fn error_series_follow_the_current_mission() {
+        let mut st = ConsoleState::new(Projection::at(41.0, -8.0));
+        st.on_status(status(FormationStatus::PHASE_RUNNING, true), T0);
+        assert!(st.history().series.contains_key("b"));
+        // Another mission, whose slave is "c": "b"'s series goes.
+        let mut other = status(FormationStatus::PHASE_LOADED, true);
+        for m in other.members.iter_mut() {
+            if m.name == "b" {
+                m.name = "c".into();
+            }
+        }
+        st.on_status(other, T0 + 1.0);
+        let h = st.history();
+        assert!(!h.series.contains_key("b"), "{:?}", h.series.keys());
+        assert_eq!(h.series["c"].len(), 1);
+        // No mission at all: the last mission's plot stays.
+        let mut empty = status(FormationStatus::PHASE_LOADED, true);
+        empty.members.clear();
+        st.on_status(empty, T0 + 2.0);
+        assert!(st.history().series.contains_key("c"));
     }
 
     #[test]
