@@ -273,7 +273,7 @@ pub struct CancelInfo {
 }
 
 impl CancelInfo {
-    /// From ros2-client's request (same CDR layout: uint8[16] + Time).
+    /// From ros2-client's request (same CDR layout: `uint8[16]` + Time).
     pub fn of(req: &ros2_client::action::CancelGoalRequest) -> Option<CancelInfo> {
         let bytes = crate::ros::cdr::to_cdr_bytes(req).ok()?;
         crate::ros::cdr::from_cdr_bytes(&bytes).ok()
