@@ -668,6 +668,15 @@ mod example_files {
     use super::*;
 
     #[test]
+    fn the_dune_simulators_team_file_parses() {
+        let f = BridgeFile::from_yaml(include_str!("../../../config/dune_sims.yaml")).unwrap();
+        assert!(f.dds.localhost_only);
+        let nodes = f.node_settings().unwrap();
+        let ids: Vec<_> = nodes.iter().map(|n| n.link.vehicle_imc_id).collect();
+        assert_eq!(ids, vec![Some(0x00D1), Some(0x00D3), Some(0x00D4)]);
+    }
+
+    #[test]
     fn the_commented_team_example_parses() {
         let f = BridgeFile::from_yaml(include_str!("../../../config/vehicles.yaml")).unwrap();
         assert!(f.dds.localhost_only);
