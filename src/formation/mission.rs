@@ -94,9 +94,9 @@ impl Default for SpeedLimits {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub enum Epsilon {
-    /// Percentage `l` of the desired distance: `epsilon = d_ms * l / 100` (seed).
+    /// Percentage `l` of the desired distance: `epsilon = d_ms * l / 100` (the thesis rules).
     Percent(f64),
-    /// Directly in metres, the same for every slave ([ours]).
+    /// Directly in metres, the same for every slave ([beyond the thesis]).
     Metres(f64),
 }
 
@@ -126,12 +126,12 @@ pub struct Constraints {
     #[serde(default = "defaults::master_waits_per_slave")]
     pub master_waits_per_slave: u32,
     /// Hysteresis: a waiting vehicle resumes when the error is within
-    /// `resume_fraction * epsilon` (1.0 = seed, no hysteresis).
+    /// `resume_fraction * epsilon` (1.0 = the thesis rules, no hysteresis).
     #[serde(default = "defaults::resume_fraction")]
     pub resume_fraction: f64,
     /// Debounce of TC1 itself: a violation (error above epsilon) counts as
     /// restored only once the error is back below `restore_fraction * epsilon`, so
-    /// an error hovering at the bound is one violation, not dozens (1.0 = seed).
+    /// an error hovering at the bound is one violation, not dozens (1.0 = the thesis rules).
     #[serde(default = "defaults::restore_fraction")]
     pub restore_fraction: f64,
     /// Infeasibility: more than this many TC1 violations of one slave.
@@ -152,7 +152,7 @@ pub enum Method {
     /// The thesis method: cooperative strategies CS1-CS5 (the faster vehicle waits).
     #[default]
     StopAndWait,
-    /// [ours] every vehicle keeps moving, plan speeds nudged by progress error.
+    /// [beyond the thesis] every vehicle keeps moving, plan speeds nudged by progress error.
     SpeedSync,
 }
 
@@ -160,7 +160,7 @@ pub enum Method {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum ProgressSource {
-    /// [ours] arc length along the vehicle's full path, continuous through
+    /// [beyond the thesis] arc length along the vehicle's full path, continuous through
     /// corners: each leg owns the region between the bisectors of its corners and
     /// a position is interpolated between them (`formation::progress`).
     #[default]
@@ -176,7 +176,7 @@ pub enum ProgressSource {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum WaitBehaviour {
-    /// [ours] a StationKeeping maneuver at the current position.
+    /// [beyond the thesis] a StationKeeping maneuver at the current position.
     #[default]
     StationKeeping,
     /// Seed: PlanControl STOP (the vehicle drifts).
@@ -187,7 +187,7 @@ pub enum WaitBehaviour {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Release {
-    /// [ours] each member comes to its lead-in point X along its first leg and
+    /// [beyond the thesis] each member comes to its lead-in point X along its first leg and
     /// holds there (StationKeeping, radius from epsilon); the team is ready once
     /// every member is at rest in its hold and every slave's TC1 error is within
     /// `release_fraction * epsilon`: it then leaves X together, in formation.
@@ -204,7 +204,7 @@ pub enum Release {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Tc1Check {
-    /// [ours] `|p_slave - (p_master + offset)|`.
+    /// [beyond the thesis] `|p_slave - (p_master + offset)|`.
     #[default]
     PositionError,
     /// Seed: `|d - d_ms|` (the master-slave distance band).
@@ -218,7 +218,7 @@ pub enum PathModel {
     /// Seed: spherical destination point (R = 6 371 000 m).
     #[default]
     Spherical,
-    /// [ours] WGS-84 ellipsoid (DUNE's displace).
+    /// [beyond the thesis] WGS-84 ellipsoid (DUNE's displace).
     Ellipsoidal,
 }
 
@@ -249,7 +249,7 @@ impl Default for SpeedSyncOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MethodOptions {
-    /// Stop-and-wait (thesis) or speed synchronisation ([ours]).
+    /// Stop-and-wait (thesis) or speed synchronisation ([beyond the thesis]).
     #[serde(default)]
     pub kind: Method,
     /// Progress source.
@@ -284,7 +284,7 @@ pub struct MethodOptions {
     /// of the start hold (see `hold_radius_fraction`).
     #[serde(default = "defaults::station_keeping_radius")]
     pub station_keeping_radius: f64,
-    /// [ours] `release: formation`: the radius of the hold at the lead-in point
+    /// [beyond the thesis] `release: formation`: the radius of the hold at the lead-in point
     /// follows the band: `hold_radius_fraction * epsilon` (the master: its
     /// slaves' smallest epsilon), at least [`defaults::MIN_HOLD_RADIUS`] and at
     /// most `station_keeping_radius`, so a vehicle holding there is never farther
@@ -340,7 +340,7 @@ impl Default for MethodOptions {
 impl MethodOptions {
     /// The thesis' behaviour: stop-and-wait, vehicle progress, STOP to wait, the
     /// distance-band TC1 check, no prediction, spherical paths.
-    pub fn seed() -> Self {
+    pub fn thesis_rules() -> Self {
         Self {
             kind: Method::StopAndWait,
             progress_source: ProgressSource::Vehicle,
@@ -363,11 +363,11 @@ pub mod defaults {
     pub fn master_waits_per_slave() -> u32 {
         1
     }
-    /// Hysteresis ([ours]; 1.0 reproduces the seed).
+    /// Hysteresis ([beyond the thesis]; 1.0 reproduces the thesis rules).
     pub fn resume_fraction() -> f64 {
         0.5
     }
-    /// TC1 violation debounce ([ours]; 1.0 reproduces the seed).
+    /// TC1 violation debounce ([beyond the thesis]; 1.0 reproduces the thesis rules).
     pub fn restore_fraction() -> f64 {
         0.9
     }
@@ -405,11 +405,11 @@ pub mod defaults {
     /// Smallest StationKeeping radius the band may ask for, m: a LAUV coasts and
     /// turns on a few metres, a tighter circle only makes it loop.
     pub const MIN_HOLD_RADIUS: f64 = 3.0;
-    /// StationKeeping radius in units of epsilon ([ours]; 0 = the fixed radius).
+    /// StationKeeping radius in units of epsilon ([beyond the thesis]; 0 = the fixed radius).
     pub fn hold_radius_fraction() -> f64 {
         0.5
     }
-    /// Release when every slave is within this fraction of epsilon ([ours]).
+    /// Release when every slave is within this fraction of epsilon ([beyond the thesis]).
     pub fn release_fraction() -> f64 {
         0.5
     }

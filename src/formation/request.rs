@@ -1,7 +1,7 @@
 //! Plan requests addressed to vehicles: the content of an IMC `PlanControl`
 //! request (op, plan id, argument) in domain form, plus the builders of every plan
-//! the method sends (method sections 3 and 5). [`super::imc_plan`] turns them into
-//! IMC messages.
+//! the method sends (method sections 3 and 5). The coordinator turns them into
+//! ROS requests for the bridges ([`crate::ros::coordinator::formation_msgs`]).
 
 use crate::geo::Wgs84;
 
@@ -58,6 +58,10 @@ pub struct PlanSpec {
     /// (maneuver id, maneuver) in execution order.
     pub maneuvers: Vec<(String, Maneuver)>,
 }
+
+/// Transition condition text Neptus writes between maneuvers (DUNE ignores it);
+/// the coordinator writes it into every plan it sends.
+pub const MANEUVER_IS_DONE: &str = "ManeuverIsDone";
 
 /// Why the controller sends a request (for events, logs and the harness).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -15,27 +15,10 @@ use crate::ros::tf::{FrameNames, check_prefix};
 
 use super::fence::{Fence, FenceConfig};
 
-/// Errors of the bridge configuration.
-#[derive(Debug, thiserror::Error)]
-pub enum ConfigError {
-    /// YAML syntax, an unknown key, or a value of the wrong type.
-    #[error("configuration: {0}")]
-    Yaml(#[from] serde_yaml::Error),
-    /// A value that parses but is not acceptable.
-    #[error("configuration: {field}: {reason}")]
-    Invalid {
-        /// Key path.
-        field: String,
-        /// Why.
-        reason: String,
-    },
-}
+pub use crate::config_error::ConfigError;
 
 fn invalid(field: impl Into<String>, reason: impl Into<String>) -> ConfigError {
-    ConfigError::Invalid {
-        field: field.into(),
-        reason: reason.into(),
-    }
+    ConfigError::invalid(field, reason)
 }
 
 /// A whole bridge process: DDS, node defaults, vehicles.
@@ -47,7 +30,7 @@ pub struct BridgeFile {
     /// Defaults for every bridge node.
     pub bridge: BridgeDefaults,
     /// The vehicles (one bridge node each).
-    pub vehicles: Vec<VehicleConfig>,
+    pub vehicles: Vec<BridgeVehicle>,
 }
 
 /// DDS participant settings (the environment is used when unset).
@@ -271,7 +254,7 @@ impl Default for BridgeDefaults {
 /// One vehicle.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct VehicleConfig {
+pub struct BridgeVehicle {
     /// ROS name (the node namespace): letters, digits, `_`, starting with a letter.
     pub name: String,
     /// IMC link URL, e.g. `tcp://127.0.0.1:6006`.
@@ -378,19 +361,9 @@ impl BridgeFile {
                 }
                 self.bridge
                     .node_settings(v)
-                    .map_err(|e| prefix(e, &format!("vehicles[{i}].")))
+                    .map_err(|e| e.within(&format!("vehicles[{i}].")))
             })
             .collect()
-    }
-}
-
-fn prefix(e: ConfigError, p: &str) -> ConfigError {
-    match e {
-        ConfigError::Invalid { field, reason } => ConfigError::Invalid {
-            field: format!("{p}{field}"),
-            reason,
-        },
-        other => other,
     }
 }
 
@@ -446,7 +419,7 @@ impl BridgeDefaults {
     }
 
     fn check(&self) -> Result<(), ConfigError> {
-        self.limits.check().map_err(|e| prefix(e, "bridge."))?;
+        self.limits.check().map_err(|e| e.within("bridge."))?;
         if !(self.request_timeout_s.is_finite() && self.request_timeout_s > 0.0) {
             return Err(invalid("bridge.request_timeout_s", "must be > 0"));
         }
@@ -497,7 +470,7 @@ impl BridgeDefaults {
     }
 
     /// The settings of one vehicle's node.
-    pub fn node_settings(&self, v: &VehicleConfig) -> Result<NodeSettings, ConfigError> {
+    pub fn node_settings(&self, v: &BridgeVehicle) -> Result<NodeSettings, ConfigError> {
         check_vehicle_name(&v.name)?;
         let url: LinkUrl = v
             .link

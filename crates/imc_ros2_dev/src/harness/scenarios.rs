@@ -4,28 +4,28 @@
 //! mid-mission, a lossy network and a 10-vehicle team.
 
 use super::{Action, Knobs, Scenario, Scripted, Start};
-use crate::formation::mission::{
+use imc_ros2::formation::mission::{
     Constraints, Epsilon, MemberSpec, Method, MethodOptions, Mission, Role, SpeedLimits, Waypoint,
 };
-use crate::geo::Ned;
-use crate::sim::faults::Fault;
+use imc_ros2::geo::Ned;
+use imc_ros2::sim::faults::SimFault;
 
 fn mission(yaml: &str) -> Mission {
     // The reference files are ours and parsed by a test; a broken one is a bug.
     Mission::from_yaml(yaml).unwrap_or_else(|e| panic!("reference mission: {e}"))
 }
 
-const SLAVE_B: &str = include_str!("../../../config/missions/slave_b_falls_behind.yaml");
-const MASTER_BEHIND: &str = include_str!("../../../config/missions/master_falls_behind.yaml");
-const CATCHES_UP: &str = include_str!("../../../config/missions/slave_catches_up.yaml");
-const MASTER_CATCHES_UP: &str = include_str!("../../../config/missions/master_catches_up.yaml");
+const SLAVE_B: &str = include_str!("../../../../config/missions/slave_b_falls_behind.yaml");
+const MASTER_BEHIND: &str = include_str!("../../../../config/missions/master_falls_behind.yaml");
+const CATCHES_UP: &str = include_str!("../../../../config/missions/slave_catches_up.yaml");
+const MASTER_CATCHES_UP: &str = include_str!("../../../../config/missions/master_catches_up.yaml");
 
 fn stop(vehicle: usize, at: f64, duration: f64) -> Scripted {
     Scripted {
         at,
         action: Action::Fault {
             vehicle,
-            fault: Fault::Stop {
+            fault: SimFault::Stop {
                 duration_s: Some(duration),
             },
         },
@@ -37,7 +37,7 @@ fn error(vehicle: usize, at: f64) -> Scripted {
         at,
         action: Action::Fault {
             vehicle,
-            fault: Fault::Error {
+            fault: SimFault::Error {
                 entity: "Simulated Fault".into(),
                 description: "scenario".into(),
                 duration_s: None,
@@ -128,7 +128,7 @@ fn current(vehicle: usize, at: f64, east_mps: f64) -> Scripted {
         at,
         action: Action::Fault {
             vehicle,
-            fault: Fault::Current {
+            fault: SimFault::Current {
                 north_mps: 0.0,
                 east_mps,
             },
