@@ -522,17 +522,14 @@ fn starts(d: &DuneVehicle) -> Vec<f64> {
         .collect()
 }
 
-/// Largest |u_sim - u_dune| over the seconds 1..60 after each START and the mean
-/// |u| error over the whole mission (from the first START on), m/s.
+/// Largest and mean |u_sim - u_dune| from the first START on, m/s.
 fn speed_error(d: &DuneVehicle, sim: &DuneVehicle) -> (f64, f64) {
     let first = starts(d)[0];
-    let end = d.track.last().unwrap().0;
     let (mut worst, mut sum, mut n) = (0.0f64, 0.0, 0.0);
     for &(t, _, ud) in d.track.iter().filter(|x| x.0 >= first) {
         let e = (u_at(&sim.track, t) - ud).abs();
         sum += e;
         n += 1.0;
-        let _ = end;
         worst = worst.max(e);
     }
     (worst, sum / n)
