@@ -17,8 +17,15 @@ import sys
 import tempfile
 import time
 
-from harness import ROOT, cargo_bin, wait_until
-from test_coordinator import X, _team_files
+from harness import DEMO_X as X
+from harness import ROOT, cargo_bin, team_files, wait_until
+
+
+def _team_files(folder):
+    """The demo team's sim and bridge files (bridge watchdog 5 s), on free ports."""
+    return team_files(folder, "lauv-act",
+                      bridge_header=("bridge:", "  watchdog:", "    timeout_s: 5.0"))
+
 
 SCRIPT = os.path.join(ROOT, "examples", "rclpy", "run_mission_action.py")
 PLAN_VEHICLE = "lauv_3"
