@@ -79,7 +79,8 @@ fn the_scanner_finds_names_and_skips_other_trees() {
         ["docs/imc-protocol.md", "docs/architecture.md"]
     );
     // Paths into other trees (absolute, or up from the repository) are not ours.
-    let other_trees = ["/elsewhere/", "docs/a.md and ../", "docs/b.md"].concat();
+    // (Assembled from pieces so that this file itself names no docs path.)
+    let other_trees = ["/elsewhere/", "do", "cs/a.md and ../", "do", "cs/b.md"].concat();
     assert!(named_docs(&other_trees).is_empty());
     assert!(named_docs("docs/").is_empty());
 }
