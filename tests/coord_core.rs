@@ -381,3 +381,50 @@ fn an_oversized_mission_is_rejected_before_parsing() {
     // The same mission within the limit loads.
     core.load_mission(&base(), T0).unwrap();
 }
+
+#[test]
+fn navigation_carries_course_over_ground_heading_and_forward_speed() {
+    use imc_ros2::formation::controller::Input;
+    use imc_ros2::ros::coordinator::formation_msgs::navigation_input;
+    use imc_ros2::ros::msg::EstimatedState;
+    // Heading north at 1 m/s through the water, set east by a 1 m/s current: the
+    // ground velocity is north-east, and TC2's prediction needs all three.
+    let es = EstimatedState {
+        latitude: 41.185,
+        longitude: -8.706,
+        psi: 0.0,
+        u: 1.0,
+        vx: 1.0,
+        vy: 1.0,
+        ..Default::default()
+    };
+    let Some(Input::Navigation {
+        member,
+        speed,
+        course,
+        psi,
+        u,
+        ..
+    }) = navigation_input(2, &es)
+    else {
+        panic!("no navigation input from a valid EstimatedState");
+    };
+    assert_eq!(member, 2);
+    assert!((speed - 2f64.sqrt()).abs() < 1e-6, "speed {speed}");
+    assert!(
+        (course - std::f64::consts::FRAC_PI_4).abs() < 1e-6,
+        "course {course}"
+    );
+    assert_eq!((psi, u), (0.0, 1.0));
+    // Nearly stopped: the velocity's direction is noise, the heading stands in.
+    let still = EstimatedState {
+        vx: 0.01,
+        vy: -0.02,
+        psi: 1.0,
+        ..es
+    };
+    let Some(Input::Navigation { course, .. }) = navigation_input(0, &still) else {
+        panic!("no navigation input");
+    };
+    assert_eq!(course, 1.0);
+}

@@ -488,7 +488,9 @@ fn bad_observations_change_nothing() {
             member: 1,
             position: Wgs84::new(f64::NAN, 0.0, 0.0),
             speed: 1.0,
-            heading: 0.0,
+            course: 0.0,
+            psi: 0.0,
+            u: 1.0,
         },
         r.t,
     );
@@ -497,7 +499,9 @@ fn bad_observations_change_nothing() {
             member: 1,
             position: Wgs84::new(3.0, 0.0, 0.0),
             speed: 1.0,
-            heading: 0.0,
+            course: 0.0,
+            psi: 0.0,
+            u: 1.0,
         },
         r.t,
     );
@@ -506,7 +510,9 @@ fn bad_observations_change_nothing() {
             member: 1,
             position: r.on_path(1, 90.0, 0.0),
             speed: f64::INFINITY,
-            heading: 0.0,
+            course: 0.0,
+            psi: 0.0,
+            u: f64::INFINITY,
         },
         r.t,
     );
@@ -515,7 +521,9 @@ fn bad_observations_change_nothing() {
             member: 99,
             position: r.on_path(1, 90.0, 0.0),
             speed: 1.0,
-            heading: 0.0,
+            course: 0.0,
+            psi: 0.0,
+            u: 1.0,
         },
         r.t,
     );

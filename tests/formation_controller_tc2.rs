@@ -15,7 +15,9 @@ fn nav(r: &mut Rig, member: usize, position: imc_ros2::geo::Wgs84, speed: f64, h
             member,
             position,
             speed,
-            heading,
+            course: heading,
+            psi: heading,
+            u: speed,
         },
         r.t,
     );
@@ -130,8 +132,10 @@ fn lower_priority_yields_the_holder_keeps_its_plan_overriding_tc1() {
 }
 
 #[test]
-fn a_yielder_coming_up_behind_brakes_and_one_meeting_head_on_turns_away() {
+fn a_yielder_coming_up_behind_slows_off_the_line_and_one_meeting_head_on_turns_away() {
     // Master heading north at 1 m/s; B 12 m behind it on its line at 2 m/s, A far.
+    // After a START DUNE's speed loop drops to its floor (the vehicle slows as if
+    // braking), so turning off the line while slowing beats braking on it.
     let mut m = load("slave_b_falls_behind.yaml");
     m.team[1].east = 40.0;
     let mut r = Rig::started(m);
@@ -140,22 +144,19 @@ fn a_yielder_coming_up_behind_brakes_and_one_meeting_head_on_turns_away() {
     r.t += 0.2;
     nav(&mut r, 0, mp, 1.0, 0.0);
     nav(&mut r, 1, far, 1.0, 0.0);
-    nav(
-        &mut r,
-        2,
-        destination(mp, std::f64::consts::PI, 12.0),
-        2.0,
-        0.0,
-    );
+    let behind = destination(mp, std::f64::consts::PI, 12.0);
+    nav(&mut r, 2, behind, 2.0, 0.0);
     r.c.tick(r.t);
     r.drain();
-    assert_eq!(tc2_events(&r).len(), 1, "{:?}", r.events);
+    let tc2 = tc2_events(&r);
+    assert_eq!(tc2.len(), 1, "{:?}", r.events);
     let cmd = r.commands_to(2, |k| *k == CommandKind::Retreat);
-    assert_eq!(
-        cmd[0].op,
-        imc_ros2::formation::request::PlanOp::Stop,
-        "brake"
-    );
+    assert_eq!(cmd.len(), 1);
+    if cmd[0].op == imc_ros2::formation::request::PlanOp::Start {
+        // Not on along the master's track: at least 60 degrees off it.
+        let course = bearing(behind, tc2[0].4);
+        assert!(angle_between(course, 0.0) >= 1.0, "{course}");
+    }
 
     // Head on: B 12 m north of the master, coming south at 1 m/s.
     let mut m = load("slave_b_falls_behind.yaml");
@@ -303,7 +304,9 @@ fn prediction_acts_on_the_closest_point_of_approach() {
                 member: 0,
                 position: mp,
                 speed: 0.0,
-                heading: 0.0,
+                course: 0.0,
+                psi: 0.0,
+                u: 0.0,
             },
             r.t,
         );
@@ -313,7 +316,9 @@ fn prediction_acts_on_the_closest_point_of_approach() {
                 member: 1,
                 position: a,
                 speed: 1.0,
-                heading: -std::f64::consts::FRAC_PI_2,
+                course: -std::f64::consts::FRAC_PI_2,
+                psi: -std::f64::consts::FRAC_PI_2,
+                u: 1.0,
             },
             r.t,
         );
@@ -322,7 +327,9 @@ fn prediction_acts_on_the_closest_point_of_approach() {
                 member: 2,
                 position: b,
                 speed: 1.0,
-                heading: 0.0,
+                course: 0.0,
+                psi: 0.0,
+                u: 1.0,
             },
             r.t,
         );

@@ -45,7 +45,9 @@ impl Prep {
                     member: id,
                     position: *p,
                     speed: 0.0,
-                    heading: 0.0,
+                    course: 0.0,
+                    psi: 0.0,
+                    u: 0.0,
                 },
                 self.t,
             );

@@ -64,13 +64,23 @@ fn speed_sync_keeps_d_min_in_tc2_near_collision() {
 }
 
 #[test]
-fn one_conflict_is_at_most_three_strategy_events_and_no_tc1_fight() {
+fn one_conflict_is_at_most_four_events_and_no_tc1_fight() {
     for sc in scenarios::tc2_all() {
         for v in Variant::ALL {
             let r = run(&sc, v).unwrap();
             let eps = episodes(&r);
-            // Few episodes for one 90 s current (before the fix: up to 51).
-            assert!(eps.len() <= 2, "{} {}: {eps:?}", sc.name, v.label());
+            // Few episodes for one 90 s current (before the fix: up to 51), and no
+            // flip-flop: a released pair is not back in conflict within 20 s (the
+            // current can push the yielder back in once it is on its path again).
+            assert!(eps.len() <= 3, "{} {}: {eps:?}", sc.name, v.label());
+            for w in eps.windows(2) {
+                assert!(
+                    w[1].0 - w[0].1 >= 20.0,
+                    "{} {}: {eps:?}",
+                    sc.name,
+                    v.label()
+                );
+            }
             for &(s, e, h, y) in &eps {
                 let pair = |m: usize| m == h || m == y;
                 // Strategy and TC2 events of the pair from the conflict to 10 s
@@ -90,7 +100,10 @@ fn one_conflict_is_at_most_three_strategy_events_and_no_tc1_fight() {
                     .into_iter()
                     .filter(|(t, _)| *t >= s && *t < e + 10.0)
                     .count();
-                assert!(n <= 3, "{} {}: {n} events in {s}-{e}", sc.name, v.label());
+                // One violation and TC1's recovery once released (the thesis rules
+                // answer a yielder left behind by a long escape with CS1 and CS5 at
+                // once, then CS2).
+                assert!(n <= 4, "{} {}: {n} events in {s}-{e}", sc.name, v.label());
                 // While in avoidance, neither vehicle is the subject of a TC1
                 // strategy nor triggers one.
                 let fights = r.events_where(|k| {

@@ -259,8 +259,13 @@ struct DuneVehicle {
 }
 
 fn demo_log(k: u32) -> DuneVehicle {
+    fixture_log("dune-formation-demo", k)
+}
+
+/// Vehicle `k` of a DUNE log folder in `tests/fixtures/`.
+fn fixture_log(dir: &str, k: u32) -> DuneVehicle {
     let path = format!(
-        "{}/tests/fixtures/dune-formation-demo/lauv-simulator-{k}.lsf.gz",
+        "{}/tests/fixtures/{dir}/lauv-simulator-{k}.lsf.gz",
         env!("CARGO_MANIFEST_DIR")
     );
     let mut bytes = Vec::new();
@@ -493,4 +498,140 @@ fn demo_mission_replayed_on_the_dune_model_flies_like_dune() {
         worst_ideal > 2.0 * worst_dune_model,
         "the ideal model ({worst_ideal:.1} m) is not clearly worse than the fit"
     );
+}
+
+// --- Field-like missions at 1 m/s (tests/fixtures/dune-field-*/): DUNE's speed
+// controller. At 1 m/s commanded DUNE's LAUV overshoots after every START (a
+// feed-forward of 1.22 x the command plus an integrator that winds up while the
+// RPM ramps) and converges to the command over minutes (~33 s time constant); the
+// first thrust after a START depends on how long the speed loop was off. A model
+// with a constant speed ratio (the earlier fit, 1.245 x) cannot fly both the
+// overshoot and the 1.0 m/s reached at the end of the mission.
+
+/// Speed u at `t` (nearest sample).
+fn u_at(track: &[(f64, Wgs84, f64)], t: f64) -> f64 {
+    sample(track, t).1
+}
+
+/// Times of the PlanControl STARTs addressed to the vehicle.
+fn starts(d: &DuneVehicle) -> Vec<f64> {
+    d.requests
+        .iter()
+        .filter(|r| matches!(&r.message, Message::PlanControl(pc) if pc.op == PlanControlOp::START))
+        .map(|r| r.header.timestamp)
+        .collect()
+}
+
+/// Largest and mean |u_sim - u_dune| from the first START on, m/s.
+fn speed_error(d: &DuneVehicle, sim: &DuneVehicle) -> (f64, f64) {
+    let first = starts(d)[0];
+    let (mut worst, mut sum, mut n) = (0.0f64, 0.0, 0.0);
+    for &(t, _, ud) in d.track.iter().filter(|x| x.0 >= first) {
+        let e = (u_at(&sim.track, t) - ud).abs();
+        sum += e;
+        n += 1.0;
+        worst = worst.max(e);
+    }
+    (worst, sum / n)
+}
+
+/// The earlier constant-ratio fit (1.245 x the command, RPM kick of half the
+/// error), kept here as the yardstick the speed controller must beat.
+fn constant_ratio_model() -> ModelParams {
+    ModelParams {
+        speed_bias: 1.245,
+        speed_integral_gain: 0.0,
+        kick_after_idle: false,
+        top_speed_mps: f64::INFINITY,
+        max_thrust_mps: f64::INFINITY,
+        ..ModelParams::dune()
+    }
+}
+
+#[test]
+fn field_missions_at_one_mps_replayed_on_the_dune_model_fly_like_dune() {
+    for dir in ["dune-field-l_two", "dune-field-straight_master_stops"] {
+        let dune: Vec<DuneVehicle> = (1..=2).map(|k| fixture_log(dir, k)).collect();
+        let t_ref = dune[0].requests[0].header.timestamp;
+        let mut sims = Vec::new();
+        for d in &dune {
+            let sim = replay(d, ModelParams::dune());
+            let old = replay(d, constant_ratio_model());
+            let (w, mean, at) = track_error(d, &sim);
+            let (wo, mo, _) = track_error(d, &old);
+            let (uw, um) = speed_error(d, &sim);
+            let (uwo, umo) = speed_error(d, &old);
+            eprintln!(
+                "{dir} 0x{:04X}: track max {w:.1} m (at {at:.0} s) mean {mean:.1} m, u error max {uw:.2} mean {um:.3} m/s; constant-ratio model: track max {wo:.1} mean {mo:.1} m, u max {uwo:.2} mean {umo:.3}",
+                d.imc_id
+            );
+            // Speed after every START (the overshoot, the kick or the drop to the
+            // floor, the decay): DUNE's u within 0.15 m/s at +3, +6, +10, +20, +40 s.
+            for s in starts(d) {
+                let next = starts(d)
+                    .into_iter()
+                    .find(|&x| x > s + 0.5)
+                    .unwrap_or(f64::INFINITY);
+                for dt in [3.0, 6.0, 10.0, 20.0, 40.0] {
+                    let t = s + dt;
+                    if t >= next || t > d.track.last().unwrap().0 {
+                        continue;
+                    }
+                    let (ud, us) = (u_at(&d.track, t), u_at(&sim.track, t));
+                    eprintln!(
+                        "  START at {:.1} s +{dt:.0} s: u DUNE {ud:.2}, lauv_sim {us:.2}",
+                        s - t_ref
+                    );
+                    assert!(
+                        (ud - us).abs() <= 0.15,
+                        "{dir} 0x{:04X}: u {us:.2} vs DUNE {ud:.2} at START+{dt} s",
+                        d.imc_id
+                    );
+                }
+            }
+            // Every maneuver starts within 3 s of DUNE's (about 3 m along the track).
+            for (t, plan, man) in &d.switches {
+                let s = sim
+                    .switches
+                    .iter()
+                    .find(|x| &x.1 == plan && &x.2 == man)
+                    .unwrap_or_else(|| panic!("{plan}/{man} never started in lauv_sim"));
+                assert!(
+                    (s.0 - t).abs() <= 3.0,
+                    "{dir} {plan}/{man} starts {:.1} s apart",
+                    s.0 - t
+                );
+            }
+            assert!(
+                w <= 6.0,
+                "{dir} 0x{:04X}: track {w:.1} m from DUNE's",
+                d.imc_id
+            );
+            assert!(
+                um <= 0.05,
+                "{dir} 0x{:04X}: mean u error {um:.3} m/s",
+                d.imc_id
+            );
+            // The yardstick is clearly worse on speed: the fit is not a coincidence.
+            assert!(
+                umo > 2.0 * um,
+                "{dir}: constant ratio {umo:.3} vs {um:.3} m/s"
+            );
+            sims.push(sim);
+        }
+        // Speed at the end of the mission: converged to ~1 m/s in both.
+        for (d, s) in dune.iter().zip(&sims) {
+            let end = d.track.last().unwrap().0;
+            let (a, b) = (end - 40.0, end - 15.0);
+            let (vd, vs) = (ground_speed(&d.track, a, b), ground_speed(&s.track, a, b));
+            eprintln!(
+                "{dir} 0x{:04X}: ground speed near the end DUNE {vd:.2}, lauv_sim {vs:.2} m/s",
+                d.imc_id
+            );
+            assert!(
+                (vd - vs).abs() <= 0.05 * vd,
+                "{dir}: end speed {vs:.2} vs {vd:.2}"
+            );
+        }
+    }
 }

@@ -81,9 +81,10 @@ method:
   # plan); released past twice that margin with no conflict predicted. Default 1.5.
   retreat_factor: 1.5
   # TC2 always looks this far ahead, s (closest point of approach at the current
-  # velocities), whatever prediction_horizon says: a LAUV needs seconds to stop
-  # or turn. 0 = only prediction_horizon. Default 8.
-  tc2_guard_time: 8.0
+  # velocities), whatever prediction_horizon says: a LAUV needs seconds to get
+  # away (after a START, DUNE's speed loop builds thrust from its floor at about
+  # 0.1 m/s^2). 0 = only prediction_horizon. Default 15.
+  tc2_guard_time: 15.0
   # Slave path displacement: spherical (destination point, R = 6371 km; default)
   # or ellipsoidal (WGS-84, DUNE's displace).
   path_model: spherical

@@ -387,10 +387,12 @@ pub mod defaults {
     pub fn retreat_factor() -> f64 {
         1.5
     }
-    /// TC2 look-ahead that always applies, s: about the time a LAUV coasts
-    /// from cruise speed to half of it (propeller time constant ~8 s).
+    /// TC2 look-ahead that always applies, s: about the time a LAUV needs to
+    /// get away after a PlanControl START (DUNE's speed loop restarts from the
+    /// propeller's floor and builds thrust at ~0.1 m/s²: 0.24 to 1.5 m/s in 13 s;
+    /// with 8 s, the TC2 tests on DUNE's speed model came to 4.85 m of d_min 5 m).
     pub fn tc2_guard_time() -> f64 {
-        8.0
+        15.0
     }
     /// Lead-in distance, m (thesis).
     pub fn lead_in() -> f64 {

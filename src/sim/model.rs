@@ -51,20 +51,43 @@ pub struct ModelParams {
     /// When the vehicle is farther than this from the reference point, the reference
     /// moves to the vehicle and the NED offset resets to zero (DUNE: 1000 m).
     pub max_distance_to_reference_m: f64,
-    /// Speed actually held per m/s commanded (DUNE's simulated LAUV cruises at
-    /// about 1.245 times the commanded speed over ground; ideal: 1).
+    /// Speed held per m/s commanded in the long run (ideal: 1). Without a speed
+    /// integrator ([`ModelParams::speed_integral_gain`] 0) the thrust is this times
+    /// the command at once; with one, the feed-forward starts the vehicle off at
+    /// [`ModelParams::speed_feedforward`] times the command and the integrator
+    /// brings the speed to this (DUNE: 1.0, reached after minutes).
     pub speed_bias: f64,
-    /// Largest rate at which the propeller's thrust (expressed as the speed it
-    /// sustains) grows, m/s² (DUNE's RPM ramp: about 0.1; ideal: infinite).
+    /// Thrust (as the water speed it sustains) per m/s commanded before the
+    /// integrator has acted (DUNE: 1000 rpm per m/s at 1.22e-3 m/s per rpm =
+    /// 1.22; ideal: 1). Only used with a speed integrator.
+    pub speed_feedforward: f64,
+    /// Integral gain of the speed controller, m/s of thrust per m/s of speed error
+    /// per s (DUNE: 25 rpm per m/s per s = 0.0305; ideal: 0 = no integrator).
+    pub speed_integral_gain: f64,
+    /// Largest magnitude of the integrator's share of the thrust, m/s (DUNE:
+    /// 400 rpm = 0.49).
+    pub speed_integral_limit_mps: f64,
+    /// Largest rate at which the thrust changes, m/s² (DUNE's 80 rpm/s: 0.098;
+    /// ideal: infinite). Limits increases; with a speed integrator decreases too.
     pub max_acceleration_mps2: f64,
-    /// Thrust a ramp starts from when it starts from zero, m/s (DUNE: about 0.35).
+    /// Largest thrust, m/s (DUNE's RPM limit, ~1675 rpm: 2.04; ideal: infinite).
+    pub max_thrust_mps: f64,
+    /// Highest speed through water whatever the thrust, m/s (DUNE's simulated
+    /// LAUV tops out at 1.87 m/s over ground, u 1.79; ideal: infinite).
+    pub top_speed_mps: f64,
+    /// Least thrust while the speed loop drives the propeller, m/s (DUNE's
+    /// 200 rpm floor: 0.24); also where a ramp from zero starts.
     pub thrust_start_mps: f64,
-    /// A ramp from zero also starts at this fraction of the speed error, except the
-    /// first one after boot (DUNE's speed controller kicks the RPM in proportion to
-    /// the error once it has run before: about 0.5; ideal: 0).
-    pub thrust_kick_gain: f64,
+    /// On activation after the speed loop was off for `idle` seconds, the first
+    /// thrust is up to `max_acceleration_mps2 * idle` (capped at the feed-forward)
+    /// and the integrator starts at `speed_integral_gain * idle * error`: DUNE
+    /// applies its rate limit and integrator over the whole time since the loop
+    /// last ran (a START after a 30 s rest jumps to 1000 rpm with the integrator
+    /// wound up; a START while moving drops to the floor). Never after boot.
+    /// False: every activation ramps from `thrust_start_mps` (ideal).
+    pub kick_after_idle: bool,
     /// After a PlanControl START the propeller stays at zero thrust this long, s
-    /// (DUNE: 0.3-0.9, its speed controller restarts; ideal: 0).
+    /// (DUNE: ~0.2, the motor slews to its new RPM; ideal: 0).
     pub start_thrust_gap_s: f64,
     /// Rudder authority: the yaw rate is also limited to `gain * u²`, rad/s per
     /// (m/s)² (a finned vehicle barely turns at low speed; ideal: infinite).
@@ -103,9 +126,14 @@ impl Default for ModelParams {
             current_east_mps: 0.0,
             max_distance_to_reference_m: 1000.0,
             speed_bias: 1.0,
+            speed_feedforward: 1.0,
+            speed_integral_gain: 0.0,
+            speed_integral_limit_mps: 0.0,
             max_acceleration_mps2: f64::INFINITY,
+            max_thrust_mps: f64::INFINITY,
+            top_speed_mps: f64::INFINITY,
             thrust_start_mps: 0.0,
-            thrust_kick_gain: 0.0,
+            kick_after_idle: false,
             start_thrust_gap_s: 0.0,
             rudder_yaw_gain: f64::INFINITY,
             turn_speed_loss: 0.0,
@@ -124,14 +152,17 @@ impl ModelParams {
     }
 
     /// DUNE's simulated LAUV (`lauv-simulator`, Simulation profile, surface), fitted
-    /// to DUNE's own logs (`tests/fixtures/dune-formation-demo/`, commanded 1.5 m/s):
-    /// cruises at 1.245 x the commanded speed over ground (1.87 m/s; DUNE reports
-    /// u 1.79); from rest the RPM ramps (about 0.1 m/s²: 14 s to cruise); a START
-    /// restarts the speed controller even at cruise (u drops to ~0.4 m/s and ramps
-    /// again); a Goto leg chains from the previous leg's end; turns at up to 0.41 rad/s on
-    /// a ~3.5 m circle, losing ~15 % speed; a Goto reports arrival ~4.7 s before the
-    /// target; with the propeller off it coasts (`du/dt = -(0.156 u + 0.0785 u²)`,
-    /// 1.79 -> 0.57 m/s in 5 s); line-of-sight look-ahead ~6 m.
+    /// to DUNE's own logs (`tests/fixtures/dune-formation-demo/`, commanded 1.5 m/s,
+    /// and `tests/fixtures/dune-field-*`, 1 m/s). Speed: DUNE's speed controller, a
+    /// feed-forward of 1.22 x the command plus an integrator (0.0305 /s, +-0.49 m/s),
+    /// rate-limited to 0.098 m/s², floor 0.24 m/s: after every START the vehicle
+    /// overshoots (1 m/s commanded: 1.3-1.6 m/s) and converges to the command with a
+    /// ~33 s time constant; a START after a rest jumps to the feed-forward with the
+    /// integrator wound up, a START while moving drops to the floor (u ~0.4 m/s) and
+    /// ramps again. A Goto leg chains from the previous leg's end; turns at up to
+    /// 0.41 rad/s on a ~3.5 m circle, losing ~15 % speed; a Goto reports arrival
+    /// ~4.7 s before the target; with the propeller off it coasts (`du/dt =
+    /// -(0.156 u + 0.0785 u²)`, 1.79 -> 0.57 m/s in 5 s); line-of-sight look-ahead ~6 m.
     pub fn dune() -> Self {
         Self {
             speed_time_constant_s: 1.0,
@@ -141,11 +172,16 @@ impl ModelParams {
             acceptance_radius_m: 4.0,
             arrival_time_s: 4.7,
             lookahead_m: 6.0,
-            speed_bias: 1.245,
-            max_acceleration_mps2: 0.095,
-            thrust_start_mps: 0.3,
-            thrust_kick_gain: 0.5,
-            start_thrust_gap_s: 0.5,
+            speed_bias: 1.0,
+            speed_feedforward: 1.22,
+            speed_integral_gain: 0.0305,
+            speed_integral_limit_mps: 0.49,
+            max_acceleration_mps2: 0.098,
+            max_thrust_mps: 2.04,
+            top_speed_mps: 1.87,
+            thrust_start_mps: 0.244,
+            kick_after_idle: true,
+            start_thrust_gap_s: 0.2,
             rudder_yaw_gain: 0.33,
             turn_speed_loss: 0.15,
             coast_drag_linear: 0.156,
@@ -245,8 +281,14 @@ pub struct VehicleModel {
     speed_noise: f64,
     // End of the last Goto leg (local frame), where DUNE chains the next leg from.
     last_goto_end: Option<[f64; 2]>,
-    // The propeller has been driven since boot (see ModelParams::thrust_kick_gain).
-    propelled_before: bool,
+    // Integrator of the speed controller (its share of the thrust), m/s.
+    speed_integral: f64,
+    // The speed loop drives the propeller now.
+    loop_active: bool,
+    // Model time when the speed loop last stopped (None: never ran since boot), s.
+    loop_off_since: Option<f64>,
+    // Model time (sum of the steps), s.
+    clock_s: f64,
     // Extra current from the disturbances (added to the configured one), m/s.
     extra_current: (f64, f64),
 }
@@ -299,18 +341,31 @@ impl VehicleModel {
             thrust_gap_s: 0.0,
             speed_noise: 1.0,
             last_goto_end: None,
-            propelled_before: false,
+            speed_integral: 0.0,
+            loop_active: false,
+            loop_off_since: None,
+            clock_s: 0.0,
             extra_current: (0.0, 0.0),
         }
     }
 
-    /// What DUNE's speed controller does on a PlanControl START: thrust back to
-    /// zero for [`ModelParams::start_thrust_gap_s`], then the ramp starts again.
+    /// What DUNE's speed controller does on a PlanControl START: every control loop
+    /// is switched off and on again (the next activation follows the
+    /// [`ModelParams::kick_after_idle`] rule), and the propeller stays at zero
+    /// thrust for [`ModelParams::start_thrust_gap_s`].
     pub fn restart_propulsion(&mut self) {
         if self.params.max_acceleration_mps2.is_finite() {
-            self.thrust = 0.0;
+            self.stop_speed_loop();
             self.thrust_gap_s = self.params.start_thrust_gap_s.max(0.0);
         }
+    }
+
+    fn stop_speed_loop(&mut self) {
+        if self.loop_active {
+            self.loop_active = false;
+            self.loop_off_since = Some(self.clock_s);
+        }
+        self.speed_integral = 0.0;
     }
 
     /// A current added to the configured one (the realistic preset's slowly varying
@@ -439,6 +494,7 @@ impl VehicleModel {
         let mut i = 0.0;
         while i < n {
             self.substep(h);
+            self.clock_s += h;
             i += 1.0;
         }
         self.rebase_if_far();
@@ -458,10 +514,15 @@ impl VehicleModel {
                 } else {
                     0.0
                 };
-                self.ramp_thrust(s * self.speed_factor * p.speed_bias, dt);
+                self.drive_thrust(s * self.speed_factor, dt);
                 // Turning and disturbances change the speed the thrust gives, not
                 // the thrust itself (DUNE keeps its RPM through a turn).
-                let held = self.thrust
+                let output = if self.thrust_gap_s > 0.0 {
+                    0.0
+                } else {
+                    self.thrust
+                };
+                let held = output.min(p.top_speed_mps)
                     * self.speed_noise
                     * (1.0 - p.turn_speed_loss.clamp(0.0, 0.9) * turning);
                 let alpha = 1.0 - (-dt / p.speed_time_constant_s.max(1e-3)).exp();
@@ -472,6 +533,7 @@ impl VehicleModel {
                 // the next maneuver (or ends the plan: Idle).
                 if !(self.arrived && matches!(self.guidance, Guidance::Goto { .. })) {
                     self.thrust = 0.0;
+                    self.stop_speed_loop();
                 }
                 if p.coast_drag_linear > 0.0 || p.coast_drag_quadratic > 0.0 {
                     let drag = p.coast_drag_linear * self.u
@@ -501,35 +563,66 @@ impl VehicleModel {
         self.east += vy * dt;
     }
 
-    /// Thrust towards `target`: down at once, up at most `max_acceleration_mps2`
-    /// (after the START gap; a ramp from zero starts at `thrust_start_mps`).
-    fn ramp_thrust(&mut self, target: f64, dt: f64) {
-        let p = &self.params;
+    /// The speed controller for a command of `v` m/s: activation (first thrust and
+    /// integrator from the time the loop was off), integrator, rate limit, floor.
+    /// Without a finite acceleration limit the thrust is `speed_bias * v` at once.
+    fn drive_thrust(&mut self, v: f64, dt: f64) {
+        let p = self.params;
+        let goal = v * p.speed_bias;
         if !p.max_acceleration_mps2.is_finite() {
-            self.thrust = target;
+            self.thrust = goal;
+            self.loop_active = true;
             return;
         }
-        if self.thrust_gap_s > 0.0 {
-            self.thrust_gap_s -= dt;
-            self.thrust = 0.0;
-            return;
-        }
-        if target <= self.thrust {
-            self.thrust = target;
-            return;
-        }
-        let from = if self.thrust <= 0.0 {
-            let kick = if self.propelled_before {
-                p.thrust_kick_gain * (target - self.u)
+        let accel = p.max_acceleration_mps2.max(0.0);
+        let integrating = p.speed_integral_gain > 0.0;
+        let limit = p.speed_integral_limit_mps.max(0.0);
+        let feedforward = if integrating {
+            p.speed_feedforward.max(0.0) * v
+        } else {
+            goal
+        };
+        if !self.loop_active {
+            self.loop_active = true;
+            let idle = match (p.kick_after_idle, self.loop_off_since) {
+                (true, Some(off)) => (self.clock_s - off).max(0.0),
+                _ => 0.0,
+            };
+            self.speed_integral = if integrating {
+                (p.speed_integral_gain * idle * (goal - self.u)).clamp(-limit, limit)
             } else {
                 0.0
             };
-            self.propelled_before = true;
-            p.thrust_start_mps.max(kick).min(target)
+            self.thrust = (accel * idle)
+                .min(feedforward)
+                .max(p.thrust_start_mps.min(goal));
+            return;
+        }
+        // The loop runs from the START on; the motor follows after the gap.
+        if self.thrust_gap_s > 0.0 {
+            self.thrust_gap_s -= dt;
+            return;
+        }
+        let target = if integrating {
+            self.speed_integral = (self.speed_integral
+                + p.speed_integral_gain * (goal - self.u) * dt)
+                .clamp(-limit, limit);
+            feedforward + self.speed_integral
         } else {
-            self.thrust
+            goal
         };
-        self.thrust = (from + p.max_acceleration_mps2.max(0.0) * dt).min(target);
+        let step = accel * dt;
+        self.thrust = if target >= self.thrust {
+            target.min(self.thrust + step)
+        } else if integrating {
+            target.max(self.thrust - step)
+        } else {
+            target
+        };
+        self.thrust = self
+            .thrust
+            .min(p.max_thrust_mps)
+            .max(p.thrust_start_mps.min(goal));
     }
 
     fn ground_velocity(&self) -> (f64, f64) {

@@ -133,7 +133,10 @@ impl VehicleProfile {
                 let mut rng = SmallRng::seed_from_u64(r.seed);
                 let mut p = ModelParams::dune();
                 let bias = 1.0 + (gauss(&mut rng) * r.speed_bias_sd).clamp(-0.12, 0.12);
+                // The integrator converges to the biased speed (a vehicle whose
+                // speed estimate is off holds the wrong speed for good).
                 p.speed_bias *= bias;
+                p.speed_feedforward *= bias;
                 let start = rng.gen_range(r.slow_start.clamp(0.1, 1.0)..=1.0);
                 p.max_acceleration_mps2 *= start;
                 if r.heavy {

@@ -75,7 +75,9 @@ impl Rig {
                 member: id,
                 position: p,
                 speed: 1.0,
-                heading: self.course,
+                course: self.course,
+                psi: self.course,
+                u: 1.0,
             },
             self.t,
         );

@@ -34,8 +34,14 @@ pub(crate) struct Member {
     pub fault: Option<Fault>,
     // Observations.
     pub position: Option<Wgs84>,
+    /// Speed over ground, m/s.
     pub speed: f64,
-    pub heading: f64,
+    /// Course over ground, rad clockwise from north.
+    pub course: f64,
+    /// Heading (psi), rad clockwise from north.
+    pub psi: f64,
+    /// Forward speed (EstimatedState u), m/s.
+    pub u: f64,
     pub op_mode: OpMode,
     pub link_up: bool,
     pub link_down_since: Option<Time>,
@@ -77,8 +83,9 @@ pub(crate) struct Member {
     pub plan_speed: f64,
     pub last_speed_send: Time,
     pub join_pending: bool,
-    /// The yielder's collision-avoidance manoeuvre and when it was (re)considered.
-    pub avoid: Option<(super::tc2::Manoeuvre, Time)>,
+    /// The yielder's collision-avoidance manoeuvre, when it was commanded and when
+    /// it was last reconsidered.
+    pub avoid: Option<super::tc2::Avoidance>,
     /// Since when the avoiding pair has been apart enough to be released.
     pub apart_since: Option<Time>,
     /// Released from an avoidance with this member and not yet well apart.
@@ -97,7 +104,9 @@ impl Member {
             fault: None,
             position: None,
             speed: 0.0,
-            heading: 0.0,
+            course: 0.0,
+            psi: 0.0,
+            u: 0.0,
             op_mode: OpMode::Boot,
             link_up: true,
             link_down_since: None,

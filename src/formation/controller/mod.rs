@@ -48,6 +48,7 @@ pub use stopped::PLAN_STOPPED_GRACE;
 pub use types::{
     AbortReason, Behaviour, Event, EventKind, Fault, Input, LastOutcome, MemberStatus, OpMode,
     Phase, PlanState, ReplyType, RequestOutcome, Status, Strategy, Time, WaitReason,
+    course_over_ground,
 };
 
 use self::member::{CurrentPlan, Member};

@@ -17,16 +17,20 @@ pub(super) fn handle_input(c: &mut Controller, input: Input<'_>, now: Time) {
             member,
             position,
             speed,
-            heading,
+            course,
+            psi,
+            u,
         } => {
             // Bad numbers from a link change nothing.
-            if !position.is_valid() || !speed.is_finite() || !heading.is_finite() {
+            if !position.is_valid() || ![speed, course, psi, u].iter().all(|x| x.is_finite()) {
                 return;
             }
             if let Some(m) = c.members.get_mut(member) {
                 m.position = Some(Wgs84 { ..position });
                 m.speed = speed.clamp(0.0, 100.0);
-                m.heading = heading;
+                m.course = course;
+                m.psi = psi;
+                m.u = u.clamp(-100.0, 100.0);
             }
         }
         Input::VehicleState { member, op_mode } => {

@@ -14,12 +14,21 @@
 //!   off and coast, or a Goto at the highest speed on one of twelve headings) that
 //!   keeps the pair farthest apart over the next [`LOOK_AHEAD`] seconds on a
 //!   LAUV-class kinematic model: braking when it comes up behind the holder,
-//!   turning away when they meet. It is re-chosen every [`REPLAN_PERIOD`] seconds
-//!   only if the running one is predicted to come closer than the guard and another
-//!   does clearly better (no plan churn).
+//!   turning away when they meet. The model carries the yielder's drift (its
+//!   ground velocity minus its own forward speed along its heading: a current,
+//!   which keeps pushing whatever it is told) and DUNE's response to a PlanControl START (the speed
+//!   loop restarts: a vehicle under way drops to the propeller's floor and builds
+//!   thrust at about 0.1 m/s², so an escape takes 10-15 s to reach speed).
+//!   It is re-chosen every [`REPLAN_PERIOD`] seconds only if the running one is
+//!   predicted to come closer than the guard and another does clearly better, each
+//!   candidate from a fresh START and the running one from where its ramp is (no
+//!   plan churn: every change costs the ramp again). Once escaping the yielder
+//!   never goes back to braking: STOP then START would lose the thrust twice.
 //! * **Release** only past the release distance (the guard plus the same margin
-//!   again), with no approach closer than that predicted, for [`RELEASE_DWELL`]
-//!   seconds; then the yielder resumes its path
+//!   again), with no approach closer than that predicted, and none closer than the
+//!   guard once the yielder flies its path again (its plan speed towards its next
+//!   waypoint, plus its drift), for [`RELEASE_DWELL`] seconds; then the yielder
+//!   resumes its path
 //!   (the holder only if its plan was changed). Until the pair is well apart
 //!   (halfway to its desired distance) both are "cautioned": speed
 //!   synchronisation does not speed them up past the plan speed, which would
@@ -31,7 +40,7 @@ use super::types::{Behaviour, EventKind, Time, WaitReason};
 use super::{Controller, tc1};
 use crate::formation::mission::Role;
 use crate::formation::request::{CommandKind, MemberId, PlanOp, retreat_plan};
-use crate::geo::{Wgs84, destination, haversine_distance};
+use crate::geo::{Wgs84, bearing, destination, haversine_distance};
 
 /// Seconds of motion over which the yielder's candidate manoeuvres are compared.
 pub const LOOK_AHEAD: f64 = 20.0;
@@ -49,8 +58,26 @@ const TURN_RADIUS: f64 = 12.0;
 const MAX_YAW_RATE: f64 = 0.35;
 const TAU_PROPELLED: f64 = 2.0;
 const TAU_COAST: f64 = 8.0;
+/// DUNE's speed loop after a PlanControl START, for the ranking model: the water
+/// speed the propeller's floor sustains, m/s, and the rate at which thrust then
+/// grows, m/s² (measured on DUNE's LAUV simulator: 200 rpm, 80 rpm/s, at
+/// 1.22e-3 m/s per rpm). A vehicle that starts from a long rest gets more at once;
+/// ranking with the floor is the cautious side.
+const START_THRUST: f64 = 0.24;
+const START_ACCELERATION: f64 = 0.098;
 /// Integration step of the ranking model, s.
 const MODEL_DT: f64 = 0.25;
+
+/// The yielder's running manoeuvre.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Avoidance {
+    /// What the yielder was told.
+    pub manoeuvre: Manoeuvre,
+    /// When it was commanded (an escape's thrust ramp starts here).
+    pub commanded: Time,
+    /// When it was last reconsidered.
+    pub reconsidered: Time,
+}
 
 /// The yielder's manoeuvre.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -123,9 +150,14 @@ fn distance(c: &Controller, a: MemberId, b: MemberId) -> f64 {
 /// Closest approach within `horizon` s from flat positions and velocities:
 /// (distance at CPA, time of CPA).
 fn cpa(c: &Controller, a: MemberId, b: MemberId, horizon: f64) -> (f64, f64) {
+    cpa_with(c, a, c.members[a].vxy, b, horizon)
+}
+
+/// As [`cpa`], with member `a` at ground velocity `va` (east, north), m/s.
+fn cpa_with(c: &Controller, a: MemberId, va: [f64; 2], b: MemberId, horizon: f64) -> (f64, f64) {
     let (ma, mb) = (&c.members[a], &c.members[b]);
     let r = [mb.xy[0] - ma.xy[0], mb.xy[1] - ma.xy[1]];
-    let v = [mb.vxy[0] - ma.vxy[0], mb.vxy[1] - ma.vxy[1]];
+    let v = [mb.vxy[0] - va[0], mb.vxy[1] - va[1]];
     let vv = v[0] * v[0] + v[1] * v[1];
     let t = if vv > 1e-12 {
         (-(r[0] * v[0] + r[1] * v[1]) / vv).clamp(0.0, horizon)
@@ -133,6 +165,19 @@ fn cpa(c: &Controller, a: MemberId, b: MemberId, horizon: f64) -> (f64, f64) {
         0.0
     };
     ((r[0] + v[0] * t).hypot(r[1] + v[1] * t), t)
+}
+
+/// The yielder's ground velocity (east, north) once it resumes its path: its
+/// plan speed towards its next waypoint plus its drift, m/s.
+fn resume_velocity(c: &Controller, id: MemberId) -> [f64; 2] {
+    let m = &c.members[id];
+    let (_, drift) = water_speed_and_drift(m);
+    let course = match (m.position, m.plan.path.waypoints().get(m.next_wp)) {
+        (Some(p), Some(&w)) => bearing(p, w),
+        _ => m.psi,
+    };
+    let (s, co) = course.sin_cos();
+    [m.plan_speed * s + drift[0], m.plan_speed * co + drift[1]]
 }
 
 /// Rate of change of the pair's distance now, m/s (negative: closing).
@@ -148,35 +193,94 @@ fn range_rate(c: &Controller, a: MemberId, b: MemberId) -> f64 {
     }
 }
 
-/// Smallest predicted distance over [`LOOK_AHEAD`] if the yielder flies `m`
-/// (LAUV-class kinematics) while the holder keeps its velocity.
-fn predicted_min(c: &Controller, yielder: MemberId, holder: MemberId, m: Manoeuvre) -> f64 {
+/// The yielder's own forward speed and its drift (east, north), m/s: its ground
+/// velocity minus `u` along its heading.
+fn water_speed_and_drift(y: &super::member::Member) -> (f64, [f64; 2]) {
+    let (s, co) = y.psi.sin_cos();
+    let u = y.u.max(0.0);
+    (u, [y.vxy[0] - u * s, y.vxy[1] - u * co])
+}
+
+/// The pair's predicted distances over [`LOOK_AHEAD`] for one manoeuvre, m.
+#[derive(Debug, Clone, Copy)]
+struct Prediction {
+    /// The smallest.
+    min: f64,
+    /// At the end of the look-ahead.
+    end: f64,
+}
+
+impl Prediction {
+    /// Clearly better than `other`: a larger smallest distance (by more than
+    /// 0.25 m), or, when `other` does not keep the `guard`, as safe and ending
+    /// clearly farther apart (by more than 2 m: of two manoeuvres that both lose
+    /// the first seconds to a current, the one that gets away).
+    fn beats(&self, other: &Prediction, guard: f64) -> bool {
+        self.min > other.min + 0.25
+            || (other.min < guard && self.min > other.min - 0.25 && self.end > other.end + 2.0)
+    }
+}
+
+/// The pair's distances if the yielder flies `m`, commanded `age` seconds ago
+/// (LAUV-class kinematics, its drift and DUNE's thrust ramp after a START), while
+/// the holder keeps its ground velocity, or, when it is waiting (told to hold or
+/// stop, or its plan is over), coasts to a halt and keeps only its drift.
+fn predict(
+    c: &Controller,
+    yielder: MemberId,
+    holder: MemberId,
+    m: Manoeuvre,
+    age: f64,
+) -> Prediction {
     let (y, h) = (&c.members[yielder], &c.members[holder]);
     let u_max = c.mission.speed_limits.max;
     let (mut px, mut py) = (y.xy[0], y.xy[1]);
     let (mut hx, mut hy) = (h.xy[0], h.xy[1]);
-    let mut u = y.speed;
-    let mut psi = y.heading;
+    let (mut u, drift) = water_speed_and_drift(y);
+    // A holder in a wait keeps it through the avoidance (its behaviour then says
+    // CollisionAvoidance): its plan says what it does.
+    let holder_stops = h.plan_done
+        || h.current
+            .as_ref()
+            .is_some_and(|p| matches!(p.kind, CommandKind::Wait | CommandKind::SafeStop));
+    let (mut hu, h_drift) = if holder_stops {
+        water_speed_and_drift(h)
+    } else {
+        (0.0, h.vxy)
+    };
+    let (h_s, h_co) = h.psi.sin_cos();
+    let mut psi = y.psi;
     let mut best = (hx - px).hypot(hy - py);
     let steps = (LOOK_AHEAD / MODEL_DT) as usize;
-    for _ in 0..steps {
+    for k in 0..steps {
         match m {
             Manoeuvre::Brake => u -= u * MODEL_DT / TAU_COAST,
             Manoeuvre::Escape(course) => {
-                u += (u_max - u) * MODEL_DT / TAU_PROPELLED;
+                let t = age.max(0.0) + k as f64 * MODEL_DT;
+                let thrust = (START_THRUST + START_ACCELERATION * t).min(u_max);
+                u += if u < thrust {
+                    (thrust - u) * MODEL_DT / TAU_PROPELLED
+                } else {
+                    // Above what the thrust sustains: slows down as if coasting.
+                    -(u - thrust).min(u * MODEL_DT / TAU_COAST)
+                };
                 let rate = MAX_YAW_RATE.min(u / TURN_RADIUS);
                 let err = wrap(course - psi);
                 psi += err.clamp(-rate * MODEL_DT, rate * MODEL_DT);
             }
         }
         let (s, co) = psi.sin_cos();
-        px += u * s * MODEL_DT;
-        py += u * co * MODEL_DT;
-        hx += h.vxy[0] * MODEL_DT;
-        hy += h.vxy[1] * MODEL_DT;
+        px += (u * s + drift[0]) * MODEL_DT;
+        py += (u * co + drift[1]) * MODEL_DT;
+        hu -= hu * MODEL_DT / TAU_COAST;
+        hx += (hu * h_s + h_drift[0]) * MODEL_DT;
+        hy += (hu * h_co + h_drift[1]) * MODEL_DT;
         best = best.min((hx - px).hypot(hy - py));
     }
-    best
+    Prediction {
+        min: best,
+        end: (hx - px).hypot(hy - py),
+    }
 }
 
 /// Angle wrapped to (-pi, pi].
@@ -192,30 +296,37 @@ fn wrap(a: f64) -> f64 {
 fn choose(c: &Controller, yielder: MemberId, holder: MemberId, brake: bool) -> (Manoeuvre, f64) {
     let (y, h) = (&c.members[yielder], &c.members[holder]);
     let away = (y.xy[0] - h.xy[0]).atan2(y.xy[1] - h.xy[1]);
+    let guard = guard_distance(c, yielder, holder);
     let mut best = if brake {
-        (
-            Manoeuvre::Brake,
-            predicted_min(c, yielder, holder, Manoeuvre::Brake),
-        )
+        let m = Manoeuvre::Brake;
+        (m, predict(c, yielder, holder, m, 0.0))
     } else {
-        (Manoeuvre::Escape(away), f64::NEG_INFINITY)
+        let never = Prediction {
+            min: f64::NEG_INFINITY,
+            end: f64::NEG_INFINITY,
+        };
+        (Manoeuvre::Escape(away), never)
     };
     for k in 0..12 {
         let course = wrap(away + f64::from(k) * std::f64::consts::PI / 6.0);
         let m = Manoeuvre::Escape(course);
-        let d = predicted_min(c, yielder, holder, m);
+        let p = predict(c, yielder, holder, m, 0.0);
         // A clear gain is needed to prefer an escape over braking or a wider turn.
-        if d > best.1 + 0.25 {
-            best = (m, d);
+        if p.beats(&best.1, guard) {
+            best = (m, p);
         }
     }
-    best
+    (best.0, best.1.min)
 }
 
 /// Command the yielder's manoeuvre; returns the target (its own position when braking).
 fn command(c: &mut Controller, yielder: MemberId, m: Manoeuvre, now: Time) -> Wgs84 {
     let here = c.members[yielder].position.unwrap_or_default();
-    c.members[yielder].avoid = Some((m, now));
+    c.members[yielder].avoid = Some(Avoidance {
+        manoeuvre: m,
+        commanded: now,
+        reconsidered: now,
+    });
     match m {
         Manoeuvre::Brake => {
             c.send(yielder, PlanOp::Stop, None, CommandKind::Retreat);
@@ -311,7 +422,11 @@ pub(super) fn check(c: &mut Controller, now: Time) {
         let guard = guard_distance(c, id, other);
         let distance = distance(c, id, other);
         let release = release_distance(c, id, other);
-        let apart = distance > release && cpa(c, id, other, h).0 > release;
+        // Apart, and staying apart once the yielder is back on its path (a current
+        // that pushed it in would otherwise bring the pair back in conflict).
+        let apart = distance > release
+            && cpa(c, id, other, h).0 > release
+            && cpa_with(c, id, resume_velocity(c, id), other, h).0 > guard;
         let since = if apart {
             *c.members[id].apart_since.get_or_insert(now)
         } else {
@@ -333,25 +448,27 @@ pub(super) fn check(c: &mut Controller, now: Time) {
             c.members[other].caution = Some(id);
             continue;
         }
-        let Some((running, since)) = c.members[id].avoid else {
+        let Some(avoidance) = c.members[id].avoid else {
             continue;
         };
-        if now - since < REPLAN_PERIOD {
+        if now - avoidance.reconsidered < REPLAN_PERIOD {
             continue;
         }
+        let running = avoidance.manoeuvre;
         // Reconsider only when the running manoeuvre no longer keeps the guard
         // (or an escape Goto ended) and another one does clearly better.
-        let current = predicted_min(c, id, other, running);
+        let current = predict(c, id, other, running, now - avoidance.commanded).min;
         let ended = matches!(running, Manoeuvre::Escape(_)) && c.members[id].plan_done;
-        // Braking that does not open the distance (a current pushes the coasting
-        // vehicle on, which the ranking model cannot know) gives way to an escape.
-        let drifting_in = running == Manoeuvre::Brake && range_rate(c, id, other) < -0.05;
+        // Braking that does not open the distance (more current than the model
+        // saw) gives way to an escape.
+        let braking = running == Manoeuvre::Brake;
+        let drifting_in = braking && range_rate(c, id, other) < -0.05;
         if current < guard || ended || drifting_in {
-            let (m, d) = choose(c, id, other, !drifting_in);
+            let (m, d) = choose(c, id, other, braking && !drifting_in);
             if ended || drifting_in || (m != running && d > current + 1.0) {
                 command(c, id, m, now);
-            } else {
-                c.members[id].avoid = Some((running, now));
+            } else if let Some(a) = c.members[id].avoid.as_mut() {
+                a.reconsidered = now;
             }
         }
     }

@@ -88,7 +88,7 @@ fn deadlines(c: &Controller) -> impl Iterator<Item = Time> + '_ {
         let replan = m
             .avoid
             .filter(|_| running)
-            .and_then(|(_, s)| due(s, REPLAN_PERIOD, false));
+            .and_then(|a| due(a.reconsidered, REPLAN_PERIOD, false));
         [
             link,
             stopped,

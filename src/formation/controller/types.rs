@@ -122,9 +122,11 @@ pub enum ReplyType {
 /// One observation of a member, with the time it refers to.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Input<'a> {
-    /// Position (from EstimatedState with DUNE's displace), speed over ground (m/s)
-    /// and course over ground (rad clockwise from north; from EstimatedState vx/vy,
-    /// or the heading psi when nearly stopped). Used for TC2 prediction.
+    /// Position (from EstimatedState with DUNE's displace), speed and course over
+    /// ground (from EstimatedState vx/vy; see [`course_over_ground`]), the vehicle's
+    /// heading psi and forward speed u. Used for TC2 prediction: the ground velocity
+    /// minus the vehicle's own motion is the drift a current gives it, which carries
+    /// on whatever it is told to do.
     Navigation {
         /// Member.
         member: MemberId,
@@ -133,7 +135,14 @@ pub enum Input<'a> {
         /// Speed over ground, m/s.
         speed: f64,
         /// Course over ground, rad clockwise from north.
-        heading: f64,
+        course: f64,
+        /// Heading (EstimatedState psi), rad clockwise from north.
+        psi: f64,
+        /// Forward speed (EstimatedState u), m/s. Where navigation reports it
+        /// through the water (lauv_sim does; DUNE's simulator has no current), the
+        /// ground velocity minus `u` along `psi` is the current; where it reports it
+        /// over ground, that difference is still the sideways drift.
+        u: f64,
     },
     /// VehicleState.
     VehicleState {
@@ -475,4 +484,15 @@ pub struct Status {
     pub team_eta: f64,
     /// One row per member (team order).
     pub members: Vec<MemberStatus>,
+}
+
+/// Course over ground from EstimatedState's ground velocity (`vx` north, `vy` east,
+/// m/s), rad clockwise from north; the heading `psi` when nearly stopped (below
+/// 5 cm/s the velocity's direction is noise).
+pub fn course_over_ground(vx_north: f64, vy_east: f64, psi: f64) -> f64 {
+    if vx_north.hypot(vy_east) > 0.05 {
+        vy_east.atan2(vx_north)
+    } else {
+        psi
+    }
 }

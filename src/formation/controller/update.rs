@@ -17,7 +17,7 @@ pub(super) fn derive(c: &mut Controller, _now: Time) {
             normalize_lon(p.lon - lon0) * cos0 * EARTH_RADIUS,
             (p.lat - lat0) * EARTH_RADIUS,
         ];
-        let (s, co) = m.heading.sin_cos();
+        let (s, co) = m.course.sin_cos();
         m.vxy = [m.speed * s, m.speed * co];
         let len = m.plan.path.length();
         let last = m.plan.path.waypoints().len().saturating_sub(1);

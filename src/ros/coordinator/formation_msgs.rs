@@ -6,7 +6,8 @@
 //! [`super::mission_log`].
 
 use crate::formation::controller::{
-    Behaviour, EventKind, Input, LastOutcome, OpMode, Phase, PlanState, ReplyType, Status, Strategy,
+    Behaviour, EventKind, Input, LastOutcome, OpMode, Phase, PlanState, ReplyType, Status,
+    Strategy, course_over_ground,
 };
 use crate::formation::mission::Role;
 use crate::formation::request::MANEUVER_IS_DONE;
@@ -158,7 +159,8 @@ pub fn plan_control_request(cmd: &Command, now: f64) -> PlanControl {
 pub const CLIENT_NAME: &str = "formation_coordinator";
 
 /// Navigation input from the bridge's EstimatedState (absolute position from the
-/// degrees fields; speed over ground from vx/vy; heading psi). `None` when the
+/// degrees fields; speed and course over ground from vx/vy; heading psi; forward
+/// speed u). `None` when the
 /// position is not a valid latitude/longitude.
 pub fn navigation_input(member: MemberId, es: &EstimatedState) -> Option<Input<'static>> {
     let position = Wgs84::try_from_degrees(es.latitude, es.longitude, 0.0).ok()?;
@@ -166,7 +168,9 @@ pub fn navigation_input(member: MemberId, es: &EstimatedState) -> Option<Input<'
         member,
         position,
         speed: f64::from(es.vx).hypot(f64::from(es.vy)),
-        heading: f64::from(es.psi),
+        course: course_over_ground(f64::from(es.vx), f64::from(es.vy), f64::from(es.psi)),
+        psi: f64::from(es.psi),
+        u: f64::from(es.u),
     })
 }
 

@@ -11,7 +11,7 @@ use rand::rngs::SmallRng;
 use super::{Knobs, T0};
 use crate::imc_plan::{plan_control_reply_input, plan_control_state_input, vehicle_state_input};
 use imc_ros2::formation::Controller;
-use imc_ros2::formation::controller::{Input, ReplyType};
+use imc_ros2::formation::controller::{Input, ReplyType, course_over_ground};
 use imc_ros2::formation::request::Command;
 use imc_ros2::geo::{Ned, Wgs84, displace};
 use imc_ros2::imc::{
@@ -145,18 +145,14 @@ impl Bridge {
                     // Ground velocity (vx north, vy east): course over ground, which
                     // differs from the heading psi in a current.
                     let (vn, ve) = (f64::from(es.vx), f64::from(es.vy));
-                    let speed = vn.hypot(ve);
-                    let course = if speed > 0.05 {
-                        ve.atan2(vn)
-                    } else {
-                        f64::from(es.psi)
-                    };
                     c.handle_input(
                         Input::Navigation {
                             member: v,
                             position: p,
-                            speed,
-                            heading: course,
+                            speed: vn.hypot(ve),
+                            course: course_over_ground(vn, ve, f64::from(es.psi)),
+                            psi: f64::from(es.psi),
+                            u: f64::from(es.u),
                         },
                         t,
                     );

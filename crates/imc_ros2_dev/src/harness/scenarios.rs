@@ -177,12 +177,13 @@ pub fn tc2_all() -> Vec<Scenario> {
     vec![tc2_near_collision(), tc2_predicted()]
 }
 
-/// The same near-collision with a 10 s prediction horizon.
+/// The same near-collision with a 20 s prediction horizon (beyond the 15 s that
+/// TC2 always looks ahead).
 pub fn tc2_predicted() -> Scenario {
     let mut s = tc2_near_collision();
     s.name = "tc2_predicted";
-    s.description = "as tc2_near_collision, 10 s CPA horizon";
-    s.mission.method.prediction_horizon = 10.0;
+    s.description = "as tc2_near_collision, 20 s CPA horizon";
+    s.mission.method.prediction_horizon = 20.0;
     s
 }
 

@@ -53,7 +53,9 @@ pub fn feed_formation(c: &mut Controller, starts: &[Wgs84], s: f64, now: f64) {
                 member: i,
                 position: destination(*a, 0.0, s),
                 speed: 1.0,
-                heading: 0.0,
+                course: 0.0,
+                psi: 0.0,
+                u: 1.0,
             },
             now,
         );
