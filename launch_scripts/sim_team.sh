@@ -94,7 +94,10 @@ stop() {
   for ((i = ${#PIDS[@]} - 1; i >= 0; i--)); do
     kill -INT "${PIDS[i]}" 2>/dev/null || true
   done
-  for _ in $(seq 100); do
+  # A deadline in wall-clock seconds, not a count of 0.1 s sleeps: on a loaded
+  # machine each round takes longer than its sleep (seen: over 30 s for 100).
+  local deadline=$((SECONDS + 10))
+  while ((SECONDS < deadline)); do
     local alive=0
     for p in "${PIDS[@]}"; do
       if kill -0 "$p" 2>/dev/null; then alive=1; fi

@@ -284,13 +284,17 @@ fn sim_team_sh_starts_a_team_and_stops_it_on_ctrl_c() {
         .args(["-INT", &child.id().to_string()])
         .status()
         .unwrap();
-    let deadline = Instant::now() + Duration::from_secs(30);
+    // The script gives its processes 10 s, then kills them; the rest is slack
+    // for a loaded machine.
+    let deadline = Instant::now() + Duration::from_secs(45);
     let status = loop {
         if let Some(s) = child.try_wait().unwrap() {
             break s;
         }
         if Instant::now() > deadline {
-            panic!("sim_team.sh did not stop within 30 s of SIGINT");
+            let log =
+                std::fs::read_to_string(logs.join("formation_console.log")).unwrap_or_default();
+            panic!("sim_team.sh did not stop within 45 s of SIGINT; console log:\n{log}");
         }
         std::thread::sleep(Duration::from_millis(100));
     };
