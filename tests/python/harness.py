@@ -7,8 +7,10 @@ the rigs the live modules start: a simulated three-vehicle team (`Team`: lauv_si
 processes on loopback) and the processes' logs.
 """
 
+import fcntl
 import importlib
 import math
+import random
 import os
 import socket
 import subprocess
@@ -297,36 +299,70 @@ class Team(Processes):
         self.start("formation_coordinator", ["--localhost"] + list(coordinator_args))
 
 
+def lease_domain():
+    """An exclusive DDS domain (100-199) for one module, leased like the Rust tests'
+    (tests/dds_domain/mod.rs): a flock on $TMPDIR/imc_ros2-dds-domains/<id>.lock.
+    Returns (id, the open lock file: closing it ends the lease)."""
+    folder = os.path.join(os.environ.get("TMPDIR", "/tmp"), "imc_ros2-dds-domains")
+    os.makedirs(folder, exist_ok=True)
+    ids = list(range(100, 200))
+    random.shuffle(ids)
+    for i in ids:
+        f = open(os.path.join(folder, f"{i}.lock"), "w")
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return i, f
+        except OSError:
+            f.close()
+    raise RuntimeError("every DDS domain 100-199 is leased")
+
+
 def run_modules(module_names):
+    """Each module on a DDS domain of its own (its rclpy context and every process
+    it starts): a module never meets the previous one's participants, whatever
+    they left in flight."""
     passed = failed = 0
     for mod_name in module_names:
-        mod = importlib.import_module(mod_name)
-        tests = [(n, f) for n, f in vars(mod).items() if n.startswith("test_") and callable(f)]
-        setup = getattr(mod, "setup_module", None)
-        teardown = getattr(mod, "teardown_module", None)
+        domain, lease = lease_domain()
+        os.environ["ROS_DOMAIN_ID"] = str(domain)
         try:
-            if setup:
-                setup()
-        except Exception:
-            traceback.print_exc()
-            print(f"FAIL {mod_name}: setup failed, {len(tests)} tests not run")
-            failed += len(tests)
-            continue
-        try:
-            for name, fn in tests:
-                t0 = time.monotonic()
-                try:
-                    fn()
-                    passed += 1
-                    print(f"ok   {mod_name}.{name} ({time.monotonic() - t0:.1f} s)", flush=True)
-                except Exception:
-                    failed += 1
-                    print(f"FAIL {mod_name}.{name}", flush=True)
-                    traceback.print_exc()
+            p, f = _run_module(mod_name)
         finally:
-            if teardown:
-                try:
-                    teardown()
-                except Exception:
-                    traceback.print_exc()
+            lease.close()
+        passed += p
+        failed += f
+    return passed, failed
+
+
+def _run_module(mod_name):
+    """Set-up, every test, teardown of one module: (passed, failed)."""
+    passed = failed = 0
+    mod = importlib.import_module(mod_name)
+    tests = [(n, f) for n, f in vars(mod).items() if n.startswith("test_") and callable(f)]
+    setup = getattr(mod, "setup_module", None)
+    teardown = getattr(mod, "teardown_module", None)
+    try:
+        if setup:
+            setup()
+    except Exception:
+        traceback.print_exc()
+        print(f"FAIL {mod_name}: setup failed, {len(tests)} tests not run")
+        return 0, len(tests)
+    try:
+        for name, fn in tests:
+            t0 = time.monotonic()
+            try:
+                fn()
+                passed += 1
+                print(f"ok   {mod_name}.{name} ({time.monotonic() - t0:.1f} s)", flush=True)
+            except Exception:
+                failed += 1
+                print(f"FAIL {mod_name}.{name}", flush=True)
+                traceback.print_exc()
+    finally:
+        if teardown:
+            try:
+                teardown()
+            except Exception:
+                traceback.print_exc()
     return passed, failed
