@@ -46,5 +46,5 @@ if [ -z "${ROS_DOMAIN_ID:-}" ]; then
   done
   [ -n "${ROS_DOMAIN_ID:-}" ] || { echo "test_rclpy.sh: every DDS domain 100-199 is leased" >&2; exit 1; }
 fi
-echo "== rclpy suite (ROS_DOMAIN_ID=$ROS_DOMAIN_ID, loopback only)"
+echo "== rclpy suite (loopback only; each module leases a DDS domain of its own in 100-199, see tests/python/harness.py)"
 exec "$VENV/bin/python" tests/python/run.py "$@"

@@ -8,10 +8,11 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from harness import run_modules  # noqa: E402
 
-# test_viz (TF tree, markers, RViz/Foxglove configs) passes on its own and after
-# test_coordinator, but its set-up times out after test_actions (seen 2026-12-18,
-# open, issue 13): run it by name until that is found.
-DEFAULT = ["test_cdr", "test_bridge", "test_params", "test_coordinator", "test_actions"]
+# Every module, in this order; each on a DDS domain of its own (harness.run_modules).
+# test_viz once timed out in its set-up right after test_actions when the modules
+# shared one domain (2026-12-18); with a domain per module it passes after it.
+DEFAULT = ["test_cdr", "test_bridge", "test_params", "test_coordinator", "test_actions",
+           "test_viz"]
 
 if __name__ == "__main__":
     mods = sys.argv[1:] or [m for m in DEFAULT

@@ -13,12 +13,13 @@
 //!   stand-on vessel). The yielder's manoeuvre is the one of a small set (propeller
 //!   off and coast, or a Goto at the highest speed on one of twelve headings) that
 //!   keeps the pair farthest apart over the next [`LOOK_AHEAD`] seconds on a
-//!   LAUV-class kinematic model: braking when it comes up behind the holder,
-//!   turning away when they meet. The model carries the yielder's drift (its
-//!   ground velocity minus its own forward speed along its heading: a current,
-//!   which keeps pushing whatever it is told) and DUNE's response to a PlanControl START (the speed
-//!   loop restarts: a vehicle under way drops to the propeller's floor and builds
-//!   thrust at about 0.1 m/s², so an escape takes 10-15 s to reach speed).
+//!   LAUV-class kinematic model: braking or slowing off the holder's line when
+//!   it comes up behind, turning away when they meet. The model carries the
+//!   yielder's drift (its ground velocity minus its own forward speed along its
+//!   heading: a current, which keeps pushing whatever it is told) and DUNE's
+//!   response to a PlanControl START (the speed loop restarts: a vehicle under
+//!   way drops to the propeller's floor and builds thrust at about 0.1 m/s², so
+//!   an escape takes 10-15 s to reach speed).
 //!   It is re-chosen every [`REPLAN_PERIOD`] seconds only if the running one is
 //!   predicted to come closer than the guard and another does clearly better, each
 //!   candidate from a fresh START and the running one from where its ramp is (no
