@@ -13,7 +13,7 @@ use std::time::Duration;
 use console_support::*;
 use imc_ros2::console::api::{CommandReply, RosCall};
 use imc_ros2::console::auth::Access;
-use imc_ros2::console::web::lock;
+use imc_ros2::console::web::{CommandQueues, lock};
 use imc_ros2::formation::Mission;
 use imc_ros2::ros::msg::{EstimatedState, FormationMember, FormationStatus, LinkState};
 use serde_json::{Value, json};
@@ -76,7 +76,14 @@ fn feed(state: &std::sync::Mutex<imc_ros2::console::state::ConsoleState>, phase:
 async fn page_state_preview_import_and_commands_over_http() {
     let state = new_state();
     let (tx, mut rx) = mpsc::channel(4);
-    let (addr, _s) = start_server(state.clone(), Access::Open, tx, Arc::new(unix_now), 100).await;
+    let (addr, _s) = start_server(
+        state.clone(),
+        Access::Open,
+        CommandQueues::single(tx),
+        Arc::new(unix_now),
+        100,
+    )
+    .await;
     // The embedded page and its assets.
     let (code, html) = http(addr, "GET", "/", &[], None).await;
     assert_eq!(code, 200);
@@ -261,7 +268,14 @@ async fn a_token_is_required_on_every_request_and_the_websocket() {
     feed(&state, FormationStatus::PHASE_LOADED);
     let (tx, mut rx) = mpsc::channel(4);
     let access = Access::for_bind("0.0.0.0:0".parse().unwrap(), Some(TOKEN.into())).unwrap();
-    let (addr, _s) = start_server(state, access, tx, Arc::new(unix_now), 100).await;
+    let (addr, _s) = start_server(
+        state,
+        access,
+        CommandQueues::single(tx),
+        Arc::new(unix_now),
+        100,
+    )
+    .await;
     // The page itself holds no data and loads without the token.
     assert_eq!(http(addr, "GET", "/", &[], None).await.0, 200);
     for (method, path, body) in [
@@ -337,4 +351,76 @@ async fn ws_handshake(
         .and_then(|c| c.parse().ok())
         .unwrap_or(0);
     (code, text)
+}
+
+#[tokio::test]
+async fn abort_does_not_wait_behind_a_command_in_progress() {
+    let state = new_state();
+    feed(&state, FormationStatus::PHASE_LOADED);
+    let (normal, mut normal_rx) = mpsc::channel(4);
+    let (abort, mut abort_rx) = mpsc::channel(4);
+    let queues = CommandQueues { normal, abort };
+    let (addr, _s) = start_server(state, Access::Open, queues, Arc::new(unix_now), 100).await;
+    // A Prepare the ROS side has taken and not answered yet.
+    let prepare = tokio::spawn(async move {
+        http_json(
+            addr,
+            "POST",
+            "/api/command",
+            &[],
+            Some(&json!({"action": "prepare"})),
+        )
+        .await
+    });
+    let pending = tokio::time::timeout(Duration::from_secs(5), normal_rx.recv())
+        .await
+        .expect("the prepare never reached the ROS side")
+        .unwrap();
+    // The Abort comes on its own queue and is answered while the Prepare waits.
+    let ros = tokio::spawn(async move {
+        let job = abort_rx.recv().await.unwrap();
+        let calls = job.plan.calls.clone();
+        job.reply
+            .send(CommandReply {
+                ok: true,
+                message: "aborted".into(),
+                errors: Vec::new(),
+            })
+            .unwrap();
+        calls
+    });
+    let (_, r) = tokio::time::timeout(
+        Duration::from_secs(5),
+        http_json(
+            addr,
+            "POST",
+            "/api/command",
+            &[],
+            Some(&json!({"action": "abort"})),
+        ),
+    )
+    .await
+    .expect("the abort waited behind the prepare");
+    assert_eq!(r["ok"], json!(true), "{r}");
+    let calls = ros.await.unwrap();
+    assert!(
+        matches!(calls.as_slice(), [RosCall::Trigger("abort")]),
+        "{calls:?}"
+    );
+    assert!(
+        normal_rx.try_recv().is_err(),
+        "the abort went to the normal queue"
+    );
+    // The Prepare is still the ROS side's; once answered its caller hears.
+    assert!(!prepare.is_finished());
+    pending
+        .reply
+        .send(CommandReply {
+            ok: true,
+            message: "prepared".into(),
+            errors: Vec::new(),
+        })
+        .unwrap();
+    let (_, p) = prepare.await.unwrap();
+    assert_eq!(p["message"], json!("prepared"), "{p}");
 }

@@ -2,7 +2,8 @@
 //! rules installed, its estimated state is published under a new name (a
 //! relative rule, expanded in the vehicle's namespace), its vehicle state under
 //! an absolute one (a rule for `imc_bridge:` nodes), a rule for another node
-//! changes nothing, and its stop_plan service answers under a new name; seen by
+//! changes nothing, its stop_plan service answers under a new name and its
+//! execute_plan action is served under one; seen by
 //! a Rust ROS peer on loopback. One test: the rules are per process.
 #![allow(clippy::unwrap_used)]
 
@@ -33,6 +34,8 @@ async fn a_remapped_topic_is_published_under_its_new_name() {
             "other_node:link:=/not_for_the_bridge",
             "-r",
             "stop_plan:=halt",
+            "-r",
+            "execute_plan:=run_plan",
         ]
         .map(std::ffi::OsString::from),
     )
@@ -77,5 +80,13 @@ async fn a_remapped_topic_is_published_under_its_new_name() {
     .await
     .expect("the remapped service did not answer")
     .unwrap();
+    // Actions too: execute_plan's feedback topic is under /lauv_rm/run_plan.
+    tokio::time::timeout(
+        WAIT,
+        peer.node
+            .wait_for_publisher("/lauv_rm/run_plan/_action/feedback"),
+    )
+    .await
+    .expect("execute_plan not served as /lauv_rm/run_plan");
     drop(bridge);
 }

@@ -57,6 +57,37 @@ pub struct CommandJob {
     pub reply: oneshot::Sender<CommandReply>,
 }
 
+/// Where checked commands go: Abort on a queue of its own, so that it never waits
+/// behind another command the ROS side is still carrying out (a `load_mission` or
+/// `prepare` can take seconds, a coordinator that does not answer up to its
+/// timeout).
+#[derive(Debug, Clone)]
+pub struct CommandQueues {
+    /// Every command but Abort, carried out one at a time, in order.
+    pub normal: mpsc::Sender<CommandJob>,
+    /// Abort, carried out at once.
+    pub abort: mpsc::Sender<CommandJob>,
+}
+
+impl CommandQueues {
+    /// One queue for every command (a test that reads the commands itself).
+    pub fn single(tx: mpsc::Sender<CommandJob>) -> CommandQueues {
+        CommandQueues {
+            normal: tx.clone(),
+            abort: tx,
+        }
+    }
+
+    /// The queue of `action`.
+    pub fn of(&self, action: super::actions::Action) -> &mpsc::Sender<CommandJob> {
+        if action == super::actions::Action::Abort {
+            &self.abort
+        } else {
+            &self.normal
+        }
+    }
+}
+
 /// What the page is told once (`hello`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PageConfig {
@@ -73,7 +104,7 @@ pub struct PageConfig {
 pub struct Server {
     state: Arc<Mutex<ConsoleState>>,
     access: Arc<Access>,
-    commands: mpsc::Sender<CommandJob>,
+    commands: CommandQueues,
     clock: Arc<dyn Fn() -> f64 + Send + Sync>,
     config: Arc<PageConfig>,
     ws_bytes: Arc<AtomicU64>,
@@ -85,7 +116,7 @@ impl Server {
     pub fn new(
         state: Arc<Mutex<ConsoleState>>,
         access: Access,
-        commands: mpsc::Sender<CommandJob>,
+        commands: CommandQueues,
         clock: Arc<dyn Fn() -> f64 + Send + Sync>,
         config: PageConfig,
     ) -> Server {
@@ -362,7 +393,7 @@ async fn api_command(
                 client: client.clone(),
                 reply: tx,
             };
-            let reply = if s.commands.send(job).await.is_err() {
+            let reply = if s.commands.of(req.action).send(job).await.is_err() {
                 CommandReply::refused("the ROS side has stopped")
             } else {
                 match tokio::time::timeout(Duration::from_secs(COMMAND_TIMEOUT_S), rx).await {

@@ -11,10 +11,9 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use imc_ros2::console::auth::Access;
 use imc_ros2::console::state::{ConsoleState, Projection};
-use imc_ros2::console::web::{CommandJob, PageConfig, Server};
+use imc_ros2::console::web::{CommandQueues, PageConfig, Server};
 use serde_json::{Value, json};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
-use tokio::sync::mpsc;
 
 /// Unix time, s.
 pub fn unix_now() -> f64 {
@@ -126,7 +125,7 @@ pub async fn http_json(
 pub async fn start_server(
     state: Arc<Mutex<ConsoleState>>,
     access: Access,
-    commands: mpsc::Sender<CommandJob>,
+    commands: CommandQueues,
     clock: Arc<dyn Fn() -> f64 + Send + Sync>,
     push_ms: u64,
 ) -> (SocketAddr, Server) {

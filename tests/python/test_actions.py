@@ -14,24 +14,15 @@ import math
 import os
 import subprocess
 import sys
-import tempfile
 import time
 
 from harness import DEMO_X as X
-from harness import ROOT, cargo_bin, team_files, wait_until
-
-
-def _team_files(folder):
-    """The demo team's sim and bridge files (bridge watchdog 5 s), on free ports."""
-    return team_files(folder, "lauv-act",
-                      bridge_header=("bridge:", "  watchdog:", "    timeout_s: 5.0"))
+from harness import ROOT, Team, wait_until
 
 
 SCRIPT = os.path.join(ROOT, "examples", "rclpy", "run_mission_action.py")
 PLAN_VEHICLE = "lauv_3"
-PROCS = []
 CTX = {}
-LOGS = {}
 
 # Two vehicles, a 40 m straight track from A (20 m north of lauv_1's start, so the
 # lead-in point X is where the team already is): about half a minute of mission.
@@ -64,20 +55,9 @@ method:
 """
 
 
-def _start(name, args):
-    log = open(os.path.join(CTX["dir"], f"{name}.log"), "w", encoding="utf-8")
-    LOGS[name] = log.name
-    env = dict(os.environ, RUST_LOG="info,rustdds=error,ros2_client=error")
-    PROCS.append(subprocess.Popen([cargo_bin(name)] + args, env=env, stdout=log,
-                                  stderr=subprocess.STDOUT))
-
-
 def _log_tail(name="formation_coordinator", lines=30):
-    try:
-        with open(LOGS[name], encoding="utf-8", errors="replace") as f:
-            return f"\n--- last lines of {name}.log ---\n" + "".join(f.readlines()[-lines:])
-    except (KeyError, OSError):
-        return ""
+    team = CTX.get("team")
+    return team.log_tail(name, lines) if team is not None else ""
 
 
 def _spin(t):
@@ -97,12 +77,10 @@ def setup_module():
     from imc_ros_msgs.action import ExecutePlan, RunMission
     from imc_ros_msgs.msg import FormationStatus, PlanControlState
     from std_msgs.msg import String
-    CTX["tmp"] = tempfile.TemporaryDirectory(prefix="test_actions_")
-    CTX["dir"] = CTX["tmp"].name
-    team, vehicles = _team_files(CTX["dir"])
-    _start("lauv_sim", ["--team", team])
-    _start("imc_bridge", ["--vehicles", vehicles, "--localhost-only"])
-    _start("formation_coordinator", ["--localhost"])
+    # The demo team, bridge watchdog 5 s, an idle coordinator.
+    CTX["team"] = Team("test_actions_", "lauv-act", [],
+                       bridge_header=("bridge:", "  watchdog:", "    timeout_s: 5.0"))
+    CTX["dir"] = CTX["team"].dir
     rclpy.init()
     node = rclpy.create_node("rclpy_action_test")
     CTX["node"] = node
@@ -132,16 +110,9 @@ def teardown_module():
         node.destroy_node()
     if rclpy.ok():
         rclpy.shutdown()
-    for p in reversed(PROCS):
-        p.terminate()
-        try:
-            p.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            p.kill()
-            p.wait()
-    tmp = CTX.get("tmp")
-    if tmp is not None:
-        tmp.cleanup()
+    team = CTX.get("team")
+    if team is not None:
+        team.stop()
 
 
 def _send(client, goal, feedback, timeout=30.0):

@@ -325,6 +325,8 @@ impl BridgeNode {
                 ),
             )
         };
+        // Remapped like every topic and service (`-r execute_plan:=...`).
+        let execute_plan_name = remapped(&node, &name("", "execute_plan")?)?;
         let execute_plan = create(
             "action execute_plan",
             node.create_action_server::<
@@ -333,7 +335,7 @@ impl BridgeNode {
                 msg::ExecutePlanFeedback,
             >(
                 ServiceMapping::Enhanced,
-                &name("", "execute_plan")?,
+                &execute_plan_name,
                 &ActionTypeName::new(msg::PACKAGE, "ExecutePlan"),
                 action_qos(),
             ),
@@ -407,7 +409,10 @@ impl BridgeNode {
         tasks.push(tokio::spawn(plan_control_service(inner.clone(), pc_server)));
         tasks.push(tokio::spawn(execute_plan_loop(
             inner.clone(),
-            Arc::new(ActionHost::new(execute_plan, &format!("{ns}/execute_plan"))),
+            Arc::new(ActionHost::new(
+                execute_plan,
+                &execute_plan_name.to_string(),
+            )),
         )));
         tasks.push(tokio::spawn(trigger_service(
             inner.clone(),

@@ -13,7 +13,7 @@ use tokio::sync::mpsc;
 
 use crate::console::api::{CommandReply, RosCall};
 use crate::console::state::ConsoleState;
-use crate::console::web::{CommandJob, lock};
+use crate::console::web::{CommandJob, CommandQueues, lock};
 use crate::formation::validate::{MAX_MEMBERS, is_valid_name};
 use crate::ros::RosType;
 use crate::ros::msg::{
@@ -105,7 +105,7 @@ impl ConsoleNode {
         context: &Context,
         state: Shared,
         clock: Clock,
-    ) -> Result<mpsc::Sender<CommandJob>, ConsoleNodeError> {
+    ) -> Result<CommandQueues, ConsoleNodeError> {
         let node_name = create("node name", NodeName::new("/", NODE_NAME))?;
         let mut node = create("node", context.new_node(node_name, NodeOptions::new()))?;
         // Spawned once the start-up entities exist (RustDDS 0.15.1 with security
@@ -152,6 +152,8 @@ impl ConsoleNode {
                 tracing::warn!("formation_console spinner ended: {e:?}");
             }
         });
+        let (abort_tx, abort_rx) = mpsc::channel::<CommandJob>(16);
+        tokio::spawn(abort_loop(clients.clone(), abort_rx));
         let (tx, mut rx) = mpsc::channel::<CommandJob>(16);
         let context = context.clone();
         tokio::spawn(async move {
@@ -177,7 +179,38 @@ impl ConsoleNode {
                 }
             }
         });
-        Ok(tx)
+        Ok(CommandQueues {
+            normal: tx,
+            abort: abort_tx,
+        })
+    }
+}
+
+/// Carries out Abort jobs as they come, beside the loop that runs the other
+/// commands one at a time (an Abort never waits behind one of them). No wait for
+/// discovery: `/formation/abort` was found long before, or the call times out
+/// with a message.
+async fn abort_loop(clients: Arc<Clients>, mut rx: mpsc::Receiver<CommandJob>) {
+    while let Some(job) = rx.recv().await {
+        if job.reply.is_closed() {
+            continue;
+        }
+        let reply = match tokio::time::timeout(
+            CALL_TIMEOUT,
+            clients.abort.async_call_service(TriggerRequest::default()),
+        )
+        .await
+        {
+            Ok(Ok(r)) => CommandReply {
+                ok: r.success,
+                message: r.message,
+                errors: Vec::new(),
+            },
+            Ok(Err(e)) => CommandReply::refused(format!("/formation/abort: {e:?}")),
+            Err(_) => CommandReply::refused("/formation/abort: no reply in time"),
+        };
+        tracing::info!(client = %job.client, ok = reply.ok, "abort: {}", reply.message);
+        let _ = job.reply.send(reply);
     }
 }
 

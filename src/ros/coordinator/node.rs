@@ -1173,15 +1173,17 @@ fn run_mission_server(
     node: &mut Node,
     ops: mpsc::Sender<Op>,
 ) -> Result<Arc<MissionAction>, CoordinatorError> {
+    // Remapped like every topic and service (`-r /formation/run_mission:=...`).
+    let name = remapped(node, topic_name(NAMESPACE, "run_mission")?)?;
     let server = node
         .create_action_server::<RunMissionGoal, RunMissionResult, RunMissionFeedback>(
             ServiceMapping::Enhanced,
-            &topic_name(NAMESPACE, "run_mission")?,
+            &name,
             &ActionTypeName::new(crate::ros::msg::PACKAGE, "RunMission"),
             crate::ros::bridge::node::action_qos(),
         )
-        .map_err(|e| create_err(format!("action {NAMESPACE}/run_mission"), e))?;
-    let host = Arc::new(ActionHost::new(server, &format!("{NAMESPACE}/run_mission")));
+        .map_err(|e| create_err(format!("action {name}"), e))?;
+    let host = Arc::new(ActionHost::new(server, &name.to_string()));
     let h = host.clone();
     tokio::spawn(async move {
         loop {
