@@ -5,8 +5,9 @@
 # execute_plan and run_mission actions from rclpy's ActionClient (test_actions), and
 # the TF tree, markers and shipped RViz/Foxglove views of a live team (test_viz).
 #
-#   launch_scripts/test_rclpy.sh            # all modules
+#   launch_scripts/test_rclpy.sh            # all modules, two at a time (RCLPY_JOBS=N to change)
 #   launch_scripts/test_rclpy.sh test_cdr   # one module (test_cdr, test_bridge, test_params, test_coordinator, test_actions, test_viz)
+#   launch_scripts/test_rclpy.sh --jobs 1   # all modules, one after the other
 #
 # Installs/refreshes the venv (launch_scripts/setup_rclpy.sh) when needed, builds
 # the Rust binaries, keeps DDS on loopback on a random domain. Exits non-zero on

@@ -39,8 +39,11 @@ constraints:
   d_min: 5.0
   # Longest master wait (CS1/CS4), s. Default 30 (thesis).
   master_wait_max: 30.0
-  # How many times the master waits for one slave. Default 1 (thesis: once).
-  master_waits_per_slave: 1
+  # How many times the master waits for one slave, then the slave is left
+  # behind. Default 3 (thesis: once): on DUNE a master resuming from a wait
+  # outruns the slave for about a minute (its speed controller's kick after a
+  # START), so one wait leaves that slave behind for the rest of the mission.
+  master_waits_per_slave: 3
   # Hysteresis: a waiting vehicle resumes when its error is back within
   # resume_fraction * epsilon. Default 0.5; 1.0 reproduces the thesis.
   resume_fraction: 0.5

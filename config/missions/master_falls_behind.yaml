@@ -11,5 +11,6 @@ waypoints:
 speed: 1.0
 depth: 0.0
 constraints:
+  master_waits_per_slave: 1   # the thesis's reference scenario: the master waits once per slave
   epsilon: { percent: 15 }
   d_min: 5.0

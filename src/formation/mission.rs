@@ -122,7 +122,8 @@ pub struct Constraints {
     /// Longest master wait (CS1/CS4), s (thesis: 30).
     #[serde(default = "defaults::master_wait_max")]
     pub master_wait_max: f64,
-    /// How many times the master waits for one slave (thesis: once).
+    /// How many times the master waits for one slave ([beyond the thesis]
+    /// default 3; the thesis: once, then the slave is left behind).
     #[serde(default = "defaults::master_waits_per_slave")]
     pub master_waits_per_slave: u32,
     /// Hysteresis: a waiting vehicle resumes when the error is within
@@ -359,9 +360,14 @@ pub mod defaults {
     pub fn master_wait_max() -> f64 {
         30.0
     }
-    /// Master waits per slave (thesis: once).
+    /// Master waits per slave ([beyond the thesis]; the thesis: once). On DUNE a
+    /// master that resumes from a wait gets its speed controller's kick after a
+    /// START (feed-forward plus an integrator wound up while it waited) and
+    /// outruns the slave it waited for for about a minute: with one wait that slave
+    /// is then left behind for good (field U, realistic preset: 35 % of the
+    /// mission out of formation with 1, 11 % with 3).
     pub fn master_waits_per_slave() -> u32 {
-        1
+        3
     }
     /// Hysteresis ([beyond the thesis]; 1.0 reproduces the thesis rules).
     pub fn resume_fraction() -> f64 {

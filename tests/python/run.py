@@ -1,22 +1,89 @@
-"""Runs the rclpy test suite: `python tests/python/run.py [module ...]`.
-Exits non-zero on failure; the last line is "N passed, N failed"."""
+"""Runs the rclpy test suite: `python tests/python/run.py [--jobs N] [module ...]`.
+
+Each module runs in a Python process of its own, on a DDS domain of its own
+(harness.run_modules), up to N at a time (default 2, or $RCLPY_JOBS): the live modules
+spend most of their time waiting on real-time missions, so two at once take about half
+the wall time without loading the machine. A module's output is printed whole when it
+ends. Exits non-zero on failure; the last line is "N passed, N failed"."""
 
 import os
+import subprocess
 import sys
+import tempfile
+import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
 
 from harness import run_modules  # noqa: E402
 
-# Every module, in this order; each on a DDS domain of its own (harness.run_modules).
-# test_viz once timed out in its set-up right after test_actions when the modules
-# shared one domain (2026-12-18); with a domain per module it passes after it.
+# Every module; each on a DDS domain of its own. test_viz once timed out in its
+# set-up right after test_actions when the modules shared one domain (2026-12-18);
+# with a domain per module it passes after it.
 DEFAULT = ["test_cdr", "test_bridge", "test_params", "test_coordinator", "test_actions",
            "test_viz"]
+# The long ones first, so that the short ones fill in beside them.
+LONGEST_FIRST = ["test_coordinator", "test_actions", "test_viz", "test_params", "test_bridge",
+                 "test_cdr"]
+
+
+def _counts(output):
+    """(passed, failed) from a child's last line "N passed, N failed"."""
+    for line in reversed(output.splitlines()):
+        parts = line.split()
+        if len(parts) == 4 and parts[1] == "passed," and parts[3] == "failed":
+            return int(parts[0]), int(parts[2])
+    return 0, 1
+
+
+def _parallel(mods, jobs):
+    order = sorted(mods, key=lambda m: LONGEST_FIRST.index(m) if m in LONGEST_FIRST else 0)
+    pending = list(order)
+    running = {}
+    passed = failed = 0
+    while pending or running:
+        while pending and len(running) < jobs:
+            m = pending.pop(0)
+            # A file, not a pipe: a chatty module never blocks on a full pipe.
+            log = tempfile.TemporaryFile(mode="w+", encoding="utf-8")
+            p = subprocess.Popen([sys.executable, os.path.abspath(__file__), "--one", m],
+                                 stdout=log, stderr=subprocess.STDOUT)
+            print(f"---- {m}: started", flush=True)
+            running[m] = (p, time.monotonic(), log)
+        for m, (p, t0, log) in list(running.items()):
+            if p.poll() is None:
+                continue
+            log.seek(0)
+            out = log.read()
+            log.close()
+            del running[m]
+            ok, bad = _counts(out)
+            if p.returncode != 0 and bad == 0:
+                bad = 1
+            passed += ok
+            failed += bad
+            print(f"---- {m}: {ok} passed, {bad} failed, {time.monotonic() - t0:.0f} s", flush=True)
+            print(out, end="" if out.endswith("\n") else "\n", flush=True)
+        time.sleep(0.2)
+    return passed, failed
+
+
+def main(argv):
+    jobs = int(os.environ.get("RCLPY_JOBS", "2"))
+    if argv[:1] == ["--one"]:
+        passed, failed = run_modules(argv[1:])
+    else:
+        if argv[:1] == ["--jobs"] and len(argv) > 1:
+            jobs = int(argv[1])
+            argv = argv[2:]
+        mods = argv or [m for m in DEFAULT if os.path.exists(os.path.join(HERE, m + ".py"))]
+        if jobs <= 1 or len(mods) == 1:
+            passed, failed = run_modules(mods)
+        else:
+            passed, failed = _parallel(mods, jobs)
+    print(f"{passed} passed, {failed} failed")
+    return 1 if failed or not passed else 0
+
 
 if __name__ == "__main__":
-    mods = sys.argv[1:] or [m for m in DEFAULT
-                            if os.path.exists(os.path.join(os.path.dirname(__file__), m + ".py"))]
-    passed, failed = run_modules(mods)
-    print(f"{passed} passed, {failed} failed")
-    sys.exit(1 if failed or not passed else 0)
+    sys.exit(main(sys.argv[1:]))

@@ -26,7 +26,7 @@ constraints:
   epsilon: { percent: 30 }
   d_min: 5.0
   master_wait_max: 30.0
-  master_waits_per_slave: 1
+  master_waits_per_slave: 3   # the default (thesis: 1), see example.yaml
   resume_fraction: 0.5
   infeasible_violations: 5
   infeasible_duration: 60.0

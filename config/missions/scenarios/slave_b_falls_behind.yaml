@@ -23,6 +23,7 @@ waypoints:
 speed: 1.0
 depth: 0.0
 constraints:
+  master_waits_per_slave: 1   # the thesis's reference scenario: the master waits once per slave
   epsilon: { percent: 20 }  # 5.66 m
   d_min: 5.0
   master_wait_max: 15.0

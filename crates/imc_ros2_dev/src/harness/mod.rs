@@ -247,6 +247,10 @@ impl Variant {
             Variant::ThesisRules => 1.0,
             _ => imc_ros2::formation::mission::defaults::restore_fraction(),
         };
+        if self == Variant::ThesisRules {
+            // The thesis: the master waits once for each slave.
+            m.constraints.master_waits_per_slave = 1;
+        }
         m
     }
 }
