@@ -219,7 +219,13 @@ fn sim_team_sh_starts_a_team_and_stops_it_on_ctrl_c() {
     let bin_dir = Path::new(env!("CARGO_BIN_EXE_lauv_sim")).parent().unwrap();
     assert!(bin_dir.join("imc_bridge").exists());
     let console_port = free_port();
-    let child = Command::new(root().join("launch_scripts/sim_team.sh"))
+    // Through `env --default-signal=INT`: a test runner started in the background
+    // of a non-interactive shell (as CI may be) hands its children SIGINT ignored,
+    // and bash can neither trap nor reset a signal ignored at entry, so the script's
+    // Ctrl-C trap would never run. A terminal's Ctrl-C reaches a default handler.
+    let child = Command::new("env")
+        .arg("--default-signal=INT")
+        .arg(root().join("launch_scripts/sim_team.sh"))
         .args([
             "--no-build",
             "--console",

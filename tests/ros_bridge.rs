@@ -518,21 +518,7 @@ fn gid_hex(guid: rustdds::GUID) -> String {
 }
 
 fn request(op: u8, request_id: u16, client: &str) -> PlanControl {
-    PlanControl {
-        header: RosHeader {
-            stamp: Time::from_secs_f64(
-                std::time::SystemTime::now()
-                    .duration_since(std::time::UNIX_EPOCH)
-                    .unwrap()
-                    .as_secs_f64(),
-            ),
-            frame_id: String::new(),
-        },
-        op,
-        request_id,
-        client: client.into(),
-        ..Default::default()
-    }
+    plan_control_request(op, request_id, client)
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]

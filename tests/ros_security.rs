@@ -90,21 +90,7 @@ fn request_writer(
 }
 
 fn stamped(op: u8, request_id: u16, client: &str) -> PlanControl {
-    PlanControl {
-        header: RosHeader {
-            stamp: Time::from_secs_f64(
-                std::time::SystemTime::now()
-                    .duration_since(std::time::UNIX_EPOCH)
-                    .unwrap()
-                    .as_secs_f64(),
-            ),
-            frame_id: String::new(),
-        },
-        op,
-        request_id,
-        client: client.into(),
-        ..Default::default()
-    }
+    plan_control_request(op, request_id, client)
 }
 
 fn goto(north_m: f64) -> Maneuver {

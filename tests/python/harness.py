@@ -251,6 +251,24 @@ class Processes:
         self._tmp.cleanup()
 
 
+def close_module(ctx, rig="team", clients=()):
+    """The teardown of a live module: its action `clients` and its node destroyed,
+    rclpy shut down, then its processes (`ctx[rig]`: a Team or Processes) stopped,
+    last started first."""
+    import rclpy
+    for name in clients:
+        if name in ctx:
+            ctx[name].destroy()
+    node = ctx.get("node")
+    if node is not None:
+        node.destroy_node()
+    if rclpy.ok():
+        rclpy.shutdown()
+    procs = ctx.get(rig)
+    if procs is not None:
+        procs.stop()
+
+
 def team_files(folder, sim_prefix, bridge_header=(), vehicles=DEMO_VEHICLES,
                offsets_east=DEMO_OFFSETS_EAST, origin=DEMO_X):
     """The lauv_sim --team file and the imc_bridge --vehicles file of a team on
@@ -347,6 +365,12 @@ def _run_module(mod_name):
     except Exception:
         traceback.print_exc()
         print(f"FAIL {mod_name}: setup failed, {len(tests)} tests not run")
+        # What the set-up started is stopped all the same.
+        if teardown:
+            try:
+                teardown()
+            except Exception:
+                traceback.print_exc()
         return 0, len(tests)
     try:
         for name, fn in tests:

@@ -27,6 +27,10 @@ LONGEST_FIRST = ["test_coordinator", "test_actions", "test_viz", "test_params", 
                  "test_cdr"]
 
 
+# What harness.run_modules prints when a module's set-up fails.
+SETUP_FAILED = ": setup failed,"
+
+
 def _counts(output):
     """(passed, failed) from a child's last line "N passed, N failed"."""
     for line in reversed(output.splitlines()):
@@ -40,6 +44,7 @@ def _parallel(mods, jobs):
     order = sorted(mods, key=lambda m: LONGEST_FIRST.index(m) if m in LONGEST_FIRST else 0)
     pending = list(order)
     running = {}
+    retried = set()
     passed = failed = 0
     while pending or running:
         while pending and len(running) < jobs:
@@ -60,6 +65,16 @@ def _parallel(mods, jobs):
             ok, bad = _counts(out)
             if p.returncode != 0 and bad == 0:
                 bad = 1
+            if SETUP_FAILED in out and m not in retried:
+                # Once, in a fresh process on a new domain: the set-up waits for
+                # DDS discovery between rclpy (Fast DDS) and our RustDDS processes,
+                # which now and then does not happen within its minute (seen
+                # 2026-12-18, cause not found). The tests themselves never rerun.
+                retried.add(m)
+                print(f"---- {m}: set-up failed, retried once:", flush=True)
+                print(out, end="" if out.endswith("\n") else "\n", flush=True)
+                pending.insert(0, m)
+                continue
             passed += ok
             failed += bad
             print(f"---- {m}: {ok} passed, {bad} failed, {time.monotonic() - t0:.0f} s", flush=True)

@@ -17,7 +17,7 @@ import sys
 import time
 
 from harness import DEMO_X as X
-from harness import ROOT, Team, wait_until
+from harness import ROOT, Team, close_module, wait_until
 
 
 SCRIPT = os.path.join(ROOT, "examples", "rclpy", "run_mission_action.py")
@@ -101,18 +101,7 @@ def setup_module():
 
 
 def teardown_module():
-    import rclpy
-    for name in ("plan", "mission"):
-        if name in CTX:
-            CTX[name].destroy()
-    node = CTX.get("node")
-    if node is not None:
-        node.destroy_node()
-    if rclpy.ok():
-        rclpy.shutdown()
-    team = CTX.get("team")
-    if team is not None:
-        team.stop()
+    close_module(CTX, "team", clients=("plan", "mission"))
 
 
 def _send(client, goal, feedback, timeout=30.0):

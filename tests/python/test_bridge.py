@@ -5,7 +5,7 @@ with correct values, plan_control and the Trigger services work."""
 import math
 import time
 
-from harness import Processes, free_port, wait_until
+from harness import Processes, close_module, free_port, wait_until
 
 VEHICLE = "lauv_py"
 START = (41.185, -8.7062)
@@ -57,15 +57,7 @@ def setup_module():
 
 
 def teardown_module():
-    import rclpy
-    node = CTX.get("node")
-    if node is not None:
-        node.destroy_node()
-    if rclpy.ok():
-        rclpy.shutdown()
-    procs = CTX.get("procs")
-    if procs is not None:
-        procs.stop()
+    close_module(CTX, "procs")
 
 
 def _spin(t):

@@ -13,7 +13,7 @@ import subprocess
 import sys
 import time
 
-from harness import DEMO_VEHICLES, ROOT, Team, wait_until
+from harness import DEMO_VEHICLES, ROOT, Team, close_module, wait_until
 
 MISSION = os.path.join(ROOT, "config", "missions", "demo.yaml")
 SCRIPT = os.path.join(ROOT, "examples", "rclpy", "run_team.py")
@@ -59,16 +59,7 @@ def setup_module():
 
 
 def teardown_module():
-    import rclpy
-    node = CTX.get("node")
-    if node is not None:
-        node.destroy_node()
-    if rclpy.ok():
-        rclpy.shutdown()
-    # The coordinator first (so no bridge parks for lack of it), the sims last.
-    team = CTX.get("team")
-    if team is not None:
-        team.stop()
+    close_module(CTX, "team")
 
 
 def _spin(t):

@@ -8,7 +8,7 @@ parameter, the run-time ones take effect); every accepted change announced on
 import os
 import time
 
-from harness import Processes, free_port, wait_until
+from harness import Processes, close_module, free_port, wait_until
 
 VEHICLE = "lauv_pp"
 NODE = f"/{VEHICLE}/imc_bridge"
@@ -65,15 +65,7 @@ def setup_module():
 
 
 def teardown_module():
-    import rclpy
-    node = CTX.get("node")
-    if node is not None:
-        node.destroy_node()
-    if rclpy.ok():
-        rclpy.shutdown()
-    procs = CTX.get("procs")
-    if procs is not None:
-        procs.stop()
+    close_module(CTX, "procs")
 
 
 def _tail(node):

@@ -16,7 +16,7 @@ import json
 import math
 import os
 
-from harness import DEMO_VEHICLES, ROOT, Team, wait_until
+from harness import DEMO_VEHICLES, ROOT, Team, close_module, wait_until
 
 MISSION = os.path.join(ROOT, "config", "missions", "demo.yaml")
 RVIZ = os.path.join(ROOT, "config", "imc_ros2.rviz")
@@ -129,15 +129,7 @@ def setup_module():
 
 
 def teardown_module():
-    import rclpy
-    node = CTX.get("node")
-    if node is not None:
-        node.destroy_node()
-    if rclpy.ok():
-        rclpy.shutdown()
-    team = CTX.get("team")
-    if team is not None:
-        team.stop()
+    close_module(CTX, "team")
 
 
 def _statics():

@@ -334,3 +334,22 @@ pub async fn call<Q: ros2_client::Message + Clone + 'static, S: ros2_client::Mes
         .expect("service call hung")
         .unwrap()
 }
+
+/// A PlanControl REQUEST as a ROS peer sends it on `plan_control_request`,
+/// stamped now.
+pub fn plan_control_request(
+    op: u8,
+    request_id: u16,
+    client: &str,
+) -> imc_ros2::ros::msg::PlanControl {
+    imc_ros2::ros::msg::PlanControl {
+        header: imc_ros2::ros::std_types::RosHeader {
+            stamp: imc_ros2::ros::std_types::Time::from_secs_f64(imc_ros2::clock::epoch_now()),
+            frame_id: String::new(),
+        },
+        op,
+        request_id,
+        client: client.into(),
+        ..Default::default()
+    }
+}
