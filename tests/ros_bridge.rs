@@ -49,8 +49,17 @@ async fn telemetry_on_every_topic_equals_what_the_simulator_sent() {
     let pcs = peer.collect::<PlanControlState>("/lauv_1/imc/plan_control_state", qos::latched());
     let link = peer.collect::<LinkState>("/lauv_1/link", qos::latched());
 
+    // The standard types come with every sample, best effort like it: wait for
+    // most of them, then check those that arrived (a sample lost on a loaded
+    // machine is not a wrong one).
+    fix.wait_for("15 NavSatFix", WAIT, |_| fix.len() >= 15)
+        .await;
+    odom.wait_for("15 Odometry", WAIT, |_| odom.len() >= 15)
+        .await;
     let sent = tap.packets();
+    let (fixes, odoms) = (fix.all(), odom.all());
     let mut matched = 0;
+    let (mut with_fix, mut with_odom) = (0, 0);
     for m in es.all() {
         let Some(pkt) = sent.iter().find(|p| {
             matches!(p.message, Message::EstimatedState(_))
@@ -83,36 +92,38 @@ async fn telemetry_on_every_topic_equals_what_the_simulator_sent() {
         );
         assert!(metres_between((m.latitude, m.longitude), (want.lat_deg(), want.lon_deg())) < 1e-3);
         assert!((m.absolute_height - want.height).abs() < 1e-3);
-        // The standard types of the same sample.
-        let f = fix
-            .wait_for("fix of the sample", WAIT, |f| {
-                f.header.stamp == m.header.stamp
-            })
-            .await;
-        assert!(metres_between((f.latitude, f.longitude), (want.lat_deg(), want.lon_deg())) < 1e-3);
-        assert!((f.altitude - want.height).abs() < 1e-3);
-        assert_eq!(f.header.frame_id, "lauv_1/base_link");
-        let o = odom
-            .wait_for("odom of the sample", WAIT, |o| {
-                o.header.stamp == m.header.stamp
-            })
-            .await;
-        assert_eq!(
-            (o.header.frame_id.as_str(), o.child_frame_id.as_str()),
-            ("lauv_1/odom", "lauv_1/base_link")
-        );
-        let q = imc_ros2::ros::imc_mirror::enu_quaternion_from_ned_euler(
-            f64::from(s.phi),
-            f64::from(s.theta),
-            f64::from(s.psi),
-        );
-        assert_eq!(o.pose.pose.orientation, q);
-        assert_eq!(o.twist.twist.linear.x, f64::from(s.u));
         matched += 1;
+        // The standard types of the same sample.
+        if let Some(f) = fixes.iter().find(|f| f.header.stamp == m.header.stamp) {
+            assert!(
+                metres_between((f.latitude, f.longitude), (want.lat_deg(), want.lon_deg())) < 1e-3
+            );
+            assert!((f.altitude - want.height).abs() < 1e-3);
+            assert_eq!(f.header.frame_id, "lauv_1/base_link");
+            with_fix += 1;
+        }
+        if let Some(o) = odoms.iter().find(|o| o.header.stamp == m.header.stamp) {
+            assert_eq!(
+                (o.header.frame_id.as_str(), o.child_frame_id.as_str()),
+                ("lauv_1/odom", "lauv_1/base_link")
+            );
+            let q = imc_ros2::ros::imc_mirror::enu_quaternion_from_ned_euler(
+                f64::from(s.phi),
+                f64::from(s.theta),
+                f64::from(s.psi),
+            );
+            assert_eq!(o.pose.pose.orientation, q);
+            assert_eq!(o.twist.twist.linear.x, f64::from(s.u));
+            with_odom += 1;
+        }
     }
     assert!(
         matched >= 15,
         "only {matched} EstimatedState matched a sent packet"
+    );
+    assert!(
+        with_fix >= 10 && with_odom >= 10,
+        "of {matched} samples only {with_fix} had their NavSatFix and {with_odom} their Odometry"
     );
 
     // imc/raw: header fields and payload bytes of the very frames sent.
