@@ -5,9 +5,9 @@
 # execute_plan and run_mission actions from rclpy's ActionClient (test_actions), and
 # the TF tree, markers and shipped RViz/Foxglove views of a live team (test_viz).
 #
-#   launch_scripts/test_rclpy.sh            # all modules, two at a time (RCLPY_JOBS=N to change)
+#   launch_scripts/test_rclpy.sh            # all modules, one at a time (RCLPY_JOBS=N: N at once)
 #   launch_scripts/test_rclpy.sh test_cdr   # one module (test_cdr, test_bridge, test_params, test_coordinator, test_actions, test_viz)
-#   launch_scripts/test_rclpy.sh --jobs 1   # all modules, one after the other
+#   launch_scripts/test_rclpy.sh --jobs 2   # all modules, two at a time
 #
 # Installs/refreshes the venv (launch_scripts/setup_rclpy.sh) when needed, builds
 # the Rust binaries, keeps DDS on loopback on a random domain. Exits non-zero on
@@ -40,12 +40,12 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 if [ -z "${ROS_DOMAIN_ID:-}" ]; then
   LOCK_DIR="${TMPDIR:-/tmp}/imc_ros2-dds-domains"
   mkdir -p "$LOCK_DIR"
-  for id in $(seq 100 199 | shuf 2>/dev/null || seq 100 199); do
+  for id in $(seq 1 99 | shuf 2>/dev/null || seq 1 99); do
     exec 9>"$LOCK_DIR/$id.lock"
     if flock -n 9; then export ROS_DOMAIN_ID=$id; break; fi
     exec 9>&-
   done
-  [ -n "${ROS_DOMAIN_ID:-}" ] || { echo "test_rclpy.sh: every DDS domain 100-199 is leased" >&2; exit 1; }
+  [ -n "${ROS_DOMAIN_ID:-}" ] || { echo "test_rclpy.sh: every DDS domain 1-99 is leased" >&2; exit 1; }
 fi
-echo "== rclpy suite (loopback only; each module leases a DDS domain of its own in 100-199, see tests/python/harness.py)"
+echo "== rclpy suite (loopback only; each module leases a DDS domain of its own in 1-99, see tests/python/harness.py)"
 exec "$VENV/bin/python" tests/python/run.py "$@"

@@ -13,7 +13,7 @@ use std::fs::{File, OpenOptions};
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-/// The domains Rust tests lease (the rclpy suite leases 100-199, the demo picks at random
+/// The domains Rust tests lease (the rclpy suite leases from the same pool, the demo picks at random
 /// above 20 unless told).
 pub const RANGE: std::ops::RangeInclusive<u16> = 1..=99;
 

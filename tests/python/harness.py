@@ -318,12 +318,15 @@ class Team(Processes):
 
 
 def lease_domain():
-    """An exclusive DDS domain (100-199) for one module, leased like the Rust tests'
-    (tests/dds_domain/mod.rs): a flock on $TMPDIR/imc_ros2-dds-domains/<id>.lock.
-    Returns (id, the open lock file: closing it ends the lease)."""
+    """An exclusive DDS domain (1-99) for one module, from the Rust tests' pool and
+    leased the same way (tests/dds_domain/mod.rs): a flock on
+    $TMPDIR/imc_ros2-dds-domains/<id>.lock. Returns (id, the open lock file: closing
+    it ends the lease). Domains up to 99 keep every DDS port below 32768, out of
+    Linux's ephemeral range, where a TCP connection of the rig could take a port a
+    participant needs (100-199, used before, sit inside it)."""
     folder = os.path.join(os.environ.get("TMPDIR", "/tmp"), "imc_ros2-dds-domains")
     os.makedirs(folder, exist_ok=True)
-    ids = list(range(100, 200))
+    ids = list(range(1, 100))
     random.shuffle(ids)
     for i in ids:
         f = open(os.path.join(folder, f"{i}.lock"), "w")
@@ -332,7 +335,7 @@ def lease_domain():
             return i, f
         except OSError:
             f.close()
-    raise RuntimeError("every DDS domain 100-199 is leased")
+    raise RuntimeError("every DDS domain 1-99 is leased")
 
 
 def run_modules(module_names):

@@ -1,10 +1,10 @@
 """Runs the rclpy test suite: `python tests/python/run.py [--jobs N] [module ...]`.
 
 Each module runs in a Python process of its own, on a DDS domain of its own
-(harness.run_modules), up to N at a time (default 2, or $RCLPY_JOBS): the live modules
-spend most of their time waiting on real-time missions, so two at once take about half
-the wall time without loading the machine. A module's output is printed whole when it
-ends. Exits non-zero on failure; the last line is "N passed, N failed"."""
+(harness.run_modules), up to N at a time (default 1, or $RCLPY_JOBS). Two at once take
+about half the wall time, but in CI (2026-12-18) two modules at once lost DDS
+discovery between rclpy and our processes (a set-up, graph names, services), so the
+default is one. A module's output is printed whole when it ends. Exits non-zero on failure; the last line is "N passed, N failed"."""
 
 import os
 import subprocess
@@ -84,7 +84,7 @@ def _parallel(mods, jobs):
 
 
 def main(argv):
-    jobs = int(os.environ.get("RCLPY_JOBS", "2"))
+    jobs = int(os.environ.get("RCLPY_JOBS", "1"))
     if argv[:1] == ["--one"]:
         passed, failed = run_modules(argv[1:])
     else:
@@ -92,10 +92,7 @@ def main(argv):
             jobs = int(argv[1])
             argv = argv[2:]
         mods = argv or [m for m in DEFAULT if os.path.exists(os.path.join(HERE, m + ".py"))]
-        if jobs <= 1 or len(mods) == 1:
-            passed, failed = run_modules(mods)
-        else:
-            passed, failed = _parallel(mods, jobs)
+        passed, failed = _parallel(mods, max(jobs, 1))
     print(f"{passed} passed, {failed} failed")
     return 1 if failed or not passed else 0
 
