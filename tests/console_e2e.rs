@@ -164,8 +164,12 @@ async fn operator_draws_loads_flies_aborts_and_sees_a_link_cut() {
     let ros_ctx = create_context(DdsSettings::localhost(d)).unwrap();
     let view = ViewNode::start(&ros_ctx).unwrap();
     let plan_states = watch_plan_states(&ros_ctx, &names);
-    let ros_status =
-        || -> Option<FormationStatus> { view.state().snapshot(std::time::Instant::now()).0.status };
+    let ros_status = || -> Option<FormationStatus> {
+        view.state()
+            .snapshot(imc_ros2::clock::monotonic_now())
+            .0
+            .status
+    };
 
     let b = Browser::start(1400, 900).await;
     b.goto(&format!("http://{addr}/#team")).await;
@@ -466,7 +470,7 @@ async fn bench_20_vehicles_websocket_bytes_and_frame_time() {
         .await;
     let status = view
         .state()
-        .snapshot(std::time::Instant::now())
+        .snapshot(imc_ros2::clock::monotonic_now())
         .0
         .status
         .unwrap();

@@ -53,7 +53,7 @@ async fn the_view_shows_a_fake_coordinators_status_and_events() {
             event_pub.publish(event.clone()).unwrap();
             sent_event = true;
         }
-        let (snap, events) = view.state().snapshot(Instant::now());
+        let (snap, events) = view.state().snapshot(imc_ros2::clock::monotonic_now());
         if snap.status.is_some() && !events.is_empty() {
             let frame = render(&snap, &events, 120);
             assert!(frame.contains("phase RUNNING"), "{frame}");

@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use clap::Parser;
 use imc_ros2::cli::{DdsArgs, init_logging};
-use imc_ros2::clock::epoch_now;
+use imc_ros2::clock::monotonic_now;
 use imc_ros2::console::auth::Access;
 use imc_ros2::console::state::{ConsoleState, Projection};
 use imc_ros2::console::web::{PageConfig, Server, lock};
@@ -86,14 +86,14 @@ async fn run(args: Args) -> anyhow::Result<()> {
     let settings = args.dds.settings(None, false)?;
     let context = create_context(settings)?;
     let state = Arc::new(Mutex::new(ConsoleState::new(origin)));
-    let clock: Arc<dyn Fn() -> f64 + Send + Sync> = Arc::new(epoch_now);
+    let clock: Arc<dyn Fn() -> f64 + Send + Sync> = Arc::new(monotonic_now);
     let commands = ConsoleNode::start(&context, state.clone(), clock.clone())?;
     let st = state.clone();
     tokio::spawn(async move {
         let mut tick = tokio::time::interval(Duration::from_millis(200));
         loop {
             tick.tick().await;
-            lock(&st).update(epoch_now());
+            lock(&st).update(monotonic_now());
         }
     });
     let listener = tokio::net::TcpListener::bind(args.listen)

@@ -79,7 +79,7 @@ async fn run(args: Args) -> anyhow::Result<ExitCode> {
         let now = Instant::now();
         let (snap, events, received) = {
             let st = view.state();
-            let (snap, events) = st.snapshot(now);
+            let (snap, events) = st.snapshot(imc_ros2::clock::time_at(now));
             (snap, events, st.statuses_received())
         };
         let elapsed = now.saturating_duration_since(started);

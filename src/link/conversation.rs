@@ -130,7 +130,7 @@ impl<R: Conversation> Pending<R> {
     }
 
     /// Track `request` (id 0: allocate one) at `now`; on error the caller is told at once.
-    pub fn start(&mut self, mut request: R, waiter: Waiter<R>, now: std::time::Instant) {
+    pub fn start(&mut self, mut request: R, waiter: Waiter<R>, now: crate::clock::Time) {
         if !request.is_request() {
             let _ = waiter.send(Err(LinkError::NotARequest {
                 r#type: request.type_value(),

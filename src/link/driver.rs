@@ -13,7 +13,7 @@ use std::sync::Arc;
 use tokio::sync::{Notify, broadcast, mpsc, watch};
 use tokio::time::{Instant, sleep_until};
 
-use crate::clock::epoch_now;
+use crate::clock::{self, Time, epoch_now};
 use crate::imc::{
     ENTITY_ANY, Header, Heartbeat, Message, Packet, PlanControl, PlanDB, SystemType, addr,
 };
@@ -63,8 +63,14 @@ pub(crate) struct Driver {
     next_publish: Instant,
 }
 
-fn std_instant(t: Instant) -> std::time::Instant {
-    t.into_std()
+/// The core time (see [`crate::clock`]) of a tokio instant.
+fn core_time(t: Instant) -> Time {
+    clock::time_at(t.into_std())
+}
+
+/// The tokio instant of a core deadline (`None`: beyond any instant).
+fn tokio_instant(t: Time) -> Option<Instant> {
+    clock::instant_of(t).map(Instant::from_std)
 }
 
 impl Driver {
@@ -221,9 +227,9 @@ impl Driver {
     fn next_wake(&self, in_session: bool) -> Instant {
         let can_tx = self.can_transmit(in_session);
         let mut wake = self.next_publish;
-        let mut consider = |t: Option<std::time::Instant>| {
-            if let Some(t) = t {
-                wake = wake.min(Instant::from_std(t));
+        let mut consider = |t: Option<Time>| {
+            if let Some(t) = t.and_then(tokio_instant) {
+                wake = wake.min(t);
             }
         };
         consider(self.plan_control.tracker.poll_timeout(can_tx));
@@ -245,7 +251,7 @@ impl Driver {
         let last = self
             .liveness
             .last_rx()
-            .map(Instant::from_std)
+            .and_then(tokio_instant)
             .map_or(t.started, |rx| rx.max(t.started));
         last + self.config.silence_timeout
     }
@@ -255,7 +261,7 @@ impl Driver {
         cmd: Command,
         session: Option<&mut Session>,
     ) -> Result<(), Exit> {
-        let now = std_instant(Instant::now());
+        let now = core_time(Instant::now());
         match cmd {
             Command::Send(bytes) => {
                 // No session: the caller was told NotConnected unless it raced a disconnect;
@@ -272,7 +278,7 @@ impl Driver {
 
     async fn on_timer(&mut self, session: Option<&mut Session>) -> Result<(), Exit> {
         let now = Instant::now();
-        let std_now = std_instant(now);
+        let std_now = core_time(now);
         self.plan_control.drop_abandoned();
         self.plan_db.drop_abandoned();
         self.plan_control.tracker.handle_timeout(std_now);
@@ -377,7 +383,7 @@ impl Driver {
         if !self.can_transmit(true) {
             return Ok(());
         }
-        let now = std_instant(Instant::now());
+        let now = core_time(Instant::now());
         let mut out: Vec<(Message, u32)> = Vec::new();
         while let Some(tx) = self.plan_control.tracker.poll_transmit(now) {
             out.push((tx.request.to_message(), tx.attempt));
@@ -421,7 +427,7 @@ impl Driver {
     }
 
     fn on_packet(&mut self, packet: Packet, now: Instant) {
-        let std_now = std_instant(now);
+        let std_now = core_time(now);
         let c = &mut self.state.counters;
         c.rx_packets = c.rx_packets.saturating_add(1);
         let was_up = self.liveness.is_up(std_now);
@@ -493,7 +499,7 @@ impl Driver {
     }
 
     fn publish(&mut self, now: Instant) {
-        let std_now = std_instant(now);
+        let std_now = core_time(now);
         self.state.up = self.state.connected && self.liveness.is_up(std_now);
         self.state.last_rx = self.liveness.last_rx();
         self.state.last_rx_age_s = self.liveness.age(std_now).map(|a| a.as_secs_f64());

@@ -2,13 +2,15 @@
 //!
 //! A link is *up* while some valid packet from the vehicle arrived less than `timeout` ago.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+use crate::clock::{self, Time};
 
 /// Tracks the last-receive time and answers "is the link up at `now`?".
 #[derive(Debug, Clone)]
 pub struct Liveness {
     timeout: Duration,
-    last_rx: Option<Instant>,
+    last_rx: Option<Time>,
 }
 
 impl Liveness {
@@ -21,7 +23,7 @@ impl Liveness {
     }
 
     /// A valid packet arrived at `now`.
-    pub fn on_rx(&mut self, now: Instant) {
+    pub fn on_rx(&mut self, now: Time) {
         // Keep the latest even if callers pass times slightly out of order.
         if self.last_rx.is_none_or(|t| now > t) {
             self.last_rx = Some(now);
@@ -29,23 +31,24 @@ impl Liveness {
     }
 
     /// When the last packet arrived.
-    pub fn last_rx(&self) -> Option<Instant> {
+    pub fn last_rx(&self) -> Option<Time> {
         self.last_rx
     }
 
     /// Time since the last packet (zero if `now` is before it).
-    pub fn age(&self, now: Instant) -> Option<Duration> {
-        self.last_rx.map(|t| now.saturating_duration_since(t))
+    pub fn age(&self, now: Time) -> Option<Duration> {
+        self.last_rx
+            .map(|t| Duration::try_from_secs_f64(now - t).unwrap_or(Duration::ZERO))
     }
 
     /// Up: a packet arrived less than `timeout` before `now`.
-    pub fn is_up(&self, now: Instant) -> bool {
+    pub fn is_up(&self, now: Time) -> bool {
         self.age(now).is_some_and(|age| age < self.timeout)
     }
 
     /// When the link goes down unless another packet arrives (`None` if never up).
-    pub fn down_at(&self) -> Option<Instant> {
-        self.last_rx.and_then(|t| t.checked_add(self.timeout))
+    pub fn down_at(&self) -> Option<Time> {
+        self.last_rx.map(|t| t + clock::secs(self.timeout))
     }
 }
 
@@ -53,33 +56,34 @@ impl Liveness {
 mod tests {
     use super::*;
 
+    const D: Duration = Duration::from_secs(1);
+    const S: Time = 1.0;
+
     #[test]
     fn up_within_timeout_only() {
-        let t0 = Instant::now();
-        let s = Duration::from_secs(1);
-        let mut l = Liveness::new(3 * s);
+        let t0: Time = 1000.0;
+        let mut l = Liveness::new(3 * D);
         assert!(!l.is_up(t0));
         assert_eq!(l.age(t0), None);
         assert_eq!(l.down_at(), None);
         l.on_rx(t0);
         assert!(l.is_up(t0));
-        assert!(l.is_up(t0 + 2 * s));
-        assert!(!l.is_up(t0 + 3 * s));
-        assert_eq!(l.age(t0 + 2 * s), Some(2 * s));
-        assert_eq!(l.down_at(), Some(t0 + 3 * s));
-        l.on_rx(t0 + 5 * s);
-        assert!(l.is_up(t0 + 7 * s));
-        assert_eq!(l.last_rx(), Some(t0 + 5 * s));
+        assert!(l.is_up(t0 + 2.0 * S));
+        assert!(!l.is_up(t0 + 3.0 * S));
+        assert_eq!(l.age(t0 + 2.0 * S), Some(2 * D));
+        assert_eq!(l.down_at(), Some(t0 + 3.0 * S));
+        l.on_rx(t0 + 5.0 * S);
+        assert!(l.is_up(t0 + 7.0 * S));
+        assert_eq!(l.last_rx(), Some(t0 + 5.0 * S));
     }
 
     #[test]
     fn out_of_order_times_keep_latest() {
-        let t0 = Instant::now();
-        let s = Duration::from_secs(1);
-        let mut l = Liveness::new(3 * s);
-        l.on_rx(t0 + 4 * s);
-        l.on_rx(t0 + s);
-        assert_eq!(l.last_rx(), Some(t0 + 4 * s));
+        let t0: Time = 1000.0;
+        let mut l = Liveness::new(3 * D);
+        l.on_rx(t0 + 4.0 * S);
+        l.on_rx(t0 + S);
+        assert_eq!(l.last_rx(), Some(t0 + 4.0 * S));
         assert_eq!(l.age(t0), Some(Duration::ZERO));
     }
 }

@@ -1,6 +1,6 @@
 //! [`LinkSnapshot`] and [`LinkCounters`]: what the driver publishes on its watch channel.
 
-use std::time::Instant;
+use crate::clock::Time;
 
 use crate::link::url::LinkUrl;
 
@@ -43,8 +43,8 @@ pub struct LinkSnapshot {
     pub connected: bool,
     /// Some packet from the vehicle arrived within `rx_timeout`.
     pub up: bool,
-    /// When the last valid packet arrived (monotonic clock).
-    pub last_rx: Option<Instant>,
+    /// When the last valid packet arrived ([`crate::clock::monotonic_now`]).
+    pub last_rx: Option<Time>,
     /// Seconds since the last valid packet, as of this snapshot.
     pub last_rx_age_s: Option<f64>,
     /// The vehicle's IMC address (configured or learned).

@@ -30,8 +30,9 @@
 
 use std::collections::BTreeMap;
 use std::collections::VecDeque;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
+use crate::clock::{self, Time};
 use crate::link::error::LinkError;
 
 /// Most requests in flight per tracker (more: [`LinkError::QueueFull`]).
@@ -107,8 +108,8 @@ struct Entry<Q, P> {
     request: Q,
     attempts: u32,
     /// `None` once a reply proved the vehicle has the request.
-    next_send: Option<Instant>,
-    deadline: Instant,
+    next_send: Option<Time>,
+    deadline: Time,
     replies: Vec<P>,
 }
 
@@ -154,14 +155,14 @@ impl<Q: Clone, P> RequestTracker<Q, P> {
 
     /// Start tracking `request` under `request_id` at `now`; its first transmission is due
     /// at once.
-    pub fn insert(&mut self, request_id: u16, request: Q, now: Instant) -> Result<(), LinkError> {
+    pub fn insert(&mut self, request_id: u16, request: Q, now: Time) -> Result<(), LinkError> {
         if self.entries.contains_key(&request_id) {
             return Err(LinkError::RequestIdInUse { request_id });
         }
         if self.entries.len() >= MAX_IN_FLIGHT {
             return Err(LinkError::QueueFull);
         }
-        let deadline = now.checked_add(self.deadline).unwrap_or(now);
+        let deadline = now + clock::secs(self.deadline);
         self.entries.insert(
             request_id,
             Entry {
@@ -177,7 +178,7 @@ impl<Q: Clone, P> RequestTracker<Q, P> {
 
     /// The next transmission due at `now`, counted as made. Call only when the link can
     /// actually send (otherwise the attempt is lost, but the deadline still holds).
-    pub fn poll_transmit(&mut self, now: Instant) -> Option<Transmit<Q>> {
+    pub fn poll_transmit(&mut self, now: Time) -> Option<Transmit<Q>> {
         let retry = self.retry_period;
         let (id, entry) = self
             .entries
@@ -185,7 +186,7 @@ impl<Q: Clone, P> RequestTracker<Q, P> {
             .filter(|(_, e)| e.deadline > now)
             .find(|(_, e)| e.next_send.is_some_and(|t| t <= now))?;
         entry.attempts = entry.attempts.saturating_add(1);
-        entry.next_send = Some(now.checked_add(retry).unwrap_or(entry.deadline));
+        entry.next_send = Some(now + clock::secs(retry));
         Some(Transmit {
             request_id: *id,
             request: entry.request.clone(),
@@ -221,7 +222,7 @@ impl<Q: Clone, P> RequestTracker<Q, P> {
     }
 
     /// Fail every request whose deadline is at or before `now`.
-    pub fn handle_timeout(&mut self, now: Instant) {
+    pub fn handle_timeout(&mut self, now: Time) {
         let expired: Vec<u16> = self
             .entries
             .iter()
@@ -248,15 +249,11 @@ impl<Q: Clone, P> RequestTracker<Q, P> {
     /// When the driver must call [`handle_timeout`](Self::handle_timeout) or
     /// [`poll_transmit`](Self::poll_transmit) next. Resend times count only if
     /// `can_transmit` (so a disconnected driver does not spin on overdue resends).
-    pub fn poll_timeout(&self, can_transmit: bool) -> Option<Instant> {
-        self.entries
-            .values()
-            .flat_map(|e| {
-                let send = if can_transmit { e.next_send } else { None };
-                [Some(e.deadline), send]
-            })
-            .flatten()
-            .min()
+    pub fn poll_timeout(&self, can_transmit: bool) -> Option<Time> {
+        self.entries.values().fold(None, |soonest, e| {
+            let send = if can_transmit { e.next_send } else { None };
+            clock::earliest(clock::earliest(soonest, Some(e.deadline)), send)
+        })
     }
 
     /// The next finished request.
@@ -285,39 +282,41 @@ mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
 
-    const S: Duration = Duration::from_secs(1);
+    /// A second, as the tracker is configured and as its clock counts.
+    const D: Duration = Duration::from_secs(1);
+    const S: Time = 1.0;
 
     fn tracker() -> RequestTracker<&'static str, &'static str> {
-        RequestTracker::new(2 * S, 5 * S)
+        RequestTracker::new(2 * D, 5 * D)
     }
 
     #[test]
     fn first_transmit_is_immediate_then_every_retry_period() {
-        let t0 = Instant::now();
+        let t0: Time = 1000.0;
         let mut t = tracker();
         t.insert(7, "start", t0).unwrap();
         assert_eq!(t.poll_timeout(true), Some(t0));
         let tx = t.poll_transmit(t0).unwrap();
         assert_eq!((tx.request_id, tx.request, tx.attempt), (7, "start", 1));
         assert_eq!(t.poll_transmit(t0), None);
-        assert_eq!(t.poll_timeout(true), Some(t0 + 2 * S));
+        assert_eq!(t.poll_timeout(true), Some(t0 + 2.0 * S));
         assert_eq!(t.poll_transmit(t0 + S), None);
-        assert_eq!(t.poll_transmit(t0 + 2 * S).unwrap().attempt, 2);
-        assert_eq!(t.poll_transmit(t0 + 4 * S).unwrap().attempt, 3);
+        assert_eq!(t.poll_transmit(t0 + 2.0 * S).unwrap().attempt, 2);
+        assert_eq!(t.poll_transmit(t0 + 4.0 * S).unwrap().attempt, 3);
         // Deadline at 5 s comes before the next resend at 6 s.
-        assert_eq!(t.poll_timeout(true), Some(t0 + 5 * S));
+        assert_eq!(t.poll_timeout(true), Some(t0 + 5.0 * S));
     }
 
     #[test]
     fn in_progress_stops_resends_success_acknowledges() {
-        let t0 = Instant::now();
+        let t0: Time = 1000.0;
         let mut t = tracker();
         t.insert(1, "db set", t0).unwrap();
         t.poll_transmit(t0).unwrap();
         assert!(t.on_reply(1, ReplyClass::InProgress, "working"));
-        assert_eq!(t.poll_transmit(t0 + 3 * S), None);
+        assert_eq!(t.poll_transmit(t0 + 3.0 * S), None);
         assert_eq!(t.poll_event(), None);
-        assert_eq!(t.poll_timeout(true), Some(t0 + 5 * S));
+        assert_eq!(t.poll_timeout(true), Some(t0 + 5.0 * S));
         assert!(t.on_reply(1, ReplyClass::Success, "done"));
         assert_eq!(
             t.poll_event(),
@@ -335,11 +334,11 @@ mod tests {
 
     #[test]
     fn failure_is_final() {
-        let t0 = Instant::now();
+        let t0: Time = 1000.0;
         let mut t = tracker();
         t.insert(3, "start", t0).unwrap();
         t.poll_transmit(t0);
-        t.poll_transmit(t0 + 2 * S);
+        t.poll_transmit(t0 + 2.0 * S);
         t.on_reply(3, ReplyClass::Failure, "undefined plan");
         assert_eq!(
             t.poll_event(),
@@ -354,7 +353,7 @@ mod tests {
 
     #[test]
     fn deadline_fails_with_attempt_count() {
-        let t0 = Instant::now();
+        let t0: Time = 1000.0;
         let mut t = tracker();
         t.insert(9, "start", t0).unwrap();
         let mut now = t0;
@@ -363,7 +362,7 @@ mod tests {
             t.handle_timeout(now);
             while t.poll_transmit(now).is_some() {}
         }
-        assert_eq!(now, t0 + 5 * S);
+        assert_eq!(now, t0 + 5.0 * S);
         assert_eq!(
             t.poll_event(),
             Some(TrackerEvent::Failed {
@@ -377,24 +376,24 @@ mod tests {
 
     #[test]
     fn no_transmit_without_link_but_deadline_holds() {
-        let t0 = Instant::now();
+        let t0: Time = 1000.0;
         let mut t = tracker();
         t.insert(1, "start", t0).unwrap();
         // Disconnected: the only wake-up is the deadline.
-        assert_eq!(t.poll_timeout(false), Some(t0 + 5 * S));
-        t.handle_timeout(t0 + 5 * S);
+        assert_eq!(t.poll_timeout(false), Some(t0 + 5.0 * S));
+        t.handle_timeout(t0 + 5.0 * S);
         assert!(matches!(
             t.poll_event(),
             Some(TrackerEvent::Failed { attempts: 0, .. })
         ));
         // A late transmit after the deadline yields nothing.
         t.insert(2, "x", t0).unwrap();
-        assert_eq!(t.poll_transmit(t0 + 6 * S), None);
+        assert_eq!(t.poll_transmit(t0 + 6.0 * S), None);
     }
 
     #[test]
     fn ids_unique_wrapping_and_skip_in_flight() {
-        let t0 = Instant::now();
+        let t0: Time = 1000.0;
         let mut t = tracker();
         assert_eq!(t.allocate_id().unwrap(), 1);
         t.insert(2, "caller chose 2", t0).unwrap();
@@ -411,7 +410,7 @@ mod tests {
 
     #[test]
     fn bounded_in_flight() {
-        let t0 = Instant::now();
+        let t0: Time = 1000.0;
         let mut t = tracker();
         for _ in 0..MAX_IN_FLIGHT {
             let id = t.allocate_id().unwrap();
@@ -427,7 +426,7 @@ mod tests {
 
     #[test]
     fn replies_are_bounded_final_kept() {
-        let t0 = Instant::now();
+        let t0: Time = 1000.0;
         let mut t = tracker();
         t.insert(1, "r", t0).unwrap();
         for _ in 0..1000 {
@@ -468,9 +467,9 @@ mod tests {
         fn every_request_ends_exactly_once_by_its_deadline(
             steps in proptest::collection::vec(step(), 0..200)
         ) {
-            let t0 = Instant::now();
+            let t0: Time = 1000.0;
             let mut now = t0;
-            let mut t: RequestTracker<u16, ReplyClass> = RequestTracker::new(2 * S, 5 * S);
+            let mut t: RequestTracker<u16, ReplyClass> = RequestTracker::new(2 * D, 5 * D);
             let mut started = std::collections::HashMap::new();
             let mut ended = std::collections::HashMap::new();
             let drain = |t: &mut RequestTracker<u16, ReplyClass>,
@@ -496,7 +495,7 @@ mod tests {
                         t.on_reply(id, class, class);
                     }
                     Step::Advance(ms) => {
-                        now += Duration::from_millis(u64::from(ms));
+                        now += f64::from(ms) / 1000.0;
                         t.handle_timeout(now);
                     }
                     Step::Transmit => while t.poll_transmit(now).is_some() {},
@@ -505,11 +504,11 @@ mod tests {
                 // The clock only moves with handle_timeout, so nothing in flight is past
                 // its deadline.
                 for id in t.in_flight() {
-                    proptest::prop_assert!(started[&id] + 5 * S > now);
+                    proptest::prop_assert!(started[&id] + 5.0 * S > now);
                 }
             }
             // Run the clock out: everything ends.
-            now += 6 * S;
+            now += 6.0 * S;
             t.handle_timeout(now);
             drain(&mut t, &mut ended)?;
             proptest::prop_assert!(t.is_empty());

@@ -19,7 +19,9 @@
 
 use std::collections::BTreeMap;
 use std::sync::{Mutex, PoisonError};
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+use crate::clock::{self, Time};
 
 use ros2_client::Message;
 use ros2_client::action::GetResultResponse;
@@ -74,7 +76,7 @@ struct Goal<R> {
     accepted: RosTime,
     result: Option<R>,
     waiting: Vec<RmwRequestId>,
-    ended: Option<Instant>,
+    ended: Option<Time>,
 }
 
 /// The goals of one action server (pure: times are arguments).
@@ -101,7 +103,7 @@ fn active(s: GoalStatusEnum) -> bool {
 impl<R: Clone> GoalTable<R> {
     /// Records an accepted goal, executing from now. `false` (nothing changed) if the
     /// id is known already or the table is full.
-    pub fn accept(&mut self, id: GoalId, stamp: RosTime, now: Instant) -> bool {
+    pub fn accept(&mut self, id: GoalId, stamp: RosTime, now: Time) -> bool {
         self.prune(now);
         let key = goal_key(&id);
         if self.goals.contains_key(&key) || self.goals.len() >= MAX_GOALS {
@@ -191,7 +193,7 @@ impl<R: Clone> GoalTable<R> {
         id: &GoalId,
         status: GoalEndStatus,
         result: R,
-        now: Instant,
+        now: Time,
     ) -> Vec<RmwRequestId> {
         let Some(g) = self.goals.get_mut(&goal_key(id)) else {
             return Vec::new();
@@ -243,18 +245,18 @@ impl<R: Clone> GoalTable<R> {
     }
 
     /// Forgets finished goals older than [`KEEP_FINISHED`] and beyond [`MAX_FINISHED`].
-    pub fn prune(&mut self, now: Instant) {
+    pub fn prune(&mut self, now: Time) {
         self.goals.retain(|_, g| {
             g.ended
-                .is_none_or(|t| now.saturating_duration_since(t) < KEEP_FINISHED)
+                .is_none_or(|t| (now - t).max(0.0) < clock::secs(KEEP_FINISHED))
         });
-        let mut finished: Vec<(Instant, GoalKey)> = self
+        let mut finished: Vec<(Time, GoalKey)> = self
             .goals
             .iter()
             .filter_map(|(k, g)| g.ended.map(|t| (t, *k)))
             .collect();
         if finished.len() > MAX_FINISHED {
-            finished.sort();
+            finished.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             for (_, k) in finished.iter().take(finished.len() - MAX_FINISHED) {
                 self.goals.remove(k);
             }
@@ -429,7 +431,9 @@ where
     /// (duplicate UUID, table full): then it was rejected instead.
     pub fn accept(&self, goal: &NewGoal<G>) -> bool {
         let stamp = RosTime::now();
-        let ok = self.table().accept(goal.goal_id, stamp, Instant::now());
+        let ok = self
+            .table()
+            .accept(goal.goal_id, stamp, clock::monotonic_now());
         let resp = ros2_client::action::SendGoalResponse {
             accepted: ok,
             stamp,
@@ -487,7 +491,7 @@ where
     pub fn finish(&self, goal_id: &GoalId, status: GoalEndStatus, result: R) {
         let waiting = self
             .table()
-            .finish(goal_id, status, result.clone(), Instant::now());
+            .finish(goal_id, status, result.clone(), clock::monotonic_now());
         let end = self
             .table()
             .status(goal_id)
@@ -537,7 +541,7 @@ mod tests {
 
     #[test]
     fn cancel_matching_follows_cancel_goal_rules() {
-        let now = Instant::now();
+        let now: Time = 1000.0;
         let mut table: GoalTable<u8> = GoalTable::default();
         assert!(table.accept(id(1), t(10), now));
         assert!(table.accept(id(2), t(20), now));
@@ -555,7 +559,7 @@ mod tests {
 
     #[test]
     fn results_go_to_waiting_requests_and_stay_for_late_ones() {
-        let now = Instant::now();
+        let now: Time = 1000.0;
         let mut table: GoalTable<u8> = GoalTable::default();
         table.accept(id(1), t(1), now);
         let r1 = RmwRequestId::default();
@@ -573,23 +577,18 @@ mod tests {
             table.result_request(&id(1), r1),
             ResultAnswer::Now(GoalStatusEnum::Canceled, 5)
         );
-        table.prune(now + KEEP_FINISHED);
+        table.prune(now + clock::secs(KEEP_FINISHED));
         assert_eq!(table.result_request(&id(1), r1), ResultAnswer::Unknown);
     }
 
     #[test]
     fn finished_goals_are_bounded() {
-        let now = Instant::now();
+        let now: Time = 1000.0;
         let mut table: GoalTable<u8> = GoalTable::default();
         for n in 0..(MAX_FINISHED as u8 + 5) {
             let g = id(n);
             assert!(table.accept(g, t(1), now));
-            table.finish(
-                &g,
-                GoalEndStatus::Succeeded,
-                n,
-                now + Duration::from_millis(n.into()),
-            );
+            table.finish(&g, GoalEndStatus::Succeeded, n, now + f64::from(n) / 1000.0);
         }
         table.prune(now);
         assert_eq!(table.status_array().status_list.len(), MAX_FINISHED);
@@ -599,7 +598,7 @@ mod tests {
 
     #[test]
     fn canceling_only_active_goals() {
-        let now = Instant::now();
+        let now: Time = 1000.0;
         let mut table: GoalTable<u8> = GoalTable::default();
         table.accept(id(1), t(1), now);
         table.accept(id(2), t(1), now);

@@ -14,7 +14,7 @@ use tokio::net::{TcpListener, UdpSocket};
 use tokio::sync::{broadcast, mpsc, oneshot, watch};
 use tokio::task::JoinHandle;
 
-use crate::clock::epoch_now;
+use crate::clock::monotonic_now;
 use crate::imc::lsf::LsfWriter;
 use crate::imc::{PlanControlStateLastOutcome, PlanControlStateState, VehicleStateOpMode};
 
@@ -260,7 +260,7 @@ impl SimHandle {
             bus,
             log,
             faults: cfg.faults.clone(),
-            started: epoch_now(),
+            started: monotonic_now(),
         };
         let task = tokio::spawn(driver.run(inbound_rx, cmd_rx, shutdown_rx));
         tracing::info!(name = %cfg.name, imc_id = cfg.imc_id, %tcp_addr, ?udp_addr, ?discovery_addr, "simulated vehicle running");
@@ -360,13 +360,13 @@ impl Driver {
         loop {
             tokio::select! {
                 _ = tick.tick() => {
-                    let now = epoch_now();
+                    let now = monotonic_now();
                     self.timed_faults(now);
                     self.vehicle.step(now);
                     self.flush_outputs(now);
                 }
                 Some(inb) = inbound.recv() => {
-                    let now = epoch_now();
+                    let now = monotonic_now();
                     if self.vehicle.link_up(now) {
                         // DUNE's loopback: what a peer sends is on the bus for every
                         // transport that forwards its type, the sender included.
@@ -376,7 +376,7 @@ impl Driver {
                     }
                 }
                 Some(cmd) = commands.recv() => {
-                    let now = epoch_now();
+                    let now = monotonic_now();
                     match cmd {
                         Command::Inject(f, reply) => {
                             let _ = reply.send(self.vehicle.inject(&f, now));

@@ -4,8 +4,9 @@ use crate::formation::mission::Role;
 use crate::formation::request::{CommandKind, MemberId, PlanOp};
 use crate::geo::Wgs84;
 
-/// Time in seconds on the caller's clock (virtual in tests, epoch in the node).
-pub type Time = f64;
+/// Time in seconds on the caller's monotonic clock: the crate's one core time type
+/// ([`crate::clock::Time`]; virtual in tests, [`crate::clock::monotonic_now`] in the node).
+pub use crate::clock::Time;
 
 /// Mission phase.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

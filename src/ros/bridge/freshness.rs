@@ -38,7 +38,9 @@
 //! that history's span old, and a new coordinator whose clock is behind the old
 //! one's takes over at once.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+use crate::clock::Time;
 
 /// A request older than this on the coordinator's clock was not meant for this
 /// bridge's vehicle now, s. Live requests reach the bridge within a fraction of
@@ -75,7 +77,7 @@ pub enum Verdict {
 /// The coordinator's clock as seen through its status stamps.
 #[derive(Debug, Clone, Default)]
 pub struct CoordinatorClock {
-    latest: Option<(f64, Instant)>,
+    latest: Option<(f64, Time)>,
 }
 
 fn stamped(s: f64) -> bool {
@@ -87,7 +89,7 @@ impl CoordinatorClock {
     /// coordinator's clock) arrived at `now`, when this host's clock read
     /// `wall_now_s`. Unstamped statuses are ignored; one stamped more than
     /// [`MAX_CLOCK_SKEW_S`] ahead of `wall_now_s` too: `Err(s ahead)`, for the log.
-    pub fn on_status(&mut self, stamp_s: f64, now: Instant, wall_now_s: f64) -> Result<(), f64> {
+    pub fn on_status(&mut self, stamp_s: f64, now: Time, wall_now_s: f64) -> Result<(), f64> {
         if stamped(stamp_s) {
             let ahead = stamp_s - wall_now_s;
             if ahead > MAX_CLOCK_SKEW_S {
@@ -99,13 +101,12 @@ impl CoordinatorClock {
     }
 
     /// The coordinator's time at `now`, if a stamped status was seen.
-    pub fn coordinator_now(&self, now: Instant) -> Option<f64> {
-        self.latest
-            .map(|(s, at)| s + now.saturating_duration_since(at).as_secs_f64())
+    pub fn coordinator_now(&self, now: Time) -> Option<f64> {
+        self.latest.map(|(s, at)| s + (now - at).max(0.0))
     }
 
     /// Judges a request stamped `stamp_s` that arrived at `now`.
-    pub fn judge(&self, stamp_s: f64, now: Instant) -> Verdict {
+    pub fn judge(&self, stamp_s: f64, now: Time) -> Verdict {
         if !stamped(stamp_s) {
             return Verdict::Fresh;
         }
@@ -162,7 +163,7 @@ mod tests {
 
     #[test]
     fn replayed_requests_are_stale_live_ones_fresh() {
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut c = CoordinatorClock::default();
         assert_eq!(c.judge(T, t0), Verdict::Unknown);
         c.on_status(T + 20.0, t0, T + 20.0).unwrap();
@@ -174,7 +175,7 @@ mod tests {
         assert_eq!(c.judge(T + 18.0, t0), Verdict::Fresh);
         assert_eq!(c.judge(T + 20.5, t0), Verdict::Fresh);
         // The clock runs on between statuses (on this host's monotonic clock).
-        let later = t0 + Duration::from_secs(10);
+        let later = t0 + 10.0;
         assert!((c.coordinator_now(later).unwrap() - (T + 30.0)).abs() < 1e-6);
         assert!(matches!(c.judge(T + 20.0, later), Verdict::Stale { .. }));
         assert_eq!(c.judge(T + 29.0, later), Verdict::Fresh);
@@ -182,7 +183,7 @@ mod tests {
 
     #[test]
     fn unstamped_requests_and_statuses() {
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut c = CoordinatorClock::default();
         // A request published by hand (zero stamp) is never judged.
         assert_eq!(c.judge(0.0, t0), Verdict::Fresh);
@@ -196,20 +197,16 @@ mod tests {
     #[test]
     fn the_latest_status_sets_the_clock_even_if_it_is_behind() {
         // A new coordinator on a host whose clock is an hour behind takes over.
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut c = CoordinatorClock::default();
         c.on_status(T + 3600.0, t0, T + 3600.0).unwrap();
-        c.on_status(T, t0 + Duration::from_secs(1), T + 3600.0)
-            .unwrap();
-        assert_eq!(
-            c.judge(T + 1.0, t0 + Duration::from_secs(1)),
-            Verdict::Fresh
-        );
+        c.on_status(T, t0 + 1.0, T + 3600.0).unwrap();
+        assert_eq!(c.judge(T + 1.0, t0 + 1.0), Verdict::Fresh);
     }
 
     #[test]
     fn a_status_from_the_future_is_ignored_and_live_requests_stay_fresh() {
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut c = CoordinatorClock::default();
         c.on_status(T, t0, T).unwrap();
         // A status an hour ahead of this host's clock (wrong clock or a spoofer): ignored,
@@ -224,7 +221,7 @@ mod tests {
 
     #[test]
     fn a_request_from_the_future_is_dropped() {
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut c = CoordinatorClock::default();
         c.on_status(T, t0, T).unwrap();
         assert!(matches!(

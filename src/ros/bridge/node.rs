@@ -18,7 +18,7 @@ use ros2_client::{
 use serde::Serialize;
 use tokio::task::JoinHandle;
 
-use crate::clock::epoch_now;
+use crate::clock::{self, epoch_now};
 use crate::imc;
 use crate::link::{self, LinkHandle};
 use crate::ros::RosType;
@@ -659,7 +659,7 @@ async fn link_loop(inner: Arc<Inner>) {
             _ = watchdog_tick.tick() => {
                 let trip = {
                     let mut sh = inner.shared();
-                    if sh.live.watchdog_enabled { sh.watchdog.poll(Instant::now()) } else { None }
+                    if sh.live.watchdog_enabled { sh.watchdog.poll(clock::monotonic_now()) } else { None }
                 };
                 if let Some(trip) = trip {
                     let reason = Reason::CoordinatorLost {
@@ -787,7 +787,7 @@ async fn forward(
     }
     let imc_id = {
         let mut sh = inner.shared();
-        match sh.ids.allocate(client, request.op, Instant::now()) {
+        match sh.ids.allocate(client, request.op, clock::monotonic_now()) {
             Ok(id) => id,
             Err(refusal) => {
                 sh.facts.rejected_requests += 1;
@@ -805,7 +805,7 @@ async fn forward(
     };
     imc_pc.request_id = imc_id;
     let result = tokio::time::timeout(wait, inner.link.plan_control(imc_pc)).await;
-    inner.shared().ids.finish(imc_id, Instant::now());
+    inner.shared().ids.finish(imc_id, clock::monotonic_now());
     (
         submission::from_link(result.ok(), imc_id, wait),
         Some(imc_id),
@@ -913,10 +913,11 @@ fn publish_failure(inner: &Inner, req: &msg::PlanControl, client: &Client, info:
 /// (restarted) bridge: it is dropped without a reply (see [`super::freshness`]).
 async fn fresh(inner: &Inner, pc: &msg::PlanControl) -> Result<(), String> {
     let stamp = pc.header.stamp.as_secs_f64();
-    let arrived = Instant::now();
+    let arrived_at = Instant::now();
+    let arrived = clock::time_at(arrived_at);
     loop {
         let verdict = inner.shared().clock.judge(stamp, arrived);
-        match freshness::decide(verdict, arrived.elapsed(), pc.request_id) {
+        match freshness::decide(verdict, arrived_at.elapsed(), pc.request_id) {
             Judged::Forward => return Ok(()),
             Judged::Wait => tokio::time::sleep(JUDGE_POLL).await,
             Judged::Drop(text) => {
@@ -941,7 +942,7 @@ async fn coordinator_request(inner: &Inner, pc: msg::PlanControl, client: Client
         // Only a valid request is the coordinator's (it arms the watchdog for its sender).
         let mut sh = inner.shared();
         sh.watchdog
-            .on_coordinator_request(Instant::now(), &participant_of(&client.guid));
+            .on_coordinator_request(clock::monotonic_now(), &participant_of(&client.guid));
         sh.facts.parked = None;
     }
     let wait = service_wait(inner, 0.0);
@@ -967,7 +968,7 @@ async fn status_loop(inner: Arc<Inner>, statuses: ros2_client::Subscription<msg:
         match statuses.async_take().await {
             Ok((s, info)) => {
                 errors.reset();
-                let now = Instant::now();
+                let now = clock::monotonic_now();
                 let from = participant_of(&gid_hex(info.publisher_gid()));
                 let stamp = s.header.stamp.as_secs_f64();
                 let mut sh = inner.shared();

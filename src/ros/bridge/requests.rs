@@ -26,7 +26,9 @@
 //!   refused with [`Refusal::TooMany`]; the caller answers with a FAILURE).
 
 use std::collections::BTreeMap;
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+use crate::clock::{self, Time};
 
 use crate::ros::msg;
 
@@ -121,7 +123,7 @@ struct Route {
     client: Client,
     op: u8,
     /// When the request ended; `None` while in flight.
-    finished: Option<Instant>,
+    finished: Option<Time>,
 }
 
 /// The id space of one vehicle (see the [module rule](self)).
@@ -155,19 +157,19 @@ impl RequestIds {
         self.limit
     }
 
-    fn unbind_expired(&mut self, now: Instant) {
+    fn unbind_expired(&mut self, now: Time) {
         self.routes.retain(|_, r| {
             r.finished
-                .is_none_or(|t| now.saturating_duration_since(t) < LINGER)
+                .is_none_or(|t| (now - t).max(0.0) < clock::secs(LINGER))
         });
         let lingering = self.routes.len() - self.in_flight();
         if lingering > MAX_LINGERING {
-            let mut finished: Vec<(Instant, u16)> = self
+            let mut finished: Vec<(Time, u16)> = self
                 .routes
                 .iter()
                 .filter_map(|(id, r)| r.finished.map(|t| (t, *id)))
                 .collect();
-            finished.sort();
+            finished.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             for (_, id) in finished.into_iter().take(lingering - MAX_LINGERING) {
                 self.routes.remove(&id);
             }
@@ -175,7 +177,7 @@ impl RequestIds {
     }
 
     /// An IMC request id for a request `op` of `client` at `now`, bound to it.
-    pub fn allocate(&mut self, client: Client, op: u8, now: Instant) -> Result<u16, Refusal> {
+    pub fn allocate(&mut self, client: Client, op: u8, now: Time) -> Result<u16, Refusal> {
         self.unbind_expired(now);
         if self.in_flight() >= self.limit {
             return Err(Refusal::TooMany { limit: self.limit });
@@ -211,7 +213,7 @@ impl RequestIds {
     }
 
     /// The request under `imc_id` ended at `now` (its id stays bound for [`LINGER`]).
-    pub fn finish(&mut self, imc_id: u16, now: Instant) {
+    pub fn finish(&mut self, imc_id: u16, now: Time) {
         if let Some(r) = self.routes.get_mut(&imc_id) {
             r.finished.get_or_insert(now);
         }
@@ -295,7 +297,7 @@ mod tests {
 
     #[test]
     fn topic_and_service_requests_with_the_same_id_in_flight_reach_their_own_clients() {
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut ids = RequestIds::new(8);
         // A service call takes IMC id 1 ...
         let service_id = ids.allocate(service("aa"), START, t0).unwrap();
@@ -338,7 +340,7 @@ mod tests {
 
     #[test]
     fn colliding_topic_clients_get_distinct_ids_and_own_replies() {
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut ids = RequestIds::new(8);
         let a = ids.allocate(topic("aa", "x", 7), START, t0).unwrap();
         let b = ids.allocate(topic("bb", "x", 7), START, t0).unwrap();
@@ -359,7 +361,7 @@ mod tests {
 
     #[test]
     fn foreign_and_misaddressed_replies_belong_to_nobody() {
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut ids = RequestIds::new(8);
         let id = ids.allocate(topic("aa", "c", 3), START, t0).unwrap();
         // Another IMC system's reply with the same id: not addressed to the bridge.
@@ -382,7 +384,7 @@ mod tests {
 
     #[test]
     fn late_replies_route_while_lingering_then_ids_are_reused() {
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut ids = RequestIds::new(2);
         let id = ids.allocate(topic("aa", "c", 3), START, t0).unwrap();
         ids.finish(id, t0);
@@ -395,14 +397,14 @@ mod tests {
         assert_ne!(other, id);
         ids.finish(other, t0);
         // After LINGER the binding is gone.
-        let later = t0 + LINGER;
+        let later = t0 + clock::secs(LINGER);
         let _ = ids.allocate(service("cc"), START, later).unwrap();
         assert!(ids.client(id).is_none());
     }
 
     #[test]
     fn in_flight_limit_refuses_beyond_it() {
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut ids = RequestIds::new(3);
         let taken: Vec<u16> = (0..3)
             .map(|i| ids.allocate(topic("aa", "c", i), START, t0).unwrap())
@@ -417,7 +419,7 @@ mod tests {
 
     #[test]
     fn ids_wrap_and_skip_bound_ones() {
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut ids = RequestIds::new(4);
         let first = ids.allocate(service("a"), START, t0).unwrap();
         ids.next = u16::MAX;
@@ -429,11 +431,11 @@ mod tests {
 
     #[test]
     fn lingering_ids_are_bounded() {
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut ids = RequestIds::new(1);
         for i in 0..(MAX_LINGERING + 10) {
             let id = ids.allocate(service("a"), START, t0).unwrap();
-            ids.finish(id, t0 + Duration::from_millis(i as u64));
+            ids.finish(id, t0 + i as f64 / 1000.0);
         }
         let _ = ids.allocate(service("a"), START, t0).unwrap();
         assert!(ids.routes.len() <= MAX_LINGERING + 1);

@@ -37,7 +37,9 @@
 //! indistinguishable from a coordinator without DDS Security (`docs/security.md`).
 
 use std::collections::BTreeSet;
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+use crate::clock::{self, Time};
 
 use crate::ros::msg::FormationStatus;
 
@@ -59,7 +61,7 @@ pub struct Watchdog {
     /// Participants that sent a request since the last disarm.
     requesters: BTreeSet<String>,
     running: bool,
-    last_status: Option<Instant>,
+    last_status: Option<Time>,
     /// Participant of the latest accepted status.
     status_from: Option<String>,
 }
@@ -84,7 +86,7 @@ impl Watchdog {
     }
 
     /// A request arrived on `imc/plan_control_request` from DDS participant `from`.
-    pub fn on_coordinator_request(&mut self, now: Instant, from: &str) {
+    pub fn on_coordinator_request(&mut self, now: Time, from: &str) {
         if self.requesters.len() < MAX_REQUESTERS {
             self.requesters.insert(from.to_string());
         }
@@ -102,7 +104,7 @@ impl Watchdog {
 
     /// A `/formation/status` arrived from DDS participant `from`. Returns false if it was
     /// ignored (see [whose status counts](self#whose-status-counts)).
-    pub fn on_status(&mut self, status: &FormationStatus, now: Instant, from: &str) -> bool {
+    pub fn on_status(&mut self, status: &FormationStatus, now: Time, from: &str) -> bool {
         if self.armed() && self.status_from.as_deref() != Some(from) {
             return false;
         }
@@ -135,26 +137,24 @@ impl Watchdog {
     }
 
     /// When [`poll`](Self::poll) may next fire, if armed.
-    pub fn deadline(&self) -> Option<Instant> {
+    pub fn deadline(&self) -> Option<Time> {
         if self.armed() {
-            self.last_status.map(|t| t + self.timeout)
+            self.last_status.map(|t| t + clock::secs(self.timeout))
         } else {
             None
         }
     }
 
     /// `Some(Trip)` once when the coordinator has been silent too long while armed.
-    pub fn poll(&mut self, now: Instant) -> Option<Trip> {
+    pub fn poll(&mut self, now: Time) -> Option<Trip> {
         let last = self.last_status?;
         if !self.armed() {
             return None;
         }
-        let silent = now.saturating_duration_since(last);
-        if silent > self.timeout {
+        let silent_for_s = (now - last).max(0.0);
+        if silent_for_s > clock::secs(self.timeout) {
             self.forget();
-            return Some(Trip {
-                silent_for_s: silent.as_secs_f64(),
-            });
+            return Some(Trip { silent_for_s });
         }
         None
     }
@@ -186,7 +186,7 @@ mod tests {
 
     #[test]
     fn fires_once_after_silence_in_a_running_mission() {
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut w = Watchdog::new("lauv_1", T);
         w.on_coordinator_request(t0, C);
         w.on_status(
@@ -195,26 +195,26 @@ mod tests {
             C,
         );
         assert!(w.armed());
-        assert_eq!(w.deadline(), Some(t0 + T));
-        assert_eq!(w.poll(t0 + Duration::from_secs(5)), None);
-        let trip = w.poll(t0 + Duration::from_millis(5100)).unwrap();
+        assert_eq!(w.deadline(), Some(t0 + clock::secs(T)));
+        assert_eq!(w.poll(t0 + 5.0), None);
+        let trip = w.poll(t0 + 5.1).unwrap();
         assert!((trip.silent_for_s - 5.1).abs() < 1e-9);
-        assert_eq!(w.poll(t0 + Duration::from_secs(60)), None, "fires once");
+        assert_eq!(w.poll(t0 + 60.0), None, "fires once");
         // A running status alone does not re-arm: the coordinator must send a request.
         w.on_status(
             &status(FormationStatus::PHASE_RUNNING, &["lauv_1"]),
-            t0 + Duration::from_secs(61),
+            t0 + 61.0,
             C,
         );
         assert!(!w.armed());
-        w.on_coordinator_request(t0 + Duration::from_secs(62), C);
+        w.on_coordinator_request(t0 + 62.0, C);
         assert!(w.armed());
     }
 
     #[test]
     fn a_start_request_overtaking_the_last_prepared_status_still_arms() {
         // START request arrives, then a stale PREPARED status, then RUNNING.
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut w = Watchdog::new("lauv_2", T);
         w.on_status(
             &status(FormationStatus::PHASE_PREPARING, &["lauv_2"]),
@@ -226,25 +226,25 @@ mod tests {
         assert!(!w.armed(), "not armed before running");
         w.on_status(&status(FormationStatus::PHASE_RUNNING, &["lauv_2"]), t0, C);
         assert!(w.armed());
-        assert!(w.poll(t0 + Duration::from_secs(6)).is_some());
+        assert!(w.poll(t0 + 6.0).is_some());
     }
 
     #[test]
     fn statuses_keep_it_quiet() {
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut w = Watchdog::new("lauv_1", T);
         w.on_coordinator_request(t0, C);
         for s in 0..20 {
-            let t = t0 + Duration::from_secs(s);
+            let t = t0 + s as f64;
             w.on_status(&status(FormationStatus::PHASE_RUNNING, &["lauv_1"]), t, C);
-            assert_eq!(w.poll(t + Duration::from_millis(900)), None);
+            assert_eq!(w.poll(t + 0.9), None);
         }
     }
 
     #[test]
     fn not_armed_without_request_or_outside_the_mission() {
-        let t0 = Instant::now();
-        let far = t0 + Duration::from_secs(100);
+        let t0 = 1000.0;
+        let far = t0 + 100.0;
         // Running status but no coordinator request (operator-driven vehicle).
         let mut w = Watchdog::new("lauv_1", T);
         w.on_status(&status(FormationStatus::PHASE_RUNNING, &["lauv_1"]), t0, C);
@@ -286,7 +286,7 @@ mod tests {
 
     #[test]
     fn a_status_from_another_participant_neither_disarms_nor_feeds_it() {
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut w = Watchdog::new("lauv_1", T);
         w.on_coordinator_request(t0, C);
         assert!(w.on_status(&status(FormationStatus::PHASE_RUNNING, &["lauv_1"]), t0, C));
@@ -301,13 +301,13 @@ mod tests {
         assert!(!w.on_status(&status(FormationStatus::PHASE_DONE, &[]), t0, other));
         assert!(w.armed(), "still armed");
         // Nor does it keep the watchdog quiet: silence of the coordinator still trips it.
-        let later = t0 + Duration::from_secs(4);
+        let later = t0 + 4.0;
         assert!(!w.on_status(
             &status(FormationStatus::PHASE_RUNNING, &["lauv_1"]),
             later,
             other
         ));
-        assert!(w.poll(t0 + Duration::from_secs(6)).is_some());
+        assert!(w.poll(t0 + 6.0).is_some());
         // The coordinator's own DONE disarms as before.
         let mut w = Watchdog::new("lauv_1", T);
         w.on_coordinator_request(t0, C);
@@ -328,18 +328,18 @@ mod tests {
 
     #[test]
     fn another_clients_request_neither_takes_over_nor_keeps_it_quiet() {
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         let mut w = Watchdog::new("lauv_1", T);
         w.on_coordinator_request(t0, C);
         w.on_status(&status(FormationStatus::PHASE_RUNNING, &["lauv_1"]), t0, C);
         // An operator's GET on the topic every second, while the coordinator is silent.
         let op = "eeeeeeeeeeeeeeeeeeeeeeee";
         for s in 1..5 {
-            w.on_coordinator_request(t0 + Duration::from_secs(s), op);
+            w.on_coordinator_request(t0 + s as f64, op);
         }
         assert!(w.armed());
         // The operator sends no status; the coordinator's silence trips the watchdog.
-        assert!(w.poll(t0 + Duration::from_millis(5100)).is_some());
+        assert!(w.poll(t0 + 5.1).is_some());
         // A status of a participant that sent no request while one is pending: ignored.
         let mut w = Watchdog::new("lauv_1", T);
         w.on_coordinator_request(t0, C);

@@ -28,7 +28,6 @@
 //! for longer than its timeout.
 
 pub mod autostart;
-pub mod clock;
 pub mod core;
 pub mod envelope;
 pub mod formation_msgs;

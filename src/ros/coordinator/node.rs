@@ -52,13 +52,13 @@ use crate::ros::tf::{self, FrameNames};
 use crate::ros::viz_types::{MarkerArray, TFMessage};
 
 use super::autostart::{AutoAction, Autostart, AutostartOptions};
-use super::clock::MissionClock;
 use super::core::{Core, CoreOptions};
 use super::inbox::Inbox;
 use super::journal::{Outcome, Summary};
 use super::markers::MarkerView;
 use super::mission_action;
 use super::timing::LoopTiming;
+use crate::clock;
 
 /// Namespace of the node, its topics and services.
 pub const NAMESPACE: &str = "/formation";
@@ -363,8 +363,6 @@ pub struct Coordinator {
     timing: LoopTiming,
     participant: rustdds::DomainParticipant,
     viz: Viz,
-    /// The time given to the core (see [`super::clock`]).
-    clock: MissionClock,
     /// Run-time parameters as `set_parameters` left them.
     live: Arc<std::sync::Mutex<super::params::Live>>,
     run_mission: Arc<MissionAction>,
@@ -551,13 +549,12 @@ impl Coordinator {
             timing,
             participant: context.domain_participant(),
             viz,
-            clock: MissionClock::started_now(),
             live,
             run_mission,
             mission_goal: None,
         };
         if let Some(text) = c.opts.mission.clone() {
-            let now = c.clock.now();
+            let now = clock::monotonic_now();
             c.load(&text, now).map_err(CoordinatorError::Mission)?;
             if let Some(a) = c.opts.autostart {
                 c.auto = Some(Autostart::new(a, now));
@@ -983,10 +980,10 @@ impl Coordinator {
     }
 
     /// [`Self::tick`] now, its duration recorded in the loop timing.
-    fn timed_tick(&mut self, clock: std::time::Instant) -> Option<Outcome> {
-        let start = clock.elapsed().as_secs_f64();
-        let finished = self.tick(self.clock.now());
-        let took = clock.elapsed().as_secs_f64() - start;
+    fn timed_tick(&mut self, loop_start: std::time::Instant) -> Option<Outcome> {
+        let start = loop_start.elapsed().as_secs_f64();
+        let finished = self.tick(clock::monotonic_now());
+        let took = loop_start.elapsed().as_secs_f64() - start;
         self.timing.record(start, took);
         finished
     }
@@ -1053,7 +1050,7 @@ impl Coordinator {
         let period = Duration::from_secs_f64(1.0 / self.opts.rate_hz);
         let mut ticker = tokio::time::interval(period);
         ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
-        let clock = std::time::Instant::now();
+        let loop_start = std::time::Instant::now();
         pin_mut!(shutdown);
         let mut outcome = None;
         loop {
@@ -1063,28 +1060,28 @@ impl Coordinator {
             let deadline = self
                 .core
                 .poll_timeout()
-                .and_then(|t| self.clock.instant_of(t))
+                .and_then(clock::instant_of)
                 .map(tokio::time::Instant::from_std);
             tokio::select! {
                 _ = &mut shutdown => break,
                 Some(m) = self.inbound.recv() => {
-                    let now = self.clock.now();
+                    let now = clock::monotonic_now();
                     self.handle_inbound(m, now);
                     self.flush(now);
                 }
-                Some(op) = self.ops.recv() => self.handle_op(op, self.clock.now()),
+                Some(op) = self.ops.recv() => self.handle_op(op, clock::monotonic_now()),
                 _ = ticker.tick() => {
                     if let Some(period) = self.take_live() {
                         ticker = tokio::time::interval(period);
                         ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
                     }
-                    if let Some(o) = self.timed_tick(clock) {
+                    if let Some(o) = self.timed_tick(loop_start) {
                         outcome = Some(o);
                         break;
                     }
                 }
                 _ = sleep_until_some(deadline) => {
-                    if let Some(o) = self.timed_tick(clock) {
+                    if let Some(o) = self.timed_tick(loop_start) {
                         outcome = Some(o);
                         break;
                     }
@@ -1109,7 +1106,7 @@ impl Coordinator {
                 let t = tokio::time::Instant::now();
                 if summary.is_none() && (self.core.outstanding_requests() == 0 || t >= settle_until)
                 {
-                    summary = Some(self.core.summary(summary_outcome, self.clock.now()));
+                    summary = Some(self.core.summary(summary_outcome, clock::monotonic_now()));
                 }
                 if summary.is_some() && t >= linger_until {
                     break;
@@ -1122,16 +1119,16 @@ impl Coordinator {
                 tokio::select! {
                     _ = tokio::time::sleep_until(until) => {}
                     Some(m) = self.inbound.recv() => {
-                        let now = self.clock.now();
+                        let now = clock::monotonic_now();
                         self.handle_inbound(m, now);
                         self.flush(now);
                     }
-                    _ = ticker.tick() => { self.tick(self.clock.now()); }
+                    _ = ticker.tick() => { self.tick(clock::monotonic_now()); }
                 }
             }
         }
         let mut summary =
-            summary.unwrap_or_else(|| self.core.summary(summary_outcome, self.clock.now()));
+            summary.unwrap_or_else(|| self.core.summary(summary_outcome, clock::monotonic_now()));
         if let Some(s) = summary.as_mut() {
             s.loop_timing = Some(self.timing.summary());
         }

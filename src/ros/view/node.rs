@@ -5,10 +5,11 @@
 
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, MutexGuard};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use ros2_client::{Context, Name, NodeName, NodeOptions, Subscription};
 
+use crate::clock::{self, Time};
 use crate::ros::RosType;
 use crate::ros::msg::{FormationEvent, FormationStatus};
 use crate::ros::qos;
@@ -37,14 +38,14 @@ fn create<T>(what: &str, r: Result<T, impl std::fmt::Debug>) -> Result<T, ViewEr
 /// The latest status (with its arrival time) and the last [`MAX_EVENTS`] events.
 #[derive(Debug, Default)]
 pub struct ViewState {
-    status: Option<(FormationStatus, Instant)>,
+    status: Option<(FormationStatus, Time)>,
     events: VecDeque<ViewEvent>,
     statuses_received: u64,
 }
 
 impl ViewState {
     /// Records a status received at `now`.
-    pub fn on_status(&mut self, s: FormationStatus, now: Instant) {
+    pub fn on_status(&mut self, s: FormationStatus, now: Time) {
         self.status = Some((s, now));
         self.statuses_received = self.statuses_received.saturating_add(1);
     }
@@ -58,12 +59,12 @@ impl ViewState {
     }
 
     /// What to render at `now`.
-    pub fn snapshot(&self, now: Instant) -> (StatusSnapshot, Vec<ViewEvent>) {
+    pub fn snapshot(&self, now: Time) -> (StatusSnapshot, Vec<ViewEvent>) {
         let snap = match &self.status {
             None => StatusSnapshot::default(),
             Some((s, at)) => StatusSnapshot {
                 status: Some(s.clone()),
-                age_s: Some(now.saturating_duration_since(*at).as_secs_f64()),
+                age_s: Some((now - *at).max(0.0)),
             },
         };
         (snap, self.events.iter().cloned().collect())
@@ -125,7 +126,7 @@ impl ViewNode {
             let _node = node;
             loop {
                 match statuses.async_take().await {
-                    Ok((s, _)) => lock(&st).on_status(s, Instant::now()),
+                    Ok((s, _)) => lock(&st).on_status(s, clock::monotonic_now()),
                     Err(e) => {
                         tracing::debug!("/formation/status: {e:?}");
                         tokio::time::sleep(Duration::from_millis(100)).await;
@@ -167,7 +168,7 @@ mod tests {
     #[test]
     fn state_keeps_the_last_events_and_the_status_age() {
         let mut st = ViewState::default();
-        let t0 = Instant::now();
+        let t0 = 1000.0;
         assert!(st.snapshot(t0).0.status.is_none());
         for i in 0..20 {
             st.on_event(&FormationEvent {
@@ -176,7 +177,7 @@ mod tests {
             });
         }
         st.on_status(FormationStatus::default(), t0);
-        let (snap, events) = st.snapshot(t0 + Duration::from_secs(2));
+        let (snap, events) = st.snapshot(t0 + 2.0);
         assert_eq!(events.len(), MAX_EVENTS);
         assert_eq!(events[0].text, "e12");
         assert!((snap.age_s.unwrap() - 2.0).abs() < 1e-6);
