@@ -20,7 +20,8 @@
 //! * [`relay`]: a seeded link-impairment relay (delay, loss, cuts, ...) for rehearsing bad links.
 //! * [`console`]: `formation_console`'s state, rules, JSON API and web server.
 //! * [`cli`], [`clock`], [`config_error`]: flags and logging every executable
-//!   shares, the one wall-clock read, the one configuration error type.
+//!   shares, time (the cores' one [`clock::Time`], the monotonic clock the IO edges
+//!   read, the one wall-clock read), the one configuration error type.
 //!
 //! The test rig (formation scenario harness and comparison report, soak support,
 //! fuzz entry points) is the separate crate `imc_ros2_dev` (`crates/imc_ros2_dev`),
@@ -57,6 +58,7 @@
 //! | link impairments (delay, loss, cuts) | [`relay::impairment`], [`relay::driver`] |
 //! | the console's actions and who may do them | [`console::actions`], [`console::auth`] |
 //! | the terminal team view | [`ros::view`] |
+//! | what time a core is handed, and from which clock | [`clock`] (policy in its module docs) |
 //! | the command line of each executable | `src/bin/` (shared flags: [`cli`]) |
 
 pub mod bag;
