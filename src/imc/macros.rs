@@ -12,6 +12,59 @@ macro_rules! imc_unit {
     };
 }
 
+/// The conversions and the `Field` impl shared by `imc_enum!` and `imc_bitfield!`:
+/// both are a transparent newtype over `$repr` that codes as `$repr` on the wire and
+/// differ only in the `FieldKind` variant (`$kind`) their reflection reports.
+macro_rules! imc_newtype_field {
+    ($name:ident : $repr:ty, $kind:ident) => {
+        impl From<$repr> for $name {
+            fn from(v: $repr) -> Self {
+                $name(v)
+            }
+        }
+
+        impl From<$name> for $repr {
+            fn from(v: $name) -> Self {
+                v.0
+            }
+        }
+
+        impl $crate::imc::wire::Field for $name {
+            const IMC_TYPE: $crate::imc::registry::ImcType =
+                <$repr as $crate::imc::wire::Field>::IMC_TYPE;
+            const KIND: $crate::imc::registry::FieldKind =
+                $crate::imc::registry::FieldKind::$kind(Self::VALUES);
+            #[inline(always)]
+            fn read<O: $crate::imc::wire::Order>(
+                r: &mut $crate::imc::wire::Reader<'_, O>,
+            ) -> Result<Self, $crate::imc::DecodeError> {
+                <$repr as $crate::imc::wire::Field>::read(r).map($name)
+            }
+            #[inline(always)]
+            fn write<O: $crate::imc::wire::Order>(&self, out: &mut Vec<u8>) {
+                $crate::imc::wire::Field::write::<O>(&self.0, out)
+            }
+            fn to_value(&self) -> $crate::imc::value::Value {
+                $crate::imc::wire::Field::to_value(&self.0)
+            }
+            fn from_value(
+                v: &$crate::imc::value::Value,
+            ) -> Result<Self, $crate::imc::FromDynError> {
+                match v {
+                    // A name is accepted where a number is expected (JSON, CLI input).
+                    $crate::imc::value::Value::Plaintext(p) => p
+                        .as_str()
+                        .and_then(Self::from_name)
+                        .ok_or($crate::imc::FromDynError::wrong_type(
+                            <Self as $crate::imc::wire::Field>::IMC_TYPE,
+                        )),
+                    _ => <$repr as $crate::imc::wire::Field>::from_value(v).map($name),
+                }
+            }
+        }
+    };
+}
+
 /// An enumeration as a transparent newtype that keeps unknown values.
 macro_rules! imc_enum {
     (
@@ -61,51 +114,7 @@ macro_rules! imc_enum {
             }
         }
 
-        impl From<$repr> for $name {
-            fn from(v: $repr) -> Self {
-                $name(v)
-            }
-        }
-
-        impl From<$name> for $repr {
-            fn from(v: $name) -> Self {
-                v.0
-            }
-        }
-
-        impl $crate::imc::wire::Field for $name {
-            const IMC_TYPE: $crate::imc::registry::ImcType =
-                <$repr as $crate::imc::wire::Field>::IMC_TYPE;
-            const KIND: $crate::imc::registry::FieldKind =
-                $crate::imc::registry::FieldKind::Enum(Self::VALUES);
-            #[inline(always)]
-            fn read<O: $crate::imc::wire::Order>(
-                r: &mut $crate::imc::wire::Reader<'_, O>,
-            ) -> Result<Self, $crate::imc::DecodeError> {
-                <$repr as $crate::imc::wire::Field>::read(r).map($name)
-            }
-            #[inline(always)]
-            fn write<O: $crate::imc::wire::Order>(&self, out: &mut Vec<u8>) {
-                $crate::imc::wire::Field::write::<O>(&self.0, out)
-            }
-            fn to_value(&self) -> $crate::imc::value::Value {
-                $crate::imc::wire::Field::to_value(&self.0)
-            }
-            fn from_value(
-                v: &$crate::imc::value::Value,
-            ) -> Result<Self, $crate::imc::FromDynError> {
-                match v {
-                    // A name is accepted where a number is expected (JSON, CLI input).
-                    $crate::imc::value::Value::Plaintext(p) => p
-                        .as_str()
-                        .and_then(Self::from_name)
-                        .ok_or($crate::imc::FromDynError::wrong_type(
-                            <Self as $crate::imc::wire::Field>::IMC_TYPE,
-                        )),
-                    _ => <$repr as $crate::imc::wire::Field>::from_value(v).map($name),
-                }
-            }
-        }
+        imc_newtype_field!($name: $repr, Enum);
     };
 }
 
@@ -231,50 +240,7 @@ macro_rules! imc_bitfield {
             }
         }
 
-        impl From<$repr> for $name {
-            fn from(v: $repr) -> Self {
-                $name(v)
-            }
-        }
-
-        impl From<$name> for $repr {
-            fn from(v: $name) -> Self {
-                v.0
-            }
-        }
-
-        impl $crate::imc::wire::Field for $name {
-            const IMC_TYPE: $crate::imc::registry::ImcType =
-                <$repr as $crate::imc::wire::Field>::IMC_TYPE;
-            const KIND: $crate::imc::registry::FieldKind =
-                $crate::imc::registry::FieldKind::Bitfield(Self::VALUES);
-            #[inline(always)]
-            fn read<O: $crate::imc::wire::Order>(
-                r: &mut $crate::imc::wire::Reader<'_, O>,
-            ) -> Result<Self, $crate::imc::DecodeError> {
-                <$repr as $crate::imc::wire::Field>::read(r).map($name)
-            }
-            #[inline(always)]
-            fn write<O: $crate::imc::wire::Order>(&self, out: &mut Vec<u8>) {
-                $crate::imc::wire::Field::write::<O>(&self.0, out)
-            }
-            fn to_value(&self) -> $crate::imc::value::Value {
-                $crate::imc::wire::Field::to_value(&self.0)
-            }
-            fn from_value(
-                v: &$crate::imc::value::Value,
-            ) -> Result<Self, $crate::imc::FromDynError> {
-                match v {
-                    $crate::imc::value::Value::Plaintext(p) => p
-                        .as_str()
-                        .and_then(Self::from_name)
-                        .ok_or($crate::imc::FromDynError::wrong_type(
-                            <Self as $crate::imc::wire::Field>::IMC_TYPE,
-                        )),
-                    _ => <$repr as $crate::imc::wire::Field>::from_value(v).map($name),
-                }
-            }
-        }
+        imc_newtype_field!($name: $repr, Bitfield);
     };
 }
 
