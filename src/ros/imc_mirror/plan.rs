@@ -48,115 +48,58 @@ fn text(p: &imc::Plaintext) -> String {
     p.to_string_lossy().into_owned()
 }
 
-impl From<&imc::Goto> for msg::Goto {
-    fn from(m: &imc::Goto) -> Self {
-        msg::Goto {
-            timeout: m.timeout,
-            lat: m.lat,
-            lon: m.lon,
-            z: m.z,
-            z_units: m.z_units.into(),
-            speed: m.speed,
-            speed_units: m.speed_units.into(),
-            roll: m.roll,
-            pitch: m.pitch,
-            yaw: m.yaw,
-            custom: text(&m.custom),
+/// Both `From` impls between an IMC maneuver and its ROS mirror, from one field list:
+/// `copy` fields have the same type on both sides, `convert` fields (enums) go through
+/// `into()` each way, and `text` fields are IMC plaintext on one side and a ROS string
+/// on the other. One list for both directions keeps the two from drifting apart; the
+/// struct literals stay exhaustive, so a field added to either side fails to compile.
+macro_rules! mirror_maneuver {
+    ($name:ident {
+        copy: [$($c:ident),* $(,)?],
+        convert: [$($e:ident),* $(,)?],
+        text: [$($t:ident),* $(,)?] $(,)?
+    }) => {
+        impl From<&imc::$name> for msg::$name {
+            fn from(m: &imc::$name) -> Self {
+                msg::$name {
+                    $($c: m.$c,)*
+                    $($e: m.$e.into(),)*
+                    $($t: text(&m.$t),)*
+                }
+            }
         }
-    }
+
+        impl From<&msg::$name> for imc::$name {
+            fn from(m: &msg::$name) -> Self {
+                imc::$name {
+                    $($c: m.$c,)*
+                    $($e: m.$e.into(),)*
+                    $($t: m.$t.clone().into(),)*
+                }
+            }
+        }
+    };
 }
 
-impl From<&msg::Goto> for imc::Goto {
-    fn from(m: &msg::Goto) -> Self {
-        imc::Goto {
-            timeout: m.timeout,
-            lat: m.lat,
-            lon: m.lon,
-            z: m.z,
-            z_units: m.z_units.into(),
-            speed: m.speed,
-            speed_units: m.speed_units.into(),
-            roll: m.roll,
-            pitch: m.pitch,
-            yaw: m.yaw,
-            custom: m.custom.clone().into(),
-        }
-    }
-}
+mirror_maneuver!(Goto {
+    copy: [timeout, lat, lon, z, speed, roll, pitch, yaw],
+    convert: [z_units, speed_units],
+    text: [custom],
+});
 
-impl From<&imc::Loiter> for msg::Loiter {
-    fn from(m: &imc::Loiter) -> Self {
-        msg::Loiter {
-            timeout: m.timeout,
-            lat: m.lat,
-            lon: m.lon,
-            z: m.z,
-            z_units: m.z_units.into(),
-            duration: m.duration,
-            speed: m.speed,
-            speed_units: m.speed_units.into(),
-            r#type: m.r#type.into(),
-            radius: m.radius,
-            length: m.length,
-            bearing: m.bearing,
-            direction: m.direction.into(),
-            custom: text(&m.custom),
-        }
-    }
-}
+mirror_maneuver!(Loiter {
+    copy: [
+        timeout, lat, lon, z, duration, speed, radius, length, bearing
+    ],
+    convert: [z_units, speed_units, r#type, direction],
+    text: [custom],
+});
 
-impl From<&msg::Loiter> for imc::Loiter {
-    fn from(m: &msg::Loiter) -> Self {
-        imc::Loiter {
-            timeout: m.timeout,
-            lat: m.lat,
-            lon: m.lon,
-            z: m.z,
-            z_units: m.z_units.into(),
-            duration: m.duration,
-            speed: m.speed,
-            speed_units: m.speed_units.into(),
-            r#type: m.r#type.into(),
-            radius: m.radius,
-            length: m.length,
-            bearing: m.bearing,
-            direction: m.direction.into(),
-            custom: m.custom.clone().into(),
-        }
-    }
-}
-
-impl From<&imc::StationKeeping> for msg::StationKeeping {
-    fn from(m: &imc::StationKeeping) -> Self {
-        msg::StationKeeping {
-            lat: m.lat,
-            lon: m.lon,
-            z: m.z,
-            z_units: m.z_units.into(),
-            radius: m.radius,
-            duration: m.duration,
-            speed: m.speed,
-            speed_units: m.speed_units.into(),
-            custom: text(&m.custom),
-        }
-    }
-}
-
-impl From<&msg::StationKeeping> for imc::StationKeeping {
-    fn from(m: &msg::StationKeeping) -> Self {
-        imc::StationKeeping {
-            lat: m.lat,
-            lon: m.lon,
-            z: m.z,
-            z_units: m.z_units.into(),
-            radius: m.radius,
-            duration: m.duration,
-            speed: m.speed,
-            speed_units: m.speed_units.into(),
-            custom: m.custom.clone().into(),
-        }
-    }
-}
+mirror_maneuver!(StationKeeping {
+    copy: [lat, lon, z, radius, duration, speed],
+    convert: [z_units, speed_units],
+    text: [custom],
+});
 
 impl From<&imc::Message> for msg::Maneuver {
     /// Goto, Loiter and StationKeeping are carried; any other message keeps only
