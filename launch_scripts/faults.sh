@@ -23,6 +23,8 @@
 # The last line says PASSED (every fault handled as expected) or FAILED.
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=lib/team.sh
+. "$ROOT/launch_scripts/lib/team.sh"
 
 ONLY=()
 LOG_DIR=$ROOT/log/faults/$(date -u +%Y%m%dT%H%M%SZ)
@@ -78,16 +80,7 @@ run() { # LOG ARGS... : background, in the fault's namespace when isolated; sets
   PIDS+=("$LAST")
 }
 stop_all() {
-  local p
-  for p in "${PIDS[@]}"; do kill -INT "$p" 2>/dev/null || true; done
-  for _ in $(seq 50); do
-    local alive=0
-    for p in "${PIDS[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
-    [ "$alive" = 0 ] && break
-    sleep 0.2
-  done
-  for p in "${PIDS[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
+  team_stop "${PIDS[@]}"
   PIDS=()
   if [ -n "$NS" ]; then ip netns del "$NS" 2>/dev/null || true; fi
   NS=""
@@ -95,49 +88,22 @@ stop_all() {
 trap stop_all EXIT
 trap 'exit 130' INT TERM
 
-# One vehicle per lauv_sim process, at its lead-in point; the same mission as hosts.sh.
+# One vehicle per lauv_sim process, at its lead-in point; the same mission as hosts.sh
+# (lib/team.sh), with members dropped after 10 s out of touch.
 write_configs() { # DIR
-  local d=$1 i name lat lon
+  local d=$1 i
   for i in 1 2 3; do
-    case $i in
-    1) lat=41.18491 lon=-8.7062 ;;
-    2) lat=41.18473 lon=-8.70596 ;;
-    3) lat=41.18473 lon=-8.70644 ;;
-    esac
-    name=lauv-$i
-    cat >"$d/team_$i.yaml" <<EOF
-vehicles:
-  - { name: $name, imc_id: 0x00D$i, lat_deg: $lat, lon_deg: $lon, tcp_port: $((PORT0 + i - 1)),
-      udp_port: null, discovery_port: 0, announce_ports: [] }
-EOF
+    {
+      echo "vehicles:"
+      team_sim_entry "$i" $((PORT0 + i - 1))
+    } >"$d/team_$i.yaml"
   done
-  cat >"$d/vehicles.yaml" <<EOF
-dds: { domain_id: null, localhost_only: true }
-vehicles:
-  - { name: lauv_1, link: "tcp://127.0.0.1:$PORT0", bridge_imc_id: 0x4001, vehicle_imc_id: 0x00D1 }
-  - { name: lauv_2, link: "tcp://127.0.0.1:$((PORT0 + 1))", bridge_imc_id: 0x4002, vehicle_imc_id: 0x00D2 }
-  - { name: lauv_3, link: "tcp://127.0.0.1:$((PORT0 + 2))", bridge_imc_id: 0x4003, vehicle_imc_id: 0x00D3 }
-EOF
-  cat >"$d/mission.yaml" <<'EOF'
-name: faults_three_lauvs
-team:
-  - { name: lauv_1, role: master }
-  - { name: lauv_2, role: slave, east: 20.0, north: -20.0 }
-  - { name: lauv_3, role: slave, east: -20.0, north: -20.0 }
-waypoints:
-  - { lat: 41.185, lon: -8.7062 }
-  - { lat: 41.18531476, lon: -8.7062 }
-  - { lat: 41.18562953, lon: -8.7062 }
-speed: 1.0
-depth: 0.0
-constraints:
-  epsilon: { percent: 20 }
-  d_min: 5.0
-  master_wait_max: 15.0
-  link_timeout: 10.0
-method:
-  lead_in: 10.0
-EOF
+  {
+    echo "dds: { domain_id: null, localhost_only: true }"
+    echo "vehicles:"
+    for i in 1 2 3; do team_bridge_entry "$i" $((PORT0 + i - 1)); done
+  } >"$d/vehicles.yaml"
+  team_mission faults_three_lauvs 3 10.0 41.185 41.18531476 41.18562953 >"$d/mission.yaml"
 }
 
 new_ns() { # NAME
@@ -218,50 +184,53 @@ kill9() { # PID : SIGKILL and reap quietly
   wait "$1" 2>/dev/null
 }
 
+# A fault that hits the running team 10 s into its mission, judged from the summary:
+# NAME (its log folder and evidence), NS (its namespace's suffix), ACTION (a function
+# called with the log folder once the mission runs: the fault itself), then judge's
+# VEHICLE and EXPECT, and the table row's description.
+fault_mid_mission() { # NAME NS ACTION VEHICLE EXPECT DESCRIPTION
+  local name=$1 ns=$2 action=$3 vehicle=$4 expect=$5 description=$6
+  local d=$LOG_DIR/$name ok did lost
+  mkdir -p "$d" && write_configs "$d" && new_ns "$ns" && team_up "$d"
+  if wait_running "$d"; then
+    sleep 10
+    "$action" "$d"
+  fi
+  wait_coordinator
+  IFS=$'\t' read -r ok did lost < <(judge "$d/summary.json" "$COORD_STATUS" "$vehicle" "$expect")
+  row "$description" "$ok" "$did" "$lost" "faults.sh $name"
+  stop_all
+}
+
+kill_sim_3() { # DIR
+  kill9 "${SIM_PIDS[2]}"
+  echo "faults.sh: sim_killed: lauv_3's lauv_sim killed"
+}
 fault_sim_killed() {
-  local d=$LOG_DIR/sim_killed
-  mkdir -p "$d" && write_configs "$d" && new_ns sk && team_up "$d"
-  if wait_running "$d"; then
-    sleep 10
-    kill9 "${SIM_PIDS[2]}"
-    echo "faults.sh: sim_killed: lauv_3's lauv_sim killed"
-  fi
-  wait_coordinator
-  IFS=$'\t' read -r ok did lost < <(judge "$d/summary.json" "$COORD_STATUS" lauv_3 done_without)
-  row "simulator killed (slave lauv_3, SIGKILL mid-mission, not restarted)" "$ok" "$did" "$lost" "faults.sh sim_killed"
-  stop_all
+  fault_mid_mission sim_killed sk kill_sim_3 lauv_3 done_without \
+    "simulator killed (slave lauv_3, SIGKILL mid-mission, not restarted)"
 }
 
+restart_sim_3() { # DIR
+  kill9 "${SIM_PIDS[2]}"
+  echo "faults.sh: sim_restarted: lauv_3's lauv_sim killed; restarting it in 5 s"
+  sleep 5
+  run "$1/lauv_sim_3_restarted.log" "$BIN/lauv_sim" --team "$1/team_3.yaml"
+}
 fault_sim_restarted() {
-  local d=$LOG_DIR/sim_restarted
-  mkdir -p "$d" && write_configs "$d" && new_ns sr && team_up "$d"
-  if wait_running "$d"; then
-    sleep 10
-    kill9 "${SIM_PIDS[2]}"
-    echo "faults.sh: sim_restarted: lauv_3's lauv_sim killed; restarting it in 5 s"
-    sleep 5
-    run "$d/lauv_sim_3_restarted.log" "$BIN/lauv_sim" --team "$d/team_3.yaml"
-  fi
-  wait_coordinator
-  IFS=$'\t' read -r ok did lost < <(judge "$d/summary.json" "$COORD_STATUS" lauv_3 done_without)
-  row "simulator killed and restarted 5 s later (slave lauv_3: back in SERVICE, without its plan)" "$ok" "$did" "$lost" "faults.sh sim_restarted"
-  stop_all
+  fault_mid_mission sim_restarted sr restart_sim_3 lauv_3 done_without \
+    "simulator killed and restarted 5 s later (slave lauv_3: back in SERVICE, without its plan)"
 }
 
+restart_bridge() { # DIR
+  kill9 "$BRIDGE_PID"
+  echo "faults.sh: bridge_killed: imc_bridge killed; restarting it in 3 s"
+  sleep 3
+  run "$1/imc_bridge_restarted.log" "$BIN/imc_bridge" --vehicles "$1/vehicles.yaml" --localhost-only
+}
 fault_bridge_killed() {
-  local d=$LOG_DIR/bridge_killed
-  mkdir -p "$d" && write_configs "$d" && new_ns bk && team_up "$d"
-  if wait_running "$d"; then
-    sleep 10
-    kill9 "$BRIDGE_PID"
-    echo "faults.sh: bridge_killed: imc_bridge killed; restarting it in 3 s"
-    sleep 3
-    run "$d/imc_bridge_restarted.log" "$BIN/imc_bridge" --vehicles "$d/vehicles.yaml" --localhost-only
-  fi
-  wait_coordinator
-  IFS=$'\t' read -r ok did lost < <(judge "$d/summary.json" "$COORD_STATUS" lauv_2 all_done)
-  row "bridge killed (imc_bridge process of all 3, SIGKILL mid-mission, restarted 3 s later)" "$ok" "$did" "$lost" "faults.sh bridge_killed"
-  stop_all
+  fault_mid_mission bridge_killed bk restart_bridge lauv_2 all_done \
+    "bridge killed (imc_bridge process of all 3, SIGKILL mid-mission, restarted 3 s later)"
 }
 
 fault_coordinator_killed() {

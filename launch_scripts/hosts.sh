@@ -31,6 +31,8 @@
 #   --no-build      use the binaries as they are (IMC_ROS2_BIN, else target/debug)
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=lib/team.sh
+. "$ROOT/launch_scripts/lib/team.sh"
 
 CUT_AT=45
 SEED=1
@@ -66,18 +68,10 @@ PIDS=()
 NAMES=()
 
 cleanup() {
-  local i
-  for ((i = ${#PIDS[@]} - 1; i >= 0; i--)); do
-    kill -INT "${PIDS[i]}" 2>/dev/null || true
-  done
-  for _ in $(seq 50); do
-    local alive=0 p
-    for p in "${PIDS[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
-    [ "$alive" = 0 ] && break
-    sleep 0.2
-  done
-  for p in "${PIDS[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
+  # Last started first: the coordinator, then the bridge, the simulator, the relays.
+  local i reversed=()
+  for ((i = ${#PIDS[@]} - 1; i >= 0; i--)); do reversed+=("${PIDS[i]}"); done
+  team_stop "${reversed[@]}"
   PIDS=()
   # Deleting a namespace deletes its veth ends (and so both ends of each pair).
   for ns in "$NS_VEH" "$NS_BRG" "$NS_CRD"; do
@@ -141,17 +135,16 @@ for b in lauv_sim imc_bridge formation_coordinator imc_tool; do
 done
 mkdir -p "$LOG_DIR/lsf" || failed "cannot create $LOG_DIR"
 
-# Each vehicle starts at its lead-in point (10 m before the first waypoint, plus
-# its formation offset), heading north.
-cat >"$LOG_DIR/team.yaml" <<'EOF'
-vehicles:
-  - { name: lauv-1, imc_id: 0x00D1, lat_deg: 41.18491, lon_deg: -8.7062, bind: 10.77.1.1,
-      tcp_port: 6006, udp_port: 6002, discovery_port: 30100 }
-  - { name: lauv-2, imc_id: 0x00D2, lat_deg: 41.18473, lon_deg: -8.70596, bind: 10.77.1.1,
-      tcp_port: 6007, udp_port: 6003, discovery_port: 30101 }
-  - { name: lauv-3, imc_id: 0x00D3, lat_deg: 41.18473, lon_deg: -8.70644, bind: 10.77.1.1,
-      tcp_port: 6008, udp_port: 6004, discovery_port: 30102 }
-EOF
+# Each vehicle starts at its lead-in point (lib/team.sh), on the vehicles' address:
+# TCP 6006-6008, UDP 6002-6004, discovery 30100-30102.
+{
+  echo "vehicles:"
+  for i in 1 2 3; do
+    read -r lat lon < <(team_lead_in "$i")
+    echo "  - { name: lauv-$i, imc_id: 0x00D$i, lat_deg: $lat, lon_deg: $lon, bind: 10.77.1.1,"
+    echo "      tcp_port: $((6005 + i)), udp_port: $((6001 + i)), discovery_port: $((30099 + i)) }"
+  done
+} >"$LOG_DIR/team.yaml"
 # lauv_3 over UDP: announce the relay's socket, so the vehicle answers through it.
 cat >"$LOG_DIR/vehicles.yaml" <<'EOF'
 dds: { domain_id: null, localhost_only: false }
@@ -165,26 +158,7 @@ vehicles:
 EOF
 # "Slave B falls behind" without its fault (two 35 m legs north); a member may be
 # out of touch for 30 s before it is dropped, so the 10 s cut is ridden out.
-cat >"$LOG_DIR/mission.yaml" <<'EOF'
-name: hosts_three_lauvs
-team:
-  - { name: lauv_1, role: master }
-  - { name: lauv_2, role: slave, east: 20.0, north: -20.0 }
-  - { name: lauv_3, role: slave, east: -20.0, north: -20.0 }
-waypoints:
-  - { lat: 41.185, lon: -8.7062 }
-  - { lat: 41.18531476, lon: -8.7062 }
-  - { lat: 41.18562953, lon: -8.7062 }
-speed: 1.0
-depth: 0.0
-constraints:
-  epsilon: { percent: 20 }
-  d_min: 5.0
-  master_wait_max: 15.0
-  link_timeout: 30.0
-method:
-  lead_in: 10.0
-EOF
+team_mission hosts_three_lauvs 3 30.0 41.185 41.18531476 41.18562953 >"$LOG_DIR/mission.yaml"
 
 start() { # NS NAME LOG ARGS... : runs ARGS in namespace NS, output to LOG_DIR/LOG
   local ns=$1 name=$2 log=$3

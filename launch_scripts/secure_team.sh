@@ -18,6 +18,8 @@
 set -uo pipefail
 cd "$(dirname "$0")/.." || exit 1
 ROOT=$(pwd)
+# shellcheck source=lib/team.sh
+. "$ROOT/launch_scripts/lib/team.sh"
 
 BUILD=1
 OUT=""
@@ -68,41 +70,22 @@ for e in bridge coordinator; do
     fail "keystore enclave /team/$e (see $OUT/keystore.log)"
 done
 
-cat >"$OUT/team.yaml" <<EOF
-vehicles:
-  - { name: lauv-1, imc_id: 0x00D1, lat_deg: 41.18491, lon_deg: -8.7062, tcp_port: $PORT0,
-      udp_port: null, discovery_port: 0, announce_ports: [] }
-  - { name: lauv-2, imc_id: 0x00D2, lat_deg: 41.18473, lon_deg: -8.70596, tcp_port: $((PORT0 + 1)),
-      udp_port: null, discovery_port: 0, announce_ports: [] }
-EOF
+# The first two vehicles of the scripted team (lib/team.sh), in one lauv_sim process.
+{
+  echo "vehicles:"
+  for i in 1 2; do team_sim_entry "$i" $((PORT0 + i - 1)); done
+} >"$OUT/team.yaml"
 # One imc_bridge process per vehicle: under DDS Security, RustDDS 0.15.1 delivers
 # a writer's samples to one reader per participant only (docs/security.md), and
 # every bridge node reads /formation/status (its watchdog).
 for i in 1 2; do
-  cat >"$OUT/vehicles_$i.yaml" <<EOF
-dds: { domain_id: null, localhost_only: true }
-vehicles:
-  - { name: lauv_$i, link: "tcp://127.0.0.1:$((PORT0 + i - 1))", bridge_imc_id: 0x400$i, vehicle_imc_id: 0x00D$i }
-EOF
+  {
+    echo "dds: { domain_id: null, localhost_only: true }"
+    echo "vehicles:"
+    team_bridge_entry "$i" $((PORT0 + i - 1))
+  } >"$OUT/vehicles_$i.yaml"
 done
-cat >"$OUT/mission.yaml" <<'EOF'
-name: secure_two_lauvs
-team:
-  - { name: lauv_1, role: master }
-  - { name: lauv_2, role: slave, east: 20.0, north: -20.0 }
-waypoints:
-  - { lat: 41.185, lon: -8.7062 }
-  - { lat: 41.18554, lon: -8.7062 }
-speed: 1.0
-depth: 0.0
-constraints:
-  epsilon: { percent: 20 }
-  d_min: 5.0
-  master_wait_max: 15.0
-  link_timeout: 10.0
-method:
-  lead_in: 10.0
-EOF
+team_mission secure_two_lauvs 2 10.0 41.185 41.18554 >"$OUT/mission.yaml"
 
 export ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Enforce ROS_SECURITY_KEYSTORE=$KS
 echo "secure_team.sh: domain $ROS_DOMAIN_ID, keystore $KS, logs in $OUT"

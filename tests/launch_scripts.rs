@@ -67,6 +67,8 @@ fn scripts() -> Vec<PathBuf> {
         "soak.sh",
         "colcon_check.sh",
         "secure_team.sh",
+        // Sourced by faults.sh, hosts.sh and secure_team.sh, checked on its own too.
+        "lib/team.sh",
     ]
     .iter()
     .map(|s| root().join("launch_scripts").join(s))
