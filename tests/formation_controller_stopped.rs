@@ -8,14 +8,12 @@
 mod formation_common;
 use formation_common::*;
 
-use imc_ros2::formation::Controller;
 use imc_ros2::formation::controller::{
     AbortReason, EventKind, Fault, Input, LastOutcome, OpMode, PLAN_STOPPED_GRACE, Phase,
     PlanState, ReplyType, Strategy,
 };
 use imc_ros2::formation::mission::WaitBehaviour;
 use imc_ros2::formation::request::{CommandKind, MemberId, PlanOp};
-use imc_ros2::geo::Wgs84;
 
 /// A three-vehicle team on a virtual clock with a minimal vehicle model: a member
 /// moves 1 m/s along its path while its last request is a START, acknowledges
@@ -37,25 +35,11 @@ impl Team {
     fn new(wait: WaitBehaviour) -> Team {
         let mut m = load("slave_b_falls_behind.yaml");
         m.method.wait_behaviour = wait;
-        let w = &m.waypoints;
-        let course = imc_ros2::geo::bearing(
-            Wgs84::from_degrees(w[0].lat, w[0].lon, 0.0),
-            Wgs84::from_degrees(w[1].lat, w[1].lon, 0.0),
-        );
-        let mut c = Controller::new(m, 0.0).unwrap();
-        while c.poll_command().is_some() {}
-        c.start(0.0).unwrap();
-        let n = c.member_count();
-        let length = (0..n).map(|i| c.member_path(i).unwrap().length()).collect();
-        let mut r = Rig {
-            c,
-            t: 0.0,
-            commands: Vec::new(),
-            events: Vec::new(),
-            course,
-        };
-        r.drain();
-        r.events.clear();
+        let r = Rig::with_starts(m);
+        let n = r.c.member_count();
+        let length = (0..n)
+            .map(|i| r.c.member_path(i).unwrap().length())
+            .collect();
         Team {
             r,
             along: vec![0.0; n],
@@ -173,6 +157,21 @@ impl Team {
         }
     }
 
+    /// One second on the spot, every member still reporting READY with the
+    /// prepare plan (a START not acknowledged yet, or a stale report after it).
+    fn stale_ready_second(&mut self) {
+        self.r.step_along(1.0, &[0.0, 0.0, 0.0]);
+        for id in 0..3 {
+            self.report(
+                id,
+                OpMode::Service,
+                PlanState::Ready,
+                "prepare",
+                LastOutcome::Success,
+            );
+        }
+    }
+
     fn seconds(&mut self, s: u32) {
         for _ in 0..s {
             self.second();
@@ -275,16 +274,7 @@ fn a_start_in_flight_or_a_stale_ready_is_not_a_stop() {
     let mut t = Team::new(WaitBehaviour::Stop);
     t.ack = false;
     for _ in 0..30 {
-        t.r.step_along(1.0, &[0.0, 0.0, 0.0]);
-        for id in 0..3 {
-            t.report(
-                id,
-                OpMode::Service,
-                PlanState::Ready,
-                "prepare",
-                LastOutcome::Success,
-            );
-        }
+        t.stale_ready_second();
     }
     assert!(t.stopped_faults().is_empty());
     // Acknowledged now, a few more stale READY samples, then EXECUTING: no fault
@@ -292,16 +282,7 @@ fn a_start_in_flight_or_a_stale_ready_is_not_a_stop() {
     t.ack_all();
     t.ack = true;
     for _ in 0..((PLAN_STOPPED_GRACE as u32) - 3) {
-        t.r.step_along(1.0, &[0.0, 0.0, 0.0]);
-        for id in 0..3 {
-            t.report(
-                id,
-                OpMode::Service,
-                PlanState::Ready,
-                "prepare",
-                LastOutcome::Success,
-            );
-        }
+        t.stale_ready_second();
     }
     t.seconds(20);
     assert!(t.stopped_faults().is_empty());

@@ -10,9 +10,30 @@ use imc_ros2::formation::controller::{
     RequestOutcome, Strategy,
 };
 use imc_ros2::formation::mission::{MemberSpec, Release, Role};
-use imc_ros2::formation::request::{CommandKind, PlanOp};
+use imc_ros2::formation::request::{CommandKind, MemberId, PlanOp};
 use imc_ros2::formation::{Controller, FormationError};
 use imc_ros2::geo::Wgs84;
+
+/// The members that were sent a STOP, in the order sent.
+fn stopped_members(r: &Rig) -> Vec<MemberId> {
+    r.commands
+        .iter()
+        .filter(|c| c.op == PlanOp::Stop)
+        .map(|c| c.member)
+        .collect()
+}
+
+/// A navigation sample of `member` heading north (course and heading 0).
+fn navigation(member: MemberId, position: Wgs84, speed: f64, u: f64) -> Input<'static> {
+    Input::Navigation {
+        member,
+        position,
+        speed,
+        course: 0.0,
+        psi: 0.0,
+        u,
+    }
+}
 
 #[test]
 fn phases_load_prepare_ready_start_done_with_start_skew() {
@@ -45,17 +66,7 @@ fn phases_load_prepare_ready_start_done_with_start_skew() {
     for (i, p) in prep.iter().enumerate() {
         c.tick(2.0 + i as f64);
         assert_eq!(c.phase(), Phase::Preparing);
-        c.handle_input(
-            Input::PlanControlState {
-                member: p.member,
-                state: PlanState::Ready,
-                plan_id: &p.plan_id,
-                plan_progress: 100.0,
-                plan_eta: 0.0,
-                last_outcome: LastOutcome::Success,
-            },
-            2.0 + i as f64,
-        );
+        c.handle_input(plan_completed(p.member, &p.plan_id), 2.0 + i as f64);
     }
     c.tick(6.0);
     assert_eq!(c.phase(), Phase::Ready);
@@ -96,17 +107,7 @@ fn phases_load_prepare_ready_start_done_with_start_skew() {
     for s in &starts {
         c.tick(20.0);
         assert_eq!(c.phase(), Phase::Running);
-        c.handle_input(
-            Input::PlanControlState {
-                member: s.member,
-                state: PlanState::Ready,
-                plan_id: &s.plan_id,
-                plan_progress: 100.0,
-                plan_eta: 0.0,
-                last_outcome: LastOutcome::Success,
-            },
-            20.0,
-        );
+        c.handle_input(plan_completed(s.member, &s.plan_id), 20.0);
     }
     c.tick(21.0);
     assert_eq!(c.phase(), Phase::Done);
@@ -131,12 +132,7 @@ fn master_error_aborts_and_stops_everyone() {
         op_mode: OpMode::Error,
     });
     assert_eq!(r.c.phase(), Phase::Aborted);
-    let stops: Vec<_> = r
-        .commands
-        .iter()
-        .filter(|c| c.op == PlanOp::Stop)
-        .map(|c| c.member)
-        .collect();
+    let stops = stopped_members(&r);
     assert_eq!(stops, vec![0, 1, 2]);
     assert_eq!(
         r.count(|k| *k
@@ -186,39 +182,16 @@ fn link_loss_rules() {
     // Slave: short loss tolerated, longer than link_timeout (10 s) takes it out.
     let mut r = Rig::started(load("slave_b_falls_behind.yaml"));
     r.step_along(0.2, &[10.0, 10.0, 10.0]);
-    r.input(Input::Link {
-        member: 1,
-        up: false,
-    });
+    r.link(1, false);
     for _ in 0..25 {
-        r.step(
-            0.2,
-            &[
-                Some(r.on_path(0, 10.0, 0.0)),
-                None,
-                Some(r.on_path(2, 10.0, 0.0)),
-            ],
-        );
+        r.step_along_silent(0.2, &[10.0, 10.0, 10.0], 1);
     }
-    r.input(Input::Link {
-        member: 1,
-        up: true,
-    });
+    r.link(1, true);
     r.step_along(0.2, &[10.0, 10.0, 10.0]);
     assert!(r.c.status().members[1].active);
-    r.input(Input::Link {
-        member: 1,
-        up: false,
-    });
+    r.link(1, false);
     for _ in 0..55 {
-        r.step(
-            0.2,
-            &[
-                Some(r.on_path(0, 10.0, 0.0)),
-                None,
-                Some(r.on_path(2, 10.0, 0.0)),
-            ],
-        );
+        r.step_along_silent(0.2, &[10.0, 10.0, 10.0], 1);
     }
     assert!(!r.c.status().members[1].active);
     assert_eq!(
@@ -234,20 +207,10 @@ fn link_loss_rules() {
     // Master: longer than the timeout aborts.
     let mut r = Rig::started(load("slave_b_falls_behind.yaml"));
     r.step_along(0.2, &[10.0, 10.0, 10.0]);
-    r.input(Input::Link {
-        member: 0,
-        up: false,
-    });
+    r.link(0, false);
     let t0 = r.t;
     while r.c.phase() == Phase::Running && r.t < t0 + 20.0 {
-        r.step(
-            0.2,
-            &[
-                None,
-                Some(r.on_path(1, 10.0, 0.0)),
-                Some(r.on_path(2, 10.0, 0.0)),
-            ],
-        );
+        r.step_along_silent(0.2, &[10.0, 10.0, 10.0], 0);
     }
     assert_eq!(r.c.phase(), Phase::Aborted);
     assert!(r.t - t0 > 10.0 && r.t - t0 < 10.5, "{}", r.t - t0);
@@ -257,16 +220,10 @@ fn link_loss_rules() {
 fn no_new_strategy_while_the_master_link_is_down() {
     let mut r = Rig::started(load("slave_b_falls_behind.yaml"));
     r.step_along(0.2, &[50.0, 50.0, 50.0]);
-    r.input(Input::Link {
-        member: 0,
-        up: false,
-    });
+    r.link(0, false);
     r.step_along(0.2, &[50.0, 50.0, 40.0]);
     assert!(r.strategies().is_empty());
-    r.input(Input::Link {
-        member: 0,
-        up: true,
-    });
+    r.link(0, true);
     r.step_along(0.2, &[50.0, 50.0, 40.0]);
     assert_eq!(r.strategies()[0].0, Strategy::Cs1);
 }
@@ -483,50 +440,13 @@ fn bad_observations_change_nothing() {
     let mut r = Rig::started(load("slave_b_falls_behind.yaml"));
     r.step_along(0.2, &[50.0, 50.0, 50.0]);
     let before = r.c.status().clone();
+    r.c.handle_input(navigation(1, Wgs84::new(f64::NAN, 0.0, 0.0), 1.0, 1.0), r.t);
+    r.c.handle_input(navigation(1, Wgs84::new(3.0, 0.0, 0.0), 1.0, 1.0), r.t);
     r.c.handle_input(
-        Input::Navigation {
-            member: 1,
-            position: Wgs84::new(f64::NAN, 0.0, 0.0),
-            speed: 1.0,
-            course: 0.0,
-            psi: 0.0,
-            u: 1.0,
-        },
+        navigation(1, r.on_path(1, 90.0, 0.0), f64::INFINITY, f64::INFINITY),
         r.t,
     );
-    r.c.handle_input(
-        Input::Navigation {
-            member: 1,
-            position: Wgs84::new(3.0, 0.0, 0.0),
-            speed: 1.0,
-            course: 0.0,
-            psi: 0.0,
-            u: 1.0,
-        },
-        r.t,
-    );
-    r.c.handle_input(
-        Input::Navigation {
-            member: 1,
-            position: r.on_path(1, 90.0, 0.0),
-            speed: f64::INFINITY,
-            course: 0.0,
-            psi: 0.0,
-            u: f64::INFINITY,
-        },
-        r.t,
-    );
-    r.c.handle_input(
-        Input::Navigation {
-            member: 99,
-            position: r.on_path(1, 90.0, 0.0),
-            speed: 1.0,
-            course: 0.0,
-            psi: 0.0,
-            u: 1.0,
-        },
-        r.t,
-    );
+    r.c.handle_input(navigation(99, r.on_path(1, 90.0, 0.0), 1.0, 1.0), r.t);
     r.c.handle_input(
         Input::VehicleState {
             member: 42,
@@ -551,12 +471,7 @@ fn operator_abort_and_replan_stop_every_member() {
             r.c.abort(r.t).unwrap();
         }
         r.drain();
-        let stops: Vec<_> = r
-            .commands
-            .iter()
-            .filter(|c| c.op == PlanOp::Stop)
-            .map(|c| c.member)
-            .collect();
+        let stops = stopped_members(&r);
         assert_eq!(stops, vec![0, 1, 2]);
         let reason = if replan {
             AbortReason::Replan

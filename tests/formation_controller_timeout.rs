@@ -5,7 +5,7 @@
 mod formation_common;
 use formation_common::*;
 
-use imc_ros2::formation::controller::{EventKind, Fault, Input, Phase};
+use imc_ros2::formation::controller::{EventKind, Fault, Phase};
 
 /// Ticks at `poll_timeout` (only) until `until` holds for the events seen, at most
 /// `max_ticks` times; the time of the tick that saw it.
@@ -36,10 +36,7 @@ fn a_lost_link_faults_at_the_link_timeout() {
     r.step_along(0.2, &[10.0, 10.0, 10.0]);
     let timeout = r.c.mission().constraints.link_timeout;
     let lost_at = r.t;
-    r.input(Input::Link {
-        member: 1,
-        up: false,
-    });
+    r.link(1, false);
     let deadline = r.c.poll_timeout().unwrap();
     assert!((deadline - (lost_at + timeout)).abs() < 1e-9, "{deadline}");
     // Just before: nothing; the deadline does not move.
@@ -86,10 +83,7 @@ fn the_master_wait_ends_at_its_limit() {
 fn an_aborted_mission_has_no_deadline() {
     let mut r = Rig::started(load("slave_b_falls_behind.yaml"));
     r.step_along(0.2, &[10.0, 10.0, 10.0]);
-    r.input(Input::Link {
-        member: 1,
-        up: false,
-    });
+    r.link(1, false);
     assert!(r.c.poll_timeout().is_some());
     r.c.abort(r.t + 1.0).unwrap();
     assert_eq!(r.c.phase(), Phase::Aborted);

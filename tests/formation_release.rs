@@ -8,7 +8,7 @@ mod formation_common;
 use formation_common::*;
 
 use imc_ros2::formation::Controller;
-use imc_ros2::formation::controller::{EventKind, Input, LastOutcome, Phase, PlanState};
+use imc_ros2::formation::controller::{EventKind, Input, Phase};
 use imc_ros2::formation::mission::Release;
 use imc_ros2::formation::request::{CommandKind, Maneuver};
 use imc_ros2::geo::{Wgs84, destination, haversine_distance};
@@ -56,17 +56,7 @@ impl Prep {
                 self.c.mission().name,
                 self.c.member_name(id).unwrap()
             );
-            self.c.handle_input(
-                Input::PlanControlState {
-                    member: id,
-                    state: PlanState::Ready,
-                    plan_id: &plan_id,
-                    plan_progress: 100.0,
-                    plan_eta: 0.0,
-                    last_outcome: LastOutcome::Success,
-                },
-                self.t,
-            );
+            self.c.handle_input(plan_completed(id, &plan_id), self.t);
         }
         self.c.tick(self.t);
         while let Some(e) = self.c.poll_event() {

@@ -26,6 +26,15 @@ pub struct Rig {
 impl Rig {
     /// Controller for `mission`, started at t = 0 (LOAD and START drained).
     pub fn started(mission: Mission) -> Rig {
+        let mut r = Rig::with_starts(mission);
+        r.commands.clear();
+        r
+    }
+
+    /// Controller for `mission`, started at t = 0, with the STARTs kept in
+    /// `commands` (the LOADs and the events dropped): for a rig that plays the
+    /// vehicles and so must know which plan each was told to run.
+    pub fn with_starts(mission: Mission) -> Rig {
         let course = {
             let w = &mission.waypoints;
             imc_ros2::geo::bearing(
@@ -34,6 +43,7 @@ impl Rig {
             )
         };
         let mut c = Controller::new(mission, 0.0).unwrap();
+        while c.poll_command().is_some() {}
         c.start(0.0).unwrap();
         let mut r = Rig {
             c,
@@ -43,7 +53,6 @@ impl Rig {
             course,
         };
         r.drain();
-        r.commands.clear();
         r.events.clear();
         r
     }
@@ -96,6 +105,22 @@ impl Rig {
         self.drain();
     }
 
+    /// Like [`Rig::step_along`], but member `silent` gives no observation (its
+    /// link or its navigation is gone).
+    pub fn step_along_silent(&mut self, dt: f64, along: &[f64], silent: MemberId) {
+        let ps: Vec<_> = along
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (i != silent).then(|| self.on_path(i, *s, 0.0)))
+            .collect();
+        self.step(dt, &ps);
+    }
+
+    /// The bridge reports the member's link down (`up` false) or up again.
+    pub fn link(&mut self, member: MemberId, up: bool) {
+        self.input(Input::Link { member, up });
+    }
+
     /// Members all placed at `along[i]` metres along their own paths.
     pub fn step_along(&mut self, dt: f64, along: &[f64]) {
         let ps: Vec<_> = along
@@ -114,17 +139,7 @@ impl Rig {
     /// The member reports its current plan as completed.
     pub fn complete_current(&mut self, id: MemberId) {
         let plan = self.current_plan(id).unwrap();
-        self.c.handle_input(
-            Input::PlanControlState {
-                member: id,
-                state: PlanState::Ready,
-                plan_id: &plan,
-                plan_progress: 100.0,
-                plan_eta: 0.0,
-                last_outcome: LastOutcome::Success,
-            },
-            self.t,
-        );
+        self.c.handle_input(plan_completed(id, &plan), self.t);
         self.drain();
     }
 
@@ -169,6 +184,18 @@ impl Rig {
 
     pub fn behaviour(&self, id: MemberId) -> imc_ros2::formation::controller::Behaviour {
         self.c.status().members[id].behaviour
+    }
+}
+
+/// The member's report that plan `plan_id` ended well: READY, 100 %, SUCCESS.
+pub fn plan_completed(member: MemberId, plan_id: &str) -> Input<'_> {
+    Input::PlanControlState {
+        member,
+        state: PlanState::Ready,
+        plan_id,
+        plan_progress: 100.0,
+        plan_eta: 0.0,
+        last_outcome: LastOutcome::Success,
     }
 }
 
