@@ -168,8 +168,11 @@ pub trait Field: Sized {
     fn from_value(v: &Value) -> Result<Self, FromDynError>;
 }
 
-macro_rules! int_field {
-    ($t:ty, $imc:ident, $var:ident) => {
+/// A fixed-size number field: read and written in the frame's byte order. Integers
+/// and floats differ only in how a dynamic value converts (`$from_value`, with the
+/// value bound to `$v`), so that is all `int_field!` and `float_field!` pass in.
+macro_rules! number_field {
+    ($t:ty, $imc:ident, $var:ident, |$v:ident| $from_value:expr) => {
         impl Field for $t {
             const IMC_TYPE: ImcType = ImcType::$imc;
             #[inline(always)]
@@ -192,12 +195,19 @@ macro_rules! int_field {
             fn to_value(&self) -> Value {
                 Value::$var(*self)
             }
-            fn from_value(v: &Value) -> Result<Self, FromDynError> {
-                v.as_i128()
-                    .and_then(|i| <$t>::try_from(i).ok())
-                    .ok_or(FromDynError::wrong_type(Self::IMC_TYPE))
+            fn from_value($v: &Value) -> Result<Self, FromDynError> {
+                $from_value
             }
         }
+    };
+}
+
+macro_rules! int_field {
+    ($t:ty, $imc:ident, $var:ident) => {
+        number_field!($t, $imc, $var, |v| v
+            .as_i128()
+            .and_then(|i| <$t>::try_from(i).ok())
+            .ok_or(FromDynError::wrong_type(Self::IMC_TYPE)));
     };
 }
 
@@ -211,40 +221,15 @@ int_field!(i64, Int64, I64);
 
 macro_rules! float_field {
     ($t:ty, $imc:ident, $var:ident) => {
-        impl Field for $t {
-            const IMC_TYPE: ImcType = ImcType::$imc;
-            #[inline(always)]
-            fn read<O: Order>(r: &mut Reader<'_, O>) -> Result<Self, DecodeError> {
-                let b = r.array::<{ size_of::<$t>() }>()?;
-                Ok(if O::BIG_ENDIAN {
-                    <$t>::from_be_bytes(b)
-                } else {
-                    <$t>::from_le_bytes(b)
-                })
-            }
-            #[inline(always)]
-            fn write<O: Order>(&self, out: &mut Vec<u8>) {
-                out.extend_from_slice(&if O::BIG_ENDIAN {
-                    self.to_be_bytes()
-                } else {
-                    self.to_le_bytes()
-                });
-            }
-            fn to_value(&self) -> Value {
-                Value::$var(*self)
-            }
-            fn from_value(v: &Value) -> Result<Self, FromDynError> {
-                match v {
-                    Value::$var(x) => Ok(*x),
-                    // Narrowing fp64 -> fp32 and integers -> float are the conversions a
-                    // JSON or XML-driven caller needs; precision is the caller's choice.
-                    other => other
-                        .as_f64()
-                        .map(|f| f as $t)
-                        .ok_or(FromDynError::wrong_type(Self::IMC_TYPE)),
-                }
-            }
-        }
+        number_field!($t, $imc, $var, |v| match v {
+            Value::$var(x) => Ok(*x),
+            // Narrowing fp64 -> fp32 and integers -> float are the conversions a
+            // JSON or XML-driven caller needs; precision is the caller's choice.
+            other => other
+                .as_f64()
+                .map(|f| f as $t)
+                .ok_or(FromDynError::wrong_type(Self::IMC_TYPE)),
+        });
     };
 }
 
