@@ -77,9 +77,9 @@ fn every_dds_executable_accepts_both_spellings() {
     }
 }
 
-#[test]
-fn rust_log_info_keeps_the_dds_stack_at_warn() {
-    let domain = dds_domain::lease().to_string();
+/// What `team_view --once` (1 s, on loopback in `domain`) writes to stderr under
+/// `RUST_LOG=rust_log`.
+fn team_view_once_stderr(domain: &str, rust_log: &str) -> String {
     let out = Command::new(env!("CARGO_BIN_EXE_team_view"))
         .args([
             "--once",
@@ -87,12 +87,18 @@ fn rust_log_info_keeps_the_dds_stack_at_warn() {
             "1",
             "--localhost",
             "--domain-id",
-            &domain,
+            domain,
         ])
-        .env("RUST_LOG", "info")
+        .env("RUST_LOG", rust_log)
         .output()
         .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn rust_log_info_keeps_the_dds_stack_at_warn() {
+    let domain = dds_domain::lease().to_string();
+    let err = team_view_once_stderr(&domain, "info");
     let chatter: Vec<&str> = err
         .lines()
         .filter(|l| {
@@ -107,19 +113,7 @@ fn rust_log_info_keeps_the_dds_stack_at_warn() {
         chatter.first()
     );
     // Naming rustdds brings its logs back (so the filter really is the one applied).
-    let out = Command::new(env!("CARGO_BIN_EXE_team_view"))
-        .args([
-            "--once",
-            "--timeout",
-            "1",
-            "--localhost",
-            "--domain-id",
-            &domain,
-        ])
-        .env("RUST_LOG", "warn,rustdds=info")
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = team_view_once_stderr(&domain, "warn,rustdds=info");
     assert!(
         err.lines()
             .any(|l| l.contains("rustdds") && l.contains("INFO")),
