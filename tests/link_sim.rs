@@ -8,8 +8,8 @@ mod link_support;
 use std::time::Duration;
 
 use imc_ros2::imc::{
-    Goto, Message, Packet, PlanControl, PlanControlOp, PlanControlType, PlanManeuver,
-    PlanSpecification, PlanTransition, SpeedUnits, VehicleStateOpMode, ZUnits,
+    Message, Packet, PlanControl, PlanControlOp, PlanControlType, PlanManeuver, PlanSpecification,
+    PlanTransition, VehicleStateOpMode,
 };
 use imc_ros2::link::{self, LinkHandle, LinkUrl};
 use imc_ros2::sim::config::SimTeamVehicle;
@@ -50,19 +50,7 @@ fn udp_url(sim: &SimHandle) -> LinkUrl {
 }
 
 fn goto(lat_deg: f64, lon_deg: f64) -> Message {
-    Message::Goto(Goto {
-        timeout: 1000,
-        lat: lat_deg.to_radians(),
-        lon: lon_deg.to_radians(),
-        z: 0.0,
-        z_units: ZUnits::DEPTH,
-        speed: 1.2,
-        speed_units: SpeedUnits::METERS_PS,
-        roll: -1.0,
-        pitch: -1.0,
-        yaw: -1.0,
-        ..Default::default()
-    })
+    Message::Goto(sim_goto(lat_deg, lon_deg))
 }
 
 /// PlanControl START of a two-Goto plan (request id 0: the link allocates).

@@ -9,10 +9,7 @@ mod link_support;
 use std::net::SocketAddr;
 use std::time::Duration;
 
-use imc_ros2::imc::{
-    Goto, Message, PlanControl, PlanControlOp, PlanControlType, SpeedUnits, VehicleStateOpMode,
-    ZUnits,
-};
+use imc_ros2::imc::{Message, PlanControl, PlanControlOp, PlanControlType, VehicleStateOpMode};
 use imc_ros2::link::{self, LinkUrl};
 use imc_ros2::relay::{Impairment, ImpairmentConfig, Relay, Transport};
 use imc_ros2::sim::config::SimTeamVehicle;
@@ -49,19 +46,7 @@ async fn udp_relay(config: ImpairmentConfig, target: SocketAddr) -> (Relay, Sock
 
 /// START of a one-Goto plan 50 m north of the simulator (request id 0: the link allocates).
 fn start_goto() -> PlanControl {
-    let goto = Goto {
-        timeout: 1000,
-        lat: 41.18545_f64.to_radians(),
-        lon: (-8.7062_f64).to_radians(),
-        z: 0.0,
-        z_units: ZUnits::DEPTH,
-        speed: 1.2,
-        speed_units: SpeedUnits::METERS_PS,
-        roll: -1.0,
-        pitch: -1.0,
-        yaw: -1.0,
-        ..Default::default()
-    };
+    let goto = sim_goto(41.18545, -8.7062);
     PlanControl {
         r#type: PlanControlType::REQUEST,
         op: PlanControlOp::START,

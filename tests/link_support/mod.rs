@@ -8,8 +8,9 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use imc_ros2::imc::{
-    Announce, EstimatedState, Header, Message, Packet, PlanControl, PlanControlOp, PlanControlType,
-    PlanDB, PlanDBType, StreamDecoder, SystemType, decode_datagram,
+    Announce, EstimatedState, Goto, Header, Message, Packet, PlanControl, PlanControlOp,
+    PlanControlType, PlanDB, PlanDBType, SpeedUnits, StreamDecoder, SystemType, ZUnits,
+    decode_datagram,
 };
 use imc_ros2::link::{LinkConfig, LinkHandle, LinkSnapshot, LinkUrl};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
@@ -20,6 +21,24 @@ use tokio::task::JoinSet;
 pub const VEHICLE_ID: u16 = 0x00D1;
 pub const VEHICLE_NAME: &str = "fake-lauv";
 pub const OWN_ID: u16 = 0x4001;
+
+/// A Goto the simulator flies: to (`lat_deg`, `lon_deg`) at the surface, 1.2 m/s,
+/// 1000 s timeout, no roll/pitch/yaw constraint (-1).
+pub fn sim_goto(lat_deg: f64, lon_deg: f64) -> Goto {
+    Goto {
+        timeout: 1000,
+        lat: lat_deg.to_radians(),
+        lon: lon_deg.to_radians(),
+        z: 0.0,
+        z_units: ZUnits::DEPTH,
+        speed: 1.2,
+        speed_units: SpeedUnits::METERS_PS,
+        roll: -1.0,
+        pitch: -1.0,
+        yaw: -1.0,
+        ..Default::default()
+    }
+}
 
 /// How the fake behaves; shared with the test so it can change behaviour mid-run.
 #[derive(Default)]
