@@ -46,16 +46,7 @@ fn json_lines() -> Vec<Vec<u8>> {
 }
 
 fn missions() -> Vec<Vec<u8>> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/missions");
-    let mut out = Vec::new();
-    if let Ok(entries) = std::fs::read_dir(dir) {
-        for e in entries.flatten() {
-            if let Ok(b) = std::fs::read(e.path()) {
-                out.push(b);
-            }
-        }
-    }
-    out
+    files_in(&Path::new(env!("CARGO_MANIFEST_DIR")).join("config/missions"))
 }
 
 fn fences() -> Vec<Vec<u8>> {
@@ -67,9 +58,15 @@ fn keystore_inputs() -> Vec<Vec<u8>> {
 }
 
 fn fixtures(target: &str) -> Vec<Vec<u8>> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures/fuzz")
-        .join(target);
+    files_in(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/fixtures/fuzz")
+            .join(target),
+    )
+}
+
+/// The bytes of every file in `dir` (none when it is missing: a seed corpus is optional).
+fn files_in(dir: &Path) -> Vec<Vec<u8>> {
     let mut out = Vec::new();
     if let Ok(entries) = std::fs::read_dir(dir) {
         for e in entries.flatten() {
