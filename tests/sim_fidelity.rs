@@ -258,6 +258,16 @@ struct DuneVehicle {
     switches: Vec<(f64, String, String)>,
 }
 
+impl DuneVehicle {
+    /// The start of maneuver `man` of plan `plan`; panics when it never started.
+    fn switch(&self, plan: &str, man: &str) -> &(f64, String, String) {
+        self.switches
+            .iter()
+            .find(|x| x.1 == plan && x.2 == man)
+            .unwrap_or_else(|| panic!("{plan}/{man} never started in lauv_sim"))
+    }
+}
+
 fn demo_log(k: u32) -> DuneVehicle {
     fixture_log("dune-formation-demo", k)
 }
@@ -412,11 +422,7 @@ fn demo_mission_replayed_on_the_dune_model_flies_like_dune() {
         worst_ideal = worst_ideal.max(wi);
         // Every maneuver DUNE started, the model starts at about the same time.
         for (t, plan, man) in &d.switches {
-            let s = sim
-                .switches
-                .iter()
-                .find(|x| &x.1 == plan && &x.2 == man)
-                .unwrap_or_else(|| panic!("{plan}/{man} never started in lauv_sim"));
+            let s = sim.switch(plan, man);
             eprintln!(
                 "  {plan}/{man}: DUNE {:.1} s, lauv_sim {:.1} s",
                 t - t_ref,
@@ -591,11 +597,7 @@ fn field_missions_at_one_mps_replayed_on_the_dune_model_fly_like_dune() {
             }
             // Every maneuver starts within 3 s of DUNE's (about 3 m along the track).
             for (t, plan, man) in &d.switches {
-                let s = sim
-                    .switches
-                    .iter()
-                    .find(|x| &x.1 == plan && &x.2 == man)
-                    .unwrap_or_else(|| panic!("{plan}/{man} never started in lauv_sim"));
+                let s = sim.switch(plan, man);
                 assert!(
                     (s.0 - t).abs() <= 3.0,
                     "{dir} {plan}/{man} starts {:.1} s apart",
