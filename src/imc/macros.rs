@@ -12,6 +12,35 @@ macro_rules! imc_unit {
     };
 }
 
+/// The newtype and its named constants, shared by `imc_enum!` and `imc_bitfield!`,
+/// which differ here only in their docs: what an unknown value keeps (`$kept`),
+/// what one constant is (`$what`), and what the `VALUES` pairs hold (`$pair`, of
+/// `$kind`). Their methods stay in their own macros: those really differ.
+macro_rules! imc_newtype_decl {
+    (
+        $(#[$m:meta])*
+        $name:ident : $repr:ty, $kept:literal, $what:literal, $pair:literal, $kind:literal {
+            $( $var:ident = $val:literal ),*
+        }
+    ) => {
+        $(#[$m])*
+        ///
+        #[doc = concat!("Unknown ", $kept, " are kept (the inner number is public).")]
+        #[derive(Clone, Copy, PartialEq, Eq, Hash, Default, PartialOrd, Ord)]
+        pub struct $name(pub $repr);
+
+        impl $name {
+            $(
+                #[doc = concat!("IMC ", $what, " `", stringify!($var), "` = ", stringify!($val), ".")]
+                pub const $var: $name = $name($val);
+            )*
+            #[doc = concat!("(", $pair, ", IMC name) pairs of the ", $kind, ".")]
+            pub const VALUES: &'static [(u64, &'static str)] =
+                &[$(($val as u64, stringify!($var))),*];
+        }
+    };
+}
+
 /// The conversions and the `Field` impl shared by `imc_enum!` and `imc_bitfield!`:
 /// both are a transparent newtype over `$repr` that codes as `$repr` on the wire and
 /// differ only in the `FieldKind` variant (`$kind`) their reflection reports.
@@ -73,21 +102,14 @@ macro_rules! imc_enum {
             $( $var:ident = $val:literal ),* $(,)?
         }
     ) => {
-        $(#[$m])*
-        ///
-        /// Unknown values are kept (the inner number is public).
-        #[derive(Clone, Copy, PartialEq, Eq, Hash, Default, PartialOrd, Ord)]
-        pub struct $name(pub $repr);
+        imc_newtype_decl! {
+            $(#[$m])*
+            $name: $repr, "values", "value", "value", "enumeration" {
+                $( $var = $val ),*
+            }
+        }
 
         impl $name {
-            $(
-                #[doc = concat!("IMC value `", stringify!($var), "` = ", stringify!($val), ".")]
-                pub const $var: $name = $name($val);
-            )*
-            /// (value, IMC name) pairs of the enumeration.
-            pub const VALUES: &'static [(u64, &'static str)] =
-                &[$(($val as u64, stringify!($var))),*];
-
             /// IMC name of the value, `None` if it is not a defined value.
             pub fn name(self) -> Option<&'static str> {
                 match self.0 {
@@ -126,21 +148,14 @@ macro_rules! imc_bitfield {
             $( $var:ident = $val:literal ),* $(,)?
         }
     ) => {
-        $(#[$m])*
-        ///
-        /// Unknown bits are kept (the inner number is public).
-        #[derive(Clone, Copy, PartialEq, Eq, Hash, Default, PartialOrd, Ord)]
-        pub struct $name(pub $repr);
+        imc_newtype_decl! {
+            $(#[$m])*
+            $name: $repr, "bits", "bit(s)", "mask", "bitfield" {
+                $( $var = $val ),*
+            }
+        }
 
         impl $name {
-            $(
-                #[doc = concat!("IMC bit(s) `", stringify!($var), "` = ", stringify!($val), ".")]
-                pub const $var: $name = $name($val);
-            )*
-            /// (mask, IMC name) pairs of the bitfield.
-            pub const VALUES: &'static [(u64, &'static str)] =
-                &[$(($val as u64, stringify!($var))),*];
-
             /// No bit set.
             pub const fn empty() -> Self {
                 $name(0)
