@@ -12,55 +12,40 @@ macro_rules! imc_unit {
     };
 }
 
-/// An enumeration as a transparent newtype that keeps unknown values.
-macro_rules! imc_enum {
+/// The newtype and its named constants, shared by `imc_enum!` and `imc_bitfield!`,
+/// which differ here only in their docs: what an unknown value keeps (`$kept`),
+/// what one constant is (`$what`), and what the `VALUES` pairs hold (`$pair`, of
+/// `$kind`). Their methods stay in their own macros: those really differ.
+macro_rules! imc_newtype_decl {
     (
         $(#[$m:meta])*
-        $name:ident : $repr:ty {
-            $( $var:ident = $val:literal ),* $(,)?
+        $name:ident : $repr:ty, $kept:literal, $what:literal, $pair:literal, $kind:literal {
+            $( $var:ident = $val:literal ),*
         }
     ) => {
         $(#[$m])*
         ///
-        /// Unknown values are kept (the inner number is public).
+        #[doc = concat!("Unknown ", $kept, " are kept (the inner number is public).")]
         #[derive(Clone, Copy, PartialEq, Eq, Hash, Default, PartialOrd, Ord)]
         pub struct $name(pub $repr);
 
         impl $name {
             $(
-                #[doc = concat!("IMC value `", stringify!($var), "` = ", stringify!($val), ".")]
+                #[doc = concat!("IMC ", $what, " `", stringify!($var), "` = ", stringify!($val), ".")]
                 pub const $var: $name = $name($val);
             )*
-            /// (value, IMC name) pairs of the enumeration.
+            #[doc = concat!("(", $pair, ", IMC name) pairs of the ", $kind, ".")]
             pub const VALUES: &'static [(u64, &'static str)] =
                 &[$(($val as u64, stringify!($var))),*];
-
-            /// IMC name of the value, `None` if it is not a defined value.
-            pub fn name(self) -> Option<&'static str> {
-                match self.0 {
-                    $( $val => Some(stringify!($var)), )*
-                    _ => None,
-                }
-            }
-
-            /// The value with IMC name `name`.
-            pub fn from_name(name: &str) -> Option<Self> {
-                match name {
-                    $( stringify!($var) => Some($name($val)), )*
-                    _ => None,
-                }
-            }
         }
+    };
+}
 
-        impl ::std::fmt::Debug for $name {
-            fn fmt(&self, f: &mut ::std::fmt::Formatter<'_>) -> ::std::fmt::Result {
-                match self.name() {
-                    Some(n) => f.write_str(n),
-                    None => write!(f, "{}({})", stringify!($name), self.0),
-                }
-            }
-        }
-
+/// The conversions and the `Field` impl shared by `imc_enum!` and `imc_bitfield!`:
+/// both are a transparent newtype over `$repr` that codes as `$repr` on the wire and
+/// differ only in the `FieldKind` variant (`$kind`) their reflection reports.
+macro_rules! imc_newtype_field {
+    ($name:ident : $repr:ty, $kind:ident) => {
         impl From<$repr> for $name {
             fn from(v: $repr) -> Self {
                 $name(v)
@@ -77,7 +62,7 @@ macro_rules! imc_enum {
             const IMC_TYPE: $crate::imc::registry::ImcType =
                 <$repr as $crate::imc::wire::Field>::IMC_TYPE;
             const KIND: $crate::imc::registry::FieldKind =
-                $crate::imc::registry::FieldKind::Enum(Self::VALUES);
+                $crate::imc::registry::FieldKind::$kind(Self::VALUES);
             #[inline(always)]
             fn read<O: $crate::imc::wire::Order>(
                 r: &mut $crate::imc::wire::Reader<'_, O>,
@@ -109,6 +94,52 @@ macro_rules! imc_enum {
     };
 }
 
+/// An enumeration as a transparent newtype that keeps unknown values.
+macro_rules! imc_enum {
+    (
+        $(#[$m:meta])*
+        $name:ident : $repr:ty {
+            $( $var:ident = $val:literal ),* $(,)?
+        }
+    ) => {
+        imc_newtype_decl! {
+            $(#[$m])*
+            $name: $repr, "values", "value", "value", "enumeration" {
+                $( $var = $val ),*
+            }
+        }
+
+        impl $name {
+            /// IMC name of the value, `None` if it is not a defined value.
+            pub fn name(self) -> Option<&'static str> {
+                match self.0 {
+                    $( $val => Some(stringify!($var)), )*
+                    _ => None,
+                }
+            }
+
+            /// The value with IMC name `name`.
+            pub fn from_name(name: &str) -> Option<Self> {
+                match name {
+                    $( stringify!($var) => Some($name($val)), )*
+                    _ => None,
+                }
+            }
+        }
+
+        impl ::std::fmt::Debug for $name {
+            fn fmt(&self, f: &mut ::std::fmt::Formatter<'_>) -> ::std::fmt::Result {
+                match self.name() {
+                    Some(n) => f.write_str(n),
+                    None => write!(f, "{}({})", stringify!($name), self.0),
+                }
+            }
+        }
+
+        imc_newtype_field!($name: $repr, Enum);
+    };
+}
+
 /// A bitfield as a transparent newtype that keeps unknown bits.
 macro_rules! imc_bitfield {
     (
@@ -117,21 +148,14 @@ macro_rules! imc_bitfield {
             $( $var:ident = $val:literal ),* $(,)?
         }
     ) => {
-        $(#[$m])*
-        ///
-        /// Unknown bits are kept (the inner number is public).
-        #[derive(Clone, Copy, PartialEq, Eq, Hash, Default, PartialOrd, Ord)]
-        pub struct $name(pub $repr);
+        imc_newtype_decl! {
+            $(#[$m])*
+            $name: $repr, "bits", "bit(s)", "mask", "bitfield" {
+                $( $var = $val ),*
+            }
+        }
 
         impl $name {
-            $(
-                #[doc = concat!("IMC bit(s) `", stringify!($var), "` = ", stringify!($val), ".")]
-                pub const $var: $name = $name($val);
-            )*
-            /// (mask, IMC name) pairs of the bitfield.
-            pub const VALUES: &'static [(u64, &'static str)] =
-                &[$(($val as u64, stringify!($var))),*];
-
             /// No bit set.
             pub const fn empty() -> Self {
                 $name(0)
@@ -231,50 +255,7 @@ macro_rules! imc_bitfield {
             }
         }
 
-        impl From<$repr> for $name {
-            fn from(v: $repr) -> Self {
-                $name(v)
-            }
-        }
-
-        impl From<$name> for $repr {
-            fn from(v: $name) -> Self {
-                v.0
-            }
-        }
-
-        impl $crate::imc::wire::Field for $name {
-            const IMC_TYPE: $crate::imc::registry::ImcType =
-                <$repr as $crate::imc::wire::Field>::IMC_TYPE;
-            const KIND: $crate::imc::registry::FieldKind =
-                $crate::imc::registry::FieldKind::Bitfield(Self::VALUES);
-            #[inline(always)]
-            fn read<O: $crate::imc::wire::Order>(
-                r: &mut $crate::imc::wire::Reader<'_, O>,
-            ) -> Result<Self, $crate::imc::DecodeError> {
-                <$repr as $crate::imc::wire::Field>::read(r).map($name)
-            }
-            #[inline(always)]
-            fn write<O: $crate::imc::wire::Order>(&self, out: &mut Vec<u8>) {
-                $crate::imc::wire::Field::write::<O>(&self.0, out)
-            }
-            fn to_value(&self) -> $crate::imc::value::Value {
-                $crate::imc::wire::Field::to_value(&self.0)
-            }
-            fn from_value(
-                v: &$crate::imc::value::Value,
-            ) -> Result<Self, $crate::imc::FromDynError> {
-                match v {
-                    $crate::imc::value::Value::Plaintext(p) => p
-                        .as_str()
-                        .and_then(Self::from_name)
-                        .ok_or($crate::imc::FromDynError::wrong_type(
-                            <Self as $crate::imc::wire::Field>::IMC_TYPE,
-                        )),
-                    _ => <$repr as $crate::imc::wire::Field>::from_value(v).map($name),
-                }
-            }
-        }
+        imc_newtype_field!($name: $repr, Bitfield);
     };
 }
 
