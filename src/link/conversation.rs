@@ -52,65 +52,44 @@ fn class(value: u8) -> Option<ReplyClass> {
     }
 }
 
-impl Conversation for PlanControl {
-    fn request_id(&self) -> u16 {
-        self.request_id
-    }
-    fn set_request_id(&mut self, id: u16) {
-        self.request_id = id;
-    }
-    fn type_value(&self) -> u8 {
-        self.r#type.0
-    }
-    fn op_value(&self) -> u8 {
-        self.op.0
-    }
-    fn reply_class(&self) -> Option<ReplyClass> {
-        class(self.r#type.0)
-    }
-    fn is_request(&self) -> bool {
-        self.r#type == PlanControlType::REQUEST
-    }
-    fn to_message(&self) -> Message {
-        Message::PlanControl(self.clone())
-    }
-    fn from_message(message: &Message) -> Option<&Self> {
-        match message {
-            Message::PlanControl(pc) => Some(pc),
-            _ => None,
+/// The two IMC request/reply messages have the same shape (`request_id`, `type`, `op`;
+/// a REQUEST type), so one implementation serves both.
+macro_rules! conversation {
+    ($msg:ident, $type:ident) => {
+        impl Conversation for $msg {
+            fn request_id(&self) -> u16 {
+                self.request_id
+            }
+            fn set_request_id(&mut self, id: u16) {
+                self.request_id = id;
+            }
+            fn type_value(&self) -> u8 {
+                self.r#type.0
+            }
+            fn op_value(&self) -> u8 {
+                self.op.0
+            }
+            fn reply_class(&self) -> Option<ReplyClass> {
+                class(self.r#type.0)
+            }
+            fn is_request(&self) -> bool {
+                self.r#type == $type::REQUEST
+            }
+            fn to_message(&self) -> Message {
+                Message::$msg(self.clone())
+            }
+            fn from_message(message: &Message) -> Option<&Self> {
+                match message {
+                    Message::$msg(m) => Some(m),
+                    _ => None,
+                }
+            }
         }
-    }
+    };
 }
 
-impl Conversation for PlanDB {
-    fn request_id(&self) -> u16 {
-        self.request_id
-    }
-    fn set_request_id(&mut self, id: u16) {
-        self.request_id = id;
-    }
-    fn type_value(&self) -> u8 {
-        self.r#type.0
-    }
-    fn op_value(&self) -> u8 {
-        self.op.0
-    }
-    fn reply_class(&self) -> Option<ReplyClass> {
-        class(self.r#type.0)
-    }
-    fn is_request(&self) -> bool {
-        self.r#type == PlanDBType::REQUEST
-    }
-    fn to_message(&self) -> Message {
-        Message::PlanDB(self.clone())
-    }
-    fn from_message(message: &Message) -> Option<&Self> {
-        match message {
-            Message::PlanDB(db) => Some(db),
-            _ => None,
-        }
-    }
-}
+conversation!(PlanControl, PlanControlType);
+conversation!(PlanDB, PlanDBType);
 
 /// Where a request's outcome goes.
 pub(crate) type Waiter<R> = oneshot::Sender<Result<RequestOutcome<R>, LinkError>>;

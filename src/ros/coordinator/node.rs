@@ -902,28 +902,42 @@ impl Coordinator {
             self.run_mission
                 .feedback(goal.id, mission_action::feedback(status));
         }
-        match goal.auto.poll(now, phase, ready) {
-            AutoAction::Wait => {}
+        let action = goal.auto.poll(now, phase, ready);
+        let id = goal.id;
+        if let AutoAction::Finish { .. } = action {
+            // The goal is over either way: cleared before any abort goes out.
+            self.mission_goal = None;
+        }
+        if let Some(outcome) = self.autostart_step(action, now) {
+            let summary = self.core.summary(outcome, now);
+            let (status, result) = mission_action::result(outcome, summary.as_ref(), false);
+            info!(
+                "run_mission goal {} ended: {}",
+                goal_hex(&id),
+                result.outcome
+            );
+            self.run_mission.finish(&id, status, result);
+        }
+    }
+
+    /// Carries out what an autostart (headless or a `run_mission` goal) asked for;
+    /// `Some(outcome)` when it says the run is over (after aborting if it asked to).
+    fn autostart_step(&mut self, action: AutoAction, now: f64) -> Option<Outcome> {
+        match action {
+            AutoAction::Wait => None,
             AutoAction::Prepare => {
                 let _ = self.trigger(Trigger::Prepare, now);
+                None
             }
             AutoAction::Start => {
                 let _ = self.trigger(Trigger::Start, now);
+                None
             }
             AutoAction::Finish { outcome, abort } => {
-                let id = goal.id;
-                self.mission_goal = None;
                 if abort {
                     let _ = self.trigger(Trigger::Abort, now);
                 }
-                let summary = self.core.summary(outcome, now);
-                let (status, result) = mission_action::result(outcome, summary.as_ref(), false);
-                info!(
-                    "run_mission goal {} ended: {}",
-                    goal_hex(&id),
-                    result.outcome
-                );
-                self.run_mission.finish(&id, status, result);
+                Some(outcome)
             }
         }
     }
@@ -1004,21 +1018,10 @@ impl Coordinator {
             let ready = self
                 .core
                 .team_ready(now, |v| Self::listening(&topics, participant, seen, v));
-            match auto.poll(now, phase, ready) {
-                AutoAction::Wait => {}
-                AutoAction::Prepare => {
-                    let _ = self.trigger(Trigger::Prepare, now);
-                }
-                AutoAction::Start => {
-                    let _ = self.trigger(Trigger::Start, now);
-                }
-                AutoAction::Finish { outcome, abort } => {
-                    if abort {
-                        let _ = self.trigger(Trigger::Abort, now);
-                    }
-                    info!("headless run over: {outcome:?}");
-                    finished = Some(outcome);
-                }
+            let action = auto.poll(now, phase, ready);
+            if let Some(outcome) = self.autostart_step(action, now) {
+                info!("headless run over: {outcome:?}");
+                finished = Some(outcome);
             }
         }
         self.flush(now);
