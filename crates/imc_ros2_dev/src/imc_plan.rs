@@ -3,119 +3,37 @@
 //! StationKeeping), and IMC observations turned into controller inputs.
 
 use imc_ros2::formation::controller::{Input, LastOutcome, OpMode, PlanState, ReplyType};
-use imc_ros2::formation::request::{
-    Command, MANEUVER_IS_DONE, Maneuver, MemberId, PlanOp, PlanSpec,
-};
+use imc_ros2::formation::request::{Command, Maneuver, MemberId, PlanSpec};
 use imc_ros2::imc::{
-    Goto, Message, PlanControl, PlanControlFlags, PlanControlOp, PlanControlState, PlanControlType,
-    PlanManeuver, PlanSpecification, PlanTransition, SpeedUnits, StationKeeping, VehicleState,
-    ZUnits,
+    Message, PlanControl, PlanControlState, PlanControlType, PlanSpecification, VehicleState,
 };
+use imc_ros2::ros::coordinator::formation_msgs::{
+    maneuver_to_ros, plan_control_request, plan_to_ros,
+};
+
+// The requests are built the way they reach a vehicle in the product: the coordinator's
+// ROS request (`formation_msgs`), then the bridge's ROS -> IMC conversion (`imc_mirror`).
+// So the harness flies exactly what the ROS path sends, and there is one mapping only.
 
 /// The IMC maneuver message: depth as `z` with `z_units` DEPTH, speed in m/s,
 /// roll/pitch/yaw "don't care" (-1).
 pub fn maneuver_to_imc(m: &Maneuver) -> Message {
-    match *m {
-        Maneuver::Goto {
-            target,
-            depth,
-            speed,
-        } => Message::Goto(Goto {
-            timeout: 0,
-            lat: target.lat,
-            lon: target.lon,
-            z: depth as f32,
-            z_units: ZUnits::DEPTH,
-            speed: speed as f32,
-            speed_units: SpeedUnits::METERS_PS,
-            roll: -1.0,
-            pitch: -1.0,
-            yaw: -1.0,
-            custom: "".into(),
-        }),
-        Maneuver::StationKeeping {
-            center,
-            depth,
-            radius,
-            duration,
-            speed,
-        } => Message::StationKeeping(StationKeeping {
-            lat: center.lat,
-            lon: center.lon,
-            z: depth as f32,
-            z_units: ZUnits::DEPTH,
-            radius: radius as f32,
-            duration,
-            speed: speed as f32,
-            speed_units: SpeedUnits::METERS_PS,
-            custom: "".into(),
-        }),
-    }
+    Message::try_from(&maneuver_to_ros(m))
+        .expect("a Goto or StationKeeping mirror always converts to IMC")
 }
 
-/// The IMC PlanSpecification: maneuvers in order, the first is the start
-/// maneuver, each chained to the next by a `ManeuverIsDone` transition (the last
-/// has none: the plan completes when it is done).
+/// The IMC PlanSpecification of a plan: maneuvers in order, chained by
+/// `ManeuverIsDone` transitions; the first is the start maneuver.
 pub fn plan_to_imc(p: &PlanSpec) -> PlanSpecification {
-    let maneuvers = p
-        .maneuvers
-        .iter()
-        .map(|(id, m)| PlanManeuver {
-            maneuver_id: id.as_str().into(),
-            data: Some(Box::new(maneuver_to_imc(m))),
-            start_actions: Vec::new(),
-            end_actions: Vec::new(),
-        })
-        .collect();
-    let transitions = p
-        .maneuvers
-        .windows(2)
-        .map(|w| PlanTransition {
-            source_man: w[0].0.as_str().into(),
-            dest_man: w[1].0.as_str().into(),
-            conditions: MANEUVER_IS_DONE.into(),
-            actions: Vec::new(),
-        })
-        .collect();
-    PlanSpecification {
-        plan_id: p.plan_id.as_str().into(),
-        description: p.description.as_str().into(),
-        vnamespace: "".into(),
-        variables: Vec::new(),
-        start_man_id: p
-            .maneuvers
-            .first()
-            .map(|(id, _)| id.as_str())
-            .unwrap_or("")
-            .into(),
-        maneuvers,
-        transitions,
-        start_actions: Vec::new(),
-        end_actions: Vec::new(),
-    }
+    PlanSpecification::try_from(&plan_to_ros(p))
+        .expect("a plan of Goto and StationKeeping mirrors always converts to IMC")
 }
 
-/// The IMC PlanControl REQUEST for a command (flags 0; the caller fills the
-/// header with the vehicle's address).
+/// The IMC PlanControl REQUEST for a command (flags 0, `info` the command's purpose;
+/// the caller fills the header with the vehicle's address).
 pub fn plan_control(cmd: &Command) -> PlanControl {
-    {
-        PlanControl {
-            r#type: PlanControlType::REQUEST,
-            op: match cmd.op {
-                PlanOp::Start => PlanControlOp::START,
-                PlanOp::Stop => PlanControlOp::STOP,
-                PlanOp::Load => PlanControlOp::LOAD,
-            },
-            request_id: cmd.request_id,
-            plan_id: cmd.plan_id.as_str().into(),
-            flags: PlanControlFlags::default(),
-            arg: cmd
-                .arg
-                .as_ref()
-                .map(|a| Box::new(Message::PlanSpecification(plan_to_imc(a)))),
-            info: "".into(),
-        }
-    }
+    PlanControl::try_from(&plan_control_request(cmd, 0.0))
+        .expect("the coordinator's requests always convert to IMC")
 }
 
 /// Controller input from an IMC VehicleState.
