@@ -17,7 +17,7 @@
 //!   feedback, result).
 //! * [`scenario`]: mission files with an optional `faults:` section.
 //! * [`timing`]: control-loop tick durations for the summary.
-//! * [`clock`]: the node's time - monotonic, on the epoch scale read once at start.
+//! * The node's time is the process's monotonic clock ([`crate::clock::monotonic_now`]).
 //! * [`params`]: its declared ROS parameters (the flags), some settable at run time.
 //! * [`node`]: the ROS node (DDS IO around the core).
 //!
