@@ -19,8 +19,8 @@
 # Ends in under 3 minutes (after the build); the last line is the verdict.
 # Exit status: 0 when the mission succeeded and every output exists, 1 otherwise.
 #
-# Environment: ROS_DOMAIN_ID (default: a random domain, so parallel runs do not
-# meet), DEMO_TIME_LIMIT (coordinator time limit, s, default 150),
+# Environment: ROS_DOMAIN_ID (default: one leased in 1-99, lib/dds_domain.sh, so
+# parallel runs do not meet), DEMO_TIME_LIMIT (coordinator time limit, s, default 150),
 # DEMO_PROFILE=debug (build and run the debug binaries: quicker to build),
 # DEMO_CONSOLE (the console's listen address, default 127.0.0.1:8080; "off" = none).
 set -uo pipefail
@@ -48,7 +48,9 @@ mkdir -p "$OUT/logs" "$OUT/lsf" || exit 1
 OUT=$(cd "$OUT" && pwd)
 
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-$(( (RANDOM % 200) + 20 ))}
+# shellcheck source=lib/dds_domain.sh
+. "$ROOT/launch_scripts/lib/dds_domain.sh"
+dds_domain_lease demo.sh || exit 1
 export RUST_LOG=${RUST_LOG:-info,rustdds=off,ros2_client=error}
 TIME_LIMIT=${DEMO_TIME_LIMIT:-150}
 PROFILE=${DEMO_PROFILE:-release}

@@ -14,7 +14,8 @@
 # Everything is on loopback (127.0.0.1, DDS --localhost). As root, each fault runs
 # in its own network namespace that has only a loopback interface (no port or DDS
 # clash with anything else on the machine, nothing can leave it); otherwise on the
-# host's loopback with ROS_DOMAIN_ID 170 and TCP ports 16006-16008.
+# host's loopback with a leased ROS_DOMAIN_ID (lib/dds_domain.sh) and TCP ports
+# 16006-16008.
 #
 # Options:
 #   --only NAME     run one fault (repeatable)
@@ -63,8 +64,10 @@ if [ "$(id -u)" = 0 ] && command -v ip >/dev/null && ip netns add "fl$$probe" 2>
   echo "faults.sh: each fault in its own network namespace (loopback only)"
 else
   PORT0=16006
-  export ROS_DOMAIN_ID=170
-  echo "faults.sh: no network namespaces here (not root or no iproute2): host loopback, ROS domain 170"
+  # shellcheck source=lib/dds_domain.sh
+  . "$ROOT/launch_scripts/lib/dds_domain.sh"
+  dds_domain_lease faults.sh || exit 1
+  echo "faults.sh: no network namespaces here (not root or no iproute2): host loopback, ROS domain $ROS_DOMAIN_ID"
 fi
 
 PIDS=()

@@ -12,7 +12,7 @@
 # (coordinator exit 0) and every DDS participant must have been secured (each log
 # names its enclave). About a minute after the build; the last line is the verdict.
 #
-# Environment: ROS_DOMAIN_ID (default: a random one), SECURE_TEAM_PORT0 (the
+# Environment: ROS_DOMAIN_ID (default: one leased in 1-99, lib/dds_domain.sh), SECURE_TEAM_PORT0 (the
 # first simulator's TCP port, default 16106; the second uses the next),
 # IMC_ROS2_BIN (binaries built with --features security; default target/debug).
 set -uo pipefail
@@ -41,7 +41,9 @@ OUT=$(cd "$OUT" && pwd)
 BIN=${IMC_ROS2_BIN:-$ROOT/target/debug}
 PORT0=${SECURE_TEAM_PORT0:-16106}
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-$(( (RANDOM % 200) + 20 ))}
+# shellcheck source=lib/dds_domain.sh
+. "$ROOT/launch_scripts/lib/dds_domain.sh"
+dds_domain_lease secure_team.sh || exit 1
 export RUST_LOG=${RUST_LOG:-info,rustdds=off,ros2_client=error}
 
 if [ "$BUILD" = 1 ]; then

@@ -5,7 +5,7 @@
 # (examples/soak_probe.rs) listens to every /<vehicle>/imc/estimated_state.
 # Prints one table row per team size: EstimatedStates sent (simulator logs) vs
 # received on the ROS side, latency p50/p99/max, coordinator tick time, CPU and
-# RSS per process. Everything on loopback, on a random ROS_DOMAIN_ID.
+# RSS per process. Everything on loopback, on a leased ROS_DOMAIN_ID (lib/dds_domain.sh).
 #
 #   launch_scripts/soak.sh                               # 3, 10 and 50 vehicles
 #   launch_scripts/soak.sh --vehicles 50 --duration 120
@@ -69,7 +69,9 @@ done
 
 # DDS on loopback only, on a domain of its own.
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-export ROS_DOMAIN_ID=$((RANDOM % 90 + 10))
+# shellcheck source=lib/dds_domain.sh
+. "$ROOT/launch_scripts/lib/dds_domain.sh"
+dds_domain_lease soak.sh || exit 1
 export RUST_LOG=${RUST_LOG:-warn,rustdds=off,ros2_client=error}
 mkdir -p "$LOG_DIR"
 

@@ -34,18 +34,10 @@ cargo build -q "${BINS[@]}"
 
 # Loopback only, and a domain of our own so parallel runs do not meet.
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-# The domain is leased like the Rust tests' (tests/dds_domain/mod.rs): an exclusive
-# flock on $TMPDIR/imc_ros2-dds-domains/<id>.lock, held by fd 9 until this script (and
-# the python it execs, which inherits fd 9) ends.
-if [ -z "${ROS_DOMAIN_ID:-}" ]; then
-  LOCK_DIR="${TMPDIR:-/tmp}/imc_ros2-dds-domains"
-  mkdir -p "$LOCK_DIR"
-  for id in $(seq 1 99 | shuf 2>/dev/null || seq 1 99); do
-    exec 9>"$LOCK_DIR/$id.lock"
-    if flock -n 9; then export ROS_DOMAIN_ID=$id; break; fi
-    exec 9>&-
-  done
-  [ -n "${ROS_DOMAIN_ID:-}" ] || { echo "test_rclpy.sh: every DDS domain 1-99 is leased" >&2; exit 1; }
-fi
+# The domain is leased like the Rust tests' (lib/dds_domain.sh); the python this
+# script execs inherits the lock.
+# shellcheck source=lib/dds_domain.sh
+. launch_scripts/lib/dds_domain.sh
+dds_domain_lease test_rclpy.sh || exit 1
 echo "== rclpy suite (loopback only; each module leases a DDS domain of its own in 1-99, see tests/python/harness.py)"
 exec "$VENV/bin/python" tests/python/run.py "$@"

@@ -67,8 +67,11 @@ fn scripts() -> Vec<PathBuf> {
         "soak.sh",
         "colcon_check.sh",
         "secure_team.sh",
+        "test_rclpy.sh",
         // Sourced by faults.sh, hosts.sh and secure_team.sh, checked on its own too.
         "lib/team.sh",
+        // Sourced by demo.sh, faults.sh, secure_team.sh, soak.sh and test_rclpy.sh.
+        "lib/dds_domain.sh",
     ]
     .iter()
     .map(|s| root().join("launch_scripts").join(s))
