@@ -17,7 +17,7 @@ use super::requests::{Client, Source, participant_of};
 /// What the bridge did with a command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Action {
+pub enum Disposition {
     /// Sent to the vehicle; see `outcome`.
     Forwarded,
     /// Refused before anything was sent (invalid, over a limit, duplicate id, link down).
@@ -69,7 +69,7 @@ pub struct AuditRecord {
     /// The request's plan id.
     pub plan_id: String,
     /// What the bridge did.
-    pub action: Action,
+    pub action: Disposition,
     /// Why it was rejected or dropped (empty when forwarded).
     pub reason: String,
     /// How a forwarded command ended.
@@ -103,7 +103,7 @@ impl AuditRecord {
             imc_request_id: None,
             op,
             plan_id: plan_id.to_string(),
-            action: Action::Rejected,
+            action: Disposition::Rejected,
             reason: String::new(),
             outcome: None,
             info: String::new(),
@@ -206,7 +206,7 @@ mod tests {
             imc_request_id: Some(17),
             op: op_name(0),
             plan_id: "formation_lauv_1".into(),
-            action: Action::Forwarded,
+            action: Disposition::Forwarded,
             reason: String::new(),
             outcome: Some(Outcome::Success),
             info: "plan started".into(),
@@ -233,7 +233,7 @@ mod tests {
         let expected = AuditRecord {
             time: 1_765_500_001.0,
             imc_request_id: None,
-            action: Action::Rejected,
+            action: Disposition::Rejected,
             outcome: None,
             info: String::new(),
             ..record()
@@ -279,7 +279,7 @@ mod tests {
         let mut j = Journal::open(Some(&path)).unwrap();
         j.append(&record().to_line()).unwrap();
         let mut r = record();
-        r.action = Action::Rejected;
+        r.action = Disposition::Rejected;
         r.reason = "speed over the limit".into();
         r.outcome = None;
         j.append(&r.to_line()).unwrap();

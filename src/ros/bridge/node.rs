@@ -37,7 +37,7 @@ use crate::ros::viz_types::TFMessage;
 use crate::ros::backoff::ReceiveBackoff;
 
 use super::answers;
-use super::audit::{self, Action, AuditRecord, Graph, Journal, Outcome};
+use super::audit::{self, AuditRecord, Disposition, Graph, Journal, Outcome};
 use super::config::NodeSettings;
 use super::execute::{self, PlanFollower};
 use super::fence::BreachMonitor;
@@ -933,7 +933,7 @@ async fn coordinator_request(inner: &Inner, pc: msg::PlanControl, client: Client
     let received = epoch_now();
     if let Err(why) = fresh(inner, &pc).await {
         let mut r = audit_base(inner, &client, audit::op_name(pc.op), &pc.plan_id, received);
-        r.action = Action::Dropped;
+        r.action = Disposition::Dropped;
         r.reason = why;
         audit(inner, r);
         return;
@@ -1118,7 +1118,7 @@ fn abort_call(inner: &Inner, guid: String) -> TriggerResponse {
     let mut r = audit_base(inner, &client, "ABORT".into(), "", epoch_now());
     let resp = send_abort(inner);
     if resp.success {
-        r.action = Action::Forwarded;
+        r.action = Disposition::Forwarded;
         r.outcome = Some(Outcome::Success);
         r.info = resp.message.clone();
     } else {

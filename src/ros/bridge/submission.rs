@@ -19,7 +19,7 @@ use crate::link::{LinkError, RequestOutcome};
 use crate::ros::imc_mirror::RequestError;
 use crate::ros::msg;
 
-use super::audit::{Action, AuditRecord, Outcome};
+use super::audit::{AuditRecord, Disposition, Outcome};
 use super::config::Limits;
 use super::fence::{self, Fence};
 use super::requests::{Client, Refusal, Source};
@@ -65,7 +65,7 @@ impl Submitted {
         record.imc_request_id = imc_id;
         match self {
             Submitted::Replied(o) => {
-                record.action = Action::Forwarded;
+                record.action = Disposition::Forwarded;
                 record.outcome = Some(if o.final_reply.r#type == imc::PlanControlType::SUCCESS {
                     Outcome::Success
                 } else {
@@ -75,12 +75,12 @@ impl Submitted {
             }
             Submitted::Rejected(why) => record.reason = why.clone(),
             Submitted::TimedOut { info, .. } => {
-                record.action = Action::Forwarded;
+                record.action = Disposition::Forwarded;
                 record.outcome = Some(Outcome::Timeout);
                 record.info = info.clone();
             }
             Submitted::Link(why) if imc_id.is_some() => {
-                record.action = Action::Forwarded;
+                record.action = Disposition::Forwarded;
                 record.outcome = Some(Outcome::Link);
                 record.info = why.clone();
             }
@@ -209,7 +209,7 @@ mod tests {
             imc_request_id: None,
             op: "START".into(),
             plan_id: String::new(),
-            action: Action::Rejected,
+            action: Disposition::Rejected,
             reason: String::new(),
             outcome: None,
             info: String::new(),
@@ -346,30 +346,35 @@ mod tests {
         Submitted::Replied(reply(imc::PlanControlType::FAILURE, "no")).audit(&mut r, Some(3));
         assert_eq!(
             (r.action, r.outcome, r.info.as_str(), r.imc_request_id),
-            (Action::Forwarded, Some(Outcome::Failure), "no", Some(3))
+            (
+                Disposition::Forwarded,
+                Some(Outcome::Failure),
+                "no",
+                Some(3)
+            )
         );
         let mut r = record();
         Submitted::Rejected("why".into()).audit(&mut r, None);
         assert_eq!(
             (r.action, r.outcome, r.reason.as_str()),
-            (Action::Rejected, None, "why")
+            (Disposition::Rejected, None, "why")
         );
         // A link failure is a forward only when something was sent.
         let mut r = record();
         not_connected().audit(&mut r, None);
-        assert_eq!((r.action, r.outcome), (Action::Rejected, None));
+        assert_eq!((r.action, r.outcome), (Disposition::Rejected, None));
         assert!(r.reason.contains("not connected"));
         let mut r = record();
         Submitted::Link("lost".into()).audit(&mut r, Some(5));
         assert_eq!(
             (r.action, r.outcome, r.info.as_str()),
-            (Action::Forwarded, Some(Outcome::Link), "lost")
+            (Disposition::Forwarded, Some(Outcome::Link), "lost")
         );
         let mut r = record();
         from_link(None, 5, Duration::from_secs(1)).audit(&mut r, Some(5));
         assert_eq!(
             (r.action, r.outcome),
-            (Action::Forwarded, Some(Outcome::Timeout))
+            (Disposition::Forwarded, Some(Outcome::Timeout))
         );
     }
 
