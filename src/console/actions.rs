@@ -12,7 +12,7 @@ use crate::ros::msg::FormationStatus as S;
 /// An operator action.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Action {
+pub enum OperatorAction {
     /// Send a mission to the coordinator (validated first); start later.
     Load,
     /// Get in formation (each member to its lead-in point, then A).
@@ -29,28 +29,28 @@ pub enum Action {
     Attach,
 }
 
-impl Action {
+impl OperatorAction {
     /// Every action, in the order of the page's buttons.
-    pub const ALL: [Action; 7] = [
-        Action::Load,
-        Action::Prepare,
-        Action::Start,
-        Action::Abort,
-        Action::Replan,
-        Action::Detach,
-        Action::Attach,
+    pub const ALL: [OperatorAction; 7] = [
+        OperatorAction::Load,
+        OperatorAction::Prepare,
+        OperatorAction::Start,
+        OperatorAction::Abort,
+        OperatorAction::Replan,
+        OperatorAction::Detach,
+        OperatorAction::Attach,
     ];
 
     /// The action's name (as in the JSON API).
     pub fn name(self) -> &'static str {
         match self {
-            Action::Load => "load",
-            Action::Prepare => "prepare",
-            Action::Start => "start",
-            Action::Abort => "abort",
-            Action::Replan => "replan",
-            Action::Detach => "detach",
-            Action::Attach => "attach",
+            OperatorAction::Load => "load",
+            OperatorAction::Prepare => "prepare",
+            OperatorAction::Start => "start",
+            OperatorAction::Abort => "abort",
+            OperatorAction::Replan => "replan",
+            OperatorAction::Detach => "detach",
+            OperatorAction::Attach => "attach",
         }
     }
 }
@@ -94,7 +94,7 @@ fn phase_text(p: u8) -> &'static str {
 }
 
 /// The availability of one action.
-pub fn check(action: Action, inp: &ActionInputs) -> Availability {
+pub fn check(action: OperatorAction, inp: &ActionInputs) -> Availability {
     let Some(phase) = inp.phase else {
         return Availability::no("no coordinator: /formation/status is not being received");
     };
@@ -110,7 +110,7 @@ pub fn check(action: Action, inp: &ActionInputs) -> Availability {
         S::PHASE_LOADED | S::PHASE_PREPARING | S::PHASE_PREPARED | S::PHASE_RUNNING
     );
     match action {
-        Action::Load => match phase {
+        OperatorAction::Load => match phase {
             S::PHASE_IDLE | S::PHASE_LOADED | S::PHASE_DONE | S::PHASE_ABORTED => {
                 Availability::yes()
             }
@@ -119,28 +119,28 @@ pub fn check(action: Action, inp: &ActionInputs) -> Availability {
                 phase_text(p)
             )),
         },
-        Action::Prepare | Action::Start => match phase {
+        OperatorAction::Prepare | OperatorAction::Start => match phase {
             S::PHASE_LOADED | S::PHASE_PREPARED => links(),
             S::PHASE_IDLE | S::PHASE_DONE | S::PHASE_ABORTED => {
                 Availability::no("no mission loaded: Load one first")
             }
             p => Availability::no(format!("the mission is {}", phase_text(p))),
         },
-        Action::Abort => {
+        OperatorAction::Abort => {
             if active {
                 Availability::yes()
             } else {
                 Availability::no(format!("nothing to abort (phase {})", phase_text(phase)))
             }
         }
-        Action::Replan => {
+        OperatorAction::Replan => {
             if phase == S::PHASE_IDLE {
                 Availability::no("no mission yet: use Load")
             } else {
                 Availability::yes()
             }
         }
-        Action::Detach | Action::Attach => {
+        OperatorAction::Detach | OperatorAction::Attach => {
             if active {
                 Availability::yes()
             } else {
@@ -152,7 +152,7 @@ pub fn check(action: Action, inp: &ActionInputs) -> Availability {
 
 /// The availability of every action, by name.
 pub fn availability(inp: &ActionInputs) -> BTreeMap<&'static str, Availability> {
-    Action::ALL
+    OperatorAction::ALL
         .iter()
         .map(|&a| (a.name(), check(a, inp)))
         .collect()
@@ -171,7 +171,7 @@ mod tests {
 
     #[test]
     fn nothing_without_a_coordinator() {
-        for a in Action::ALL {
+        for a in OperatorAction::ALL {
             let r = check(a, &inp(None, &[]));
             assert!(!r.enabled);
             assert!(r.reason.contains("coordinator"), "{a:?}: {}", r.reason);

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::formation::Mission;
 
-use super::actions::{Action, check};
+use super::actions::{OperatorAction, check};
 use super::preview::{FieldError, MISSION_FIELD, mission_errors, mission_to_yaml};
 use super::state::ConsoleState;
 
@@ -17,7 +17,7 @@ use super::state::ConsoleState;
 #[serde(deny_unknown_fields)]
 pub struct CommandRequest {
     /// The action.
-    pub action: Action,
+    pub action: OperatorAction,
     /// The mission (Load, Replan), as the page's JSON draft.
     #[serde(default)]
     pub mission: Option<serde_json::Value>,
@@ -93,7 +93,7 @@ pub enum RosCall {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
     /// The action.
-    pub action: Action,
+    pub action: OperatorAction,
     /// The calls.
     pub calls: Vec<RosCall>,
     /// The mission sent (Load, Replan).
@@ -172,11 +172,11 @@ pub fn plan_command(
         }
     };
     let (calls, mission) = match req.action {
-        Action::Load => {
+        OperatorAction::Load => {
             let m = mission_of(req, state, now)?;
             (vec![RosCall::LoadMission(yaml_of(&m)?)], Some(m))
         }
-        Action::Replan => {
+        OperatorAction::Replan => {
             let m = mission_of(req, state, now)?;
             // Stop first when the team is busy; a finished or aborted mission
             // only needs the new one loaded.
@@ -194,11 +194,11 @@ pub fn plan_command(
             calls.push(RosCall::LoadMission(yaml_of(&m)?));
             (calls, Some(m))
         }
-        Action::Prepare => (vec![RosCall::Trigger("prepare")], None),
-        Action::Start => (vec![RosCall::Trigger("start")], None),
-        Action::Abort => (vec![RosCall::Trigger("abort")], None),
-        Action::Detach => (vec![RosCall::Detach(member()?)], None),
-        Action::Attach => (vec![RosCall::Attach(member()?)], None),
+        OperatorAction::Prepare => (vec![RosCall::Trigger("prepare")], None),
+        OperatorAction::Start => (vec![RosCall::Trigger("start")], None),
+        OperatorAction::Abort => (vec![RosCall::Trigger("abort")], None),
+        OperatorAction::Detach => (vec![RosCall::Detach(member()?)], None),
+        OperatorAction::Attach => (vec![RosCall::Attach(member()?)], None),
     };
     Ok(Plan {
         action: req.action,
@@ -255,7 +255,7 @@ mod tests {
         st
     }
 
-    fn req(action: Action, mission: Option<serde_json::Value>) -> CommandRequest {
+    fn req(action: OperatorAction, mission: Option<serde_json::Value>) -> CommandRequest {
         CommandRequest {
             action,
             mission,
@@ -270,7 +270,7 @@ mod tests {
     #[test]
     fn load_sends_the_validated_mission_yaml() {
         let st = team_state(FormationStatus::PHASE_IDLE);
-        let p = plan_command(&req(Action::Load, Some(demo_json())), &st, T0).unwrap();
+        let p = plan_command(&req(OperatorAction::Load, Some(demo_json())), &st, T0).unwrap();
         let [RosCall::LoadMission(yaml)] = p.calls.as_slice() else {
             panic!("{:?}", p.calls)
         };
@@ -285,16 +285,16 @@ mod tests {
         let st = team_state(FormationStatus::PHASE_IDLE);
         let mut m = demo_json();
         m["constraints"]["d_min"] = serde_json::json!(40.0);
-        let r = plan_command(&req(Action::Load, Some(m)), &st, T0).unwrap_err();
+        let r = plan_command(&req(OperatorAction::Load, Some(m)), &st, T0).unwrap_err();
         assert!(!r.ok);
         assert!(
             r.errors.iter().any(|e| e.field == "constraints.d_min"),
             "{r:?}"
         );
-        let r = plan_command(&req(Action::Load, None), &st, T0).unwrap_err();
+        let r = plan_command(&req(OperatorAction::Load, None), &st, T0).unwrap_err();
         assert!(r.message.contains("needs a mission"));
         let r = plan_command(
-            &req(Action::Load, Some(serde_json::json!({"x": 1}))),
+            &req(OperatorAction::Load, Some(serde_json::json!({"x": 1}))),
             &st,
             T0,
         )
@@ -313,7 +313,7 @@ mod tests {
             },
             T0,
         );
-        let r = plan_command(&req(Action::Load, Some(demo_json())), &st, T0).unwrap_err();
+        let r = plan_command(&req(OperatorAction::Load, Some(demo_json())), &st, T0).unwrap_err();
         assert!(r.message.contains("lauv_3"), "{}", r.message);
         let mut st = team_state(FormationStatus::PHASE_LOADED);
         st.on_link(
@@ -324,33 +324,33 @@ mod tests {
             },
             T0,
         );
-        let r = plan_command(&req(Action::Start, None), &st, T0).unwrap_err();
+        let r = plan_command(&req(OperatorAction::Start, None), &st, T0).unwrap_err();
         assert!(r.message.contains("lauv_2"), "{}", r.message);
         // Abort goes through whatever the links.
-        let p = plan_command(&req(Action::Abort, None), &st, T0).unwrap();
+        let p = plan_command(&req(OperatorAction::Abort, None), &st, T0).unwrap();
         assert_eq!(p.calls, vec![RosCall::Trigger("abort")]);
     }
 
     #[test]
     fn wrong_phase_is_refused_and_replan_stops_first() {
         let st = team_state(FormationStatus::PHASE_RUNNING);
-        let r = plan_command(&req(Action::Load, Some(demo_json())), &st, T0).unwrap_err();
+        let r = plan_command(&req(OperatorAction::Load, Some(demo_json())), &st, T0).unwrap_err();
         assert!(r.message.contains("RUNNING"), "{}", r.message);
-        let p = plan_command(&req(Action::Replan, Some(demo_json())), &st, T0).unwrap();
+        let p = plan_command(&req(OperatorAction::Replan, Some(demo_json())), &st, T0).unwrap();
         assert_eq!(p.calls[0], RosCall::Trigger("replan"));
         assert!(matches!(p.calls[1], RosCall::LoadMission(_)));
         let done = team_state(FormationStatus::PHASE_DONE);
-        let p = plan_command(&req(Action::Replan, Some(demo_json())), &done, T0).unwrap();
+        let p = plan_command(&req(OperatorAction::Replan, Some(demo_json())), &done, T0).unwrap();
         assert_eq!(p.calls.len(), 1);
         // Without a coordinator nothing goes.
-        let r = plan_command(&req(Action::Abort, None), &st, T0 + 60.0).unwrap_err();
+        let r = plan_command(&req(OperatorAction::Abort, None), &st, T0 + 60.0).unwrap_err();
         assert!(r.message.contains("coordinator"));
     }
 
     #[test]
     fn detach_needs_a_team_member() {
         let st = team_state(FormationStatus::PHASE_RUNNING);
-        let mut r = req(Action::Detach, None);
+        let mut r = req(OperatorAction::Detach, None);
         r.vehicle = Some("lauv_9".into());
         assert!(plan_command(&r, &st, T0).is_err());
         r.vehicle = Some("lauv_2".into());
@@ -363,7 +363,7 @@ mod tests {
     #[test]
     fn requests_parse_strictly() {
         let r: CommandRequest = serde_json::from_str(r#"{"action":"start"}"#).unwrap();
-        assert_eq!(r.action, Action::Start);
+        assert_eq!(r.action, OperatorAction::Start);
         assert!(serde_json::from_str::<CommandRequest>(r#"{"action":"launch"}"#).is_err());
         assert!(serde_json::from_str::<CommandRequest>(r#"{"action":"start","x":1}"#).is_err());
     }

@@ -79,8 +79,8 @@ impl CommandQueues {
     }
 
     /// The queue of `action`.
-    pub fn of(&self, action: super::actions::Action) -> &mpsc::Sender<CommandJob> {
-        if action == super::actions::Action::Abort {
+    pub fn of(&self, action: super::actions::OperatorAction) -> &mpsc::Sender<CommandJob> {
+        if action == super::actions::OperatorAction::Abort {
             &self.abort
         } else {
             &self.normal
@@ -408,8 +408,8 @@ async fn api_command(
                     st.set_last_mission(m);
                 }
                 match (req.action, vehicle) {
-                    (super::actions::Action::Detach, Some(v)) => st.set_detached(&v, true),
-                    (super::actions::Action::Attach, Some(v)) => st.set_detached(&v, false),
+                    (super::actions::OperatorAction::Detach, Some(v)) => st.set_detached(&v, true),
+                    (super::actions::OperatorAction::Attach, Some(v)) => st.set_detached(&v, false),
                     _ => {}
                 }
             }
