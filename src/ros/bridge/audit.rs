@@ -29,7 +29,7 @@ pub enum Disposition {
 /// How a forwarded command ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Outcome {
+pub enum ForwardOutcome {
     /// The vehicle replied SUCCESS (Abort: handed to the link, it has no reply).
     Success,
     /// The vehicle replied FAILURE.
@@ -73,7 +73,7 @@ pub struct AuditRecord {
     /// Why it was rejected or dropped (empty when forwarded).
     pub reason: String,
     /// How a forwarded command ended.
-    pub outcome: Option<Outcome>,
+    pub outcome: Option<ForwardOutcome>,
     /// The vehicle's reply text (forwarded) .
     pub info: String,
 }
@@ -208,7 +208,7 @@ mod tests {
             plan_id: "formation_lauv_1".into(),
             action: Disposition::Forwarded,
             reason: String::new(),
-            outcome: Some(Outcome::Success),
+            outcome: Some(ForwardOutcome::Success),
             info: "plan started".into(),
         }
     }

@@ -37,7 +37,7 @@ use crate::ros::viz_types::TFMessage;
 use crate::ros::backoff::ReceiveBackoff;
 
 use super::answers;
-use super::audit::{self, AuditRecord, Disposition, Graph, Journal, Outcome};
+use super::audit::{self, AuditRecord, Disposition, ForwardOutcome, Graph, Journal};
 use super::config::NodeSettings;
 use super::execute::{self, PlanFollower};
 use super::fence::BreachMonitor;
@@ -1119,7 +1119,7 @@ fn abort_call(inner: &Inner, guid: String) -> TriggerResponse {
     let resp = send_abort(inner);
     if resp.success {
         r.action = Disposition::Forwarded;
-        r.outcome = Some(Outcome::Success);
+        r.outcome = Some(ForwardOutcome::Success);
         r.info = resp.message.clone();
     } else {
         r.reason = resp.message.clone();

@@ -19,7 +19,7 @@ use crate::link::{LinkError, RequestOutcome};
 use crate::ros::imc_mirror::RequestError;
 use crate::ros::msg;
 
-use super::audit::{AuditRecord, Disposition, Outcome};
+use super::audit::{AuditRecord, Disposition, ForwardOutcome};
 use super::config::Limits;
 use super::fence::{self, Fence};
 use super::requests::{Client, Refusal, Source};
@@ -67,21 +67,21 @@ impl Submitted {
             Submitted::Replied(o) => {
                 record.action = Disposition::Forwarded;
                 record.outcome = Some(if o.final_reply.r#type == imc::PlanControlType::SUCCESS {
-                    Outcome::Success
+                    ForwardOutcome::Success
                 } else {
-                    Outcome::Failure
+                    ForwardOutcome::Failure
                 });
                 record.info = o.final_reply.info.to_string_lossy().into_owned();
             }
             Submitted::Rejected(why) => record.reason = why.clone(),
             Submitted::TimedOut { info, .. } => {
                 record.action = Disposition::Forwarded;
-                record.outcome = Some(Outcome::Timeout);
+                record.outcome = Some(ForwardOutcome::Timeout);
                 record.info = info.clone();
             }
             Submitted::Link(why) if imc_id.is_some() => {
                 record.action = Disposition::Forwarded;
-                record.outcome = Some(Outcome::Link);
+                record.outcome = Some(ForwardOutcome::Link);
                 record.info = why.clone();
             }
             Submitted::Link(why) => record.reason = why.clone(),
@@ -348,7 +348,7 @@ mod tests {
             (r.action, r.outcome, r.info.as_str(), r.imc_request_id),
             (
                 Disposition::Forwarded,
-                Some(Outcome::Failure),
+                Some(ForwardOutcome::Failure),
                 "no",
                 Some(3)
             )
@@ -368,13 +368,13 @@ mod tests {
         Submitted::Link("lost".into()).audit(&mut r, Some(5));
         assert_eq!(
             (r.action, r.outcome, r.info.as_str()),
-            (Disposition::Forwarded, Some(Outcome::Link), "lost")
+            (Disposition::Forwarded, Some(ForwardOutcome::Link), "lost")
         );
         let mut r = record();
         from_link(None, 5, Duration::from_secs(1)).audit(&mut r, Some(5));
         assert_eq!(
             (r.action, r.outcome),
-            (Disposition::Forwarded, Some(Outcome::Timeout))
+            (Disposition::Forwarded, Some(ForwardOutcome::Timeout))
         );
     }
 
