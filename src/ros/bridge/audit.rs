@@ -158,13 +158,13 @@ impl Graph {
 
 /// The journal file (JSON Lines, appended).
 #[derive(Debug)]
-pub struct Journal {
+pub struct AuditJournal {
     file: Option<std::fs::File>,
 }
 
-impl Journal {
+impl AuditJournal {
     /// Opens (creates) `path` for appending; `None`: no file.
-    pub fn open(path: Option<&Path>) -> std::io::Result<Journal> {
+    pub fn open(path: Option<&Path>) -> std::io::Result<AuditJournal> {
         let file = match path {
             Some(p) => Some(
                 std::fs::OpenOptions::new()
@@ -174,7 +174,7 @@ impl Journal {
             ),
             None => None,
         };
-        Ok(Journal { file })
+        Ok(AuditJournal { file })
     }
 
     /// Appends one line (written through at once: an audit must survive a crash).
@@ -276,7 +276,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("audit.jsonl");
         std::fs::write(&path, "{\"earlier\":1}\n").unwrap();
-        let mut j = Journal::open(Some(&path)).unwrap();
+        let mut j = AuditJournal::open(Some(&path)).unwrap();
         j.append(&record().to_line()).unwrap();
         let mut r = record();
         r.action = Disposition::Rejected;
@@ -290,7 +290,7 @@ mod tests {
         assert_eq!(last["action"], "rejected");
         assert!(last["outcome"].is_null());
         // No file configured: nothing to write, no error.
-        Journal::open(None).unwrap().append("x").unwrap();
+        AuditJournal::open(None).unwrap().append("x").unwrap();
     }
 
     #[test]

@@ -37,7 +37,7 @@ use crate::ros::viz_types::TFMessage;
 use crate::ros::backoff::ReceiveBackoff;
 
 use super::answers;
-use super::audit::{self, AuditRecord, Disposition, ForwardOutcome, Graph, Journal};
+use super::audit::{self, AuditJournal, AuditRecord, Disposition, ForwardOutcome, Graph};
 use super::config::NodeSettings;
 use super::execute::{self, PlanFollower};
 use super::fence::BreachMonitor;
@@ -170,7 +170,7 @@ struct Inner {
     link: LinkHandle,
     pubs: Pubs,
     shared: Mutex<Shared>,
-    journal: Mutex<Journal>,
+    journal: Mutex<AuditJournal>,
     /// The vehicle's last PlanControlState (the `execute_plan` goals follow it).
     plan_control_state: tokio::sync::watch::Sender<Option<msg::PlanControlState>>,
 }
@@ -343,8 +343,8 @@ impl BridgeNode {
         let abort_server = trigger(&mut node, "abort")?;
         let stop_server = trigger(&mut node, "stop_plan")?;
 
-        let journal =
-            Journal::open(settings.audit_journal.as_deref()).map_err(|e| BridgeError::Create {
+        let journal = AuditJournal::open(settings.audit_journal.as_deref()).map_err(|e| {
+            BridgeError::Create {
                 what: format!(
                     "audit journal {}",
                     settings
@@ -354,7 +354,8 @@ impl BridgeNode {
                         .display()
                 ),
                 reason: e.to_string(),
-            })?;
+            }
+        })?;
         let graph_events = node.status_receiver();
         let timeout = Duration::try_from_secs_f64(settings.watchdog.timeout_s)
             .unwrap_or(Duration::from_secs(5));
