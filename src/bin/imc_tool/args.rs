@@ -28,12 +28,12 @@ use clap::{Args, Parser, Subcommand};
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
-    pub command: Command,
+    pub command: ToolCommand,
 }
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
-pub enum Command {
+pub enum ToolCommand {
     /// IMC frames (raw stream, .lsf, .lsf.gz) to JSON Lines or a summary.
     ///
     /// Reads FILE (or standard input when FILE is `-` or absent), writes one

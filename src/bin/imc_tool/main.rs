@@ -16,7 +16,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
-use args::{Cli, Command};
+use args::{Cli, ToolCommand};
 
 fn main() -> ExitCode {
     // Logs (from the link of `dump udp://`, for one) go to standard error;
@@ -24,13 +24,13 @@ fn main() -> ExitCode {
     imc_ros2::cli::init_logging("warn");
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Decode(args) => decode::run(args),
-        Command::Encode(args) => encode::run(args),
-        Command::Dump(args) => dump::run(args),
-        Command::Stats(args) => stats::run(args),
-        Command::Lsf2bag(args) => lsf2bag::run(args),
-        Command::Relay(args) => relay::run(args),
-        Command::Keystore(args) => keystore::run(args),
+        ToolCommand::Decode(args) => decode::run(args),
+        ToolCommand::Encode(args) => encode::run(args),
+        ToolCommand::Dump(args) => dump::run(args),
+        ToolCommand::Stats(args) => stats::run(args),
+        ToolCommand::Lsf2bag(args) => lsf2bag::run(args),
+        ToolCommand::Relay(args) => relay::run(args),
+        ToolCommand::Keystore(args) => keystore::run(args),
     };
     match result {
         Ok(code) => code,
