@@ -7,7 +7,7 @@ use imc_ros2::imc::json::Catalogue;
 use crate::args::DecodeArgs;
 use crate::frames::FrameSink;
 use crate::input::{XmlDefault, load_xml, open_frames};
-use crate::output::Output;
+use crate::output::PipeOutput;
 
 /// Runs the subcommand.
 pub fn run(args: &DecodeArgs) -> anyhow::Result<ExitCode> {
@@ -18,7 +18,12 @@ pub fn run(args: &DecodeArgs) -> anyhow::Result<ExitCode> {
         XmlDefault::LogFolder,
     )?;
     let mut reader = open_frames(&args.file)?;
-    let mut sink = FrameSink::new(Catalogue::new(xml), args.summary, Output::stdout(), None);
+    let mut sink = FrameSink::new(
+        Catalogue::new(xml),
+        args.summary,
+        PipeOutput::stdout(),
+        None,
+    );
     let read = reader.for_each_frame(|frame| sink.handle(frame));
     let _ = sink.flush();
     if !args.quiet {

@@ -14,7 +14,7 @@ use tokio::sync::broadcast::error::RecvError;
 use crate::args::DumpArgs;
 use crate::frames::FrameSink;
 use crate::input::{XmlDefault, load_xml};
-use crate::output::Output;
+use crate::output::PipeOutput;
 
 /// Runs the subcommand.
 pub fn run(args: &DumpArgs) -> anyhow::Result<ExitCode> {
@@ -37,7 +37,7 @@ pub fn run(args: &DumpArgs) -> anyhow::Result<ExitCode> {
     let sink = FrameSink::new(
         Catalogue::new(xml),
         args.summary,
-        Output::stdout(),
+        PipeOutput::stdout(),
         args.count,
     );
     let runtime = tokio::runtime::Builder::new_current_thread()

@@ -7,7 +7,7 @@ use std::ops::ControlFlow;
 use imc_ros2::imc::json::{Catalogue, Decoded};
 use imc_ros2::imc::{DecoderStats, Frame};
 
-use crate::output::{Flow, Output};
+use crate::output::{Flow, PipeOutput};
 
 /// Width of `--summary` lines.
 const SUMMARY_WIDTH: usize = 160;
@@ -31,7 +31,7 @@ pub struct Tally {
 pub struct FrameSink {
     catalogue: Catalogue,
     summary: bool,
-    out: Output,
+    out: PipeOutput,
     line: Vec<u8>,
     limit: Option<u64>,
     /// What was printed so far.
@@ -42,7 +42,7 @@ pub struct FrameSink {
 
 impl FrameSink {
     /// Prints to `out`; stops after `limit` packets if given.
-    pub fn new(catalogue: Catalogue, summary: bool, out: Output, limit: Option<u64>) -> Self {
+    pub fn new(catalogue: Catalogue, summary: bool, out: PipeOutput, limit: Option<u64>) -> Self {
         FrameSink {
             catalogue,
             summary,

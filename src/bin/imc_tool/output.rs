@@ -13,11 +13,11 @@ pub enum Flow {
 }
 
 /// Large-buffered writer over standard output (or any writer).
-pub struct Output {
+pub struct PipeOutput {
     inner: BufWriter<Box<dyn Write>>,
 }
 
-impl Output {
+impl PipeOutput {
     /// Standard output, buffered in 256 KiB blocks.
     pub fn stdout() -> Self {
         Self::new(Box::new(io::stdout().lock()))
@@ -25,7 +25,7 @@ impl Output {
 
     /// Any writer, buffered.
     pub fn new(writer: Box<dyn Write>) -> Self {
-        Output {
+        PipeOutput {
             inner: BufWriter::with_capacity(256 * 1024, writer),
         }
     }
