@@ -8,7 +8,7 @@
 //! against the bytes left before anything is allocated, nesting is limited.
 
 use super::BagError;
-use super::msgdef::{Arity, BaseType, Field, MAX_NESTING, MessageSchema, Primitive};
+use super::msgdef::{Arity, BaseType, MAX_NESTING, MessageSchema, Primitive, SchemaField};
 use super::value::Value;
 
 /// Encapsulation header of little-endian plain CDR.
@@ -131,7 +131,7 @@ impl Reader<'_> {
     fn field(
         &mut self,
         schema: &MessageSchema,
-        field: &Field,
+        field: &SchemaField,
         depth: usize,
     ) -> Result<Value, BagError> {
         let count = match field.arity {

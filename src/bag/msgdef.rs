@@ -115,7 +115,7 @@ pub enum Arity {
 
 /// One field of a message, in wire order.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Field {
+pub struct SchemaField {
     /// Field name.
     pub name: String,
     /// Element type.
@@ -130,12 +130,12 @@ pub struct MessageSchema {
     /// Full name of the top-level type, `pkg/msg/Type`.
     pub root: String,
     /// Fields of every known type, by full name.
-    pub types: BTreeMap<String, Vec<Field>>,
+    pub types: BTreeMap<String, Vec<SchemaField>>,
 }
 
 impl MessageSchema {
     /// Fields of `type_name`, or an error naming the missing type.
-    pub fn fields(&self, type_name: &str) -> Result<&[Field], BagError> {
+    pub fn fields(&self, type_name: &str) -> Result<&[SchemaField], BagError> {
         self.types
             .get(type_name)
             .map(Vec::as_slice)
@@ -162,7 +162,7 @@ fn package_of(full: &str) -> &str {
 
 /// Parses the text of one `.msg` file belonging to type `full_name`
 /// (`pkg/msg/Type`): fields in order, constants skipped.
-pub fn parse_msg(full_name: &str, text: &str) -> Result<Vec<Field>, BagError> {
+pub fn parse_msg(full_name: &str, text: &str) -> Result<Vec<SchemaField>, BagError> {
     let package = package_of(full_name);
     let mut fields = Vec::new();
     for (index, raw_line) in text.lines().enumerate() {
@@ -190,7 +190,7 @@ pub fn parse_msg(full_name: &str, text: &str) -> Result<Vec<Field>, BagError> {
             return Err(bad("invalid field name"));
         }
         let (base, arity) = parse_type(type_token, package).map_err(|why| bad(&why))?;
-        fields.push(Field {
+        fields.push(SchemaField {
             name: name.to_string(),
             base,
             arity,
