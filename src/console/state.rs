@@ -271,7 +271,7 @@ pub struct Snapshot {
 /// What a browser gets once when it connects: the history a later update
 /// does not repeat.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct History {
+pub struct ConsoleHistory {
     /// Trails, (east, north) m, per vehicle.
     pub trails: BTreeMap<String, Vec<[f64; 2]>>,
     /// Error samples `[t, error, epsilon]` per slave.
@@ -562,8 +562,8 @@ impl ConsoleState {
     }
 
     /// The history for a browser that just connected.
-    pub fn history(&self) -> History {
-        History {
+    pub fn history(&self) -> ConsoleHistory {
+        ConsoleHistory {
             trails: self
                 .vehicles
                 .iter()

@@ -5,7 +5,7 @@
 //! Routes:
 //! * `GET /`, `/app.js`, `/style.css`: the page (embedded, no CDN, works offline);
 //! * `GET /api/state`, `/api/history`: the [`Snapshot`](super::state::Snapshot)
-//!   and [`History`](super::state::History) as JSON;
+//!   and [`ConsoleHistory`](super::state::ConsoleHistory) as JSON;
 //! * `POST /api/preview`, `/api/import`, `/api/command`: see [`super::api`];
 //! * `GET /ws`: the live state - a `hello` message (snapshot, history, page
 //!   config) then an `update` (snapshot and new events) every push period.
