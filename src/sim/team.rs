@@ -59,7 +59,7 @@ pub enum SimError {
 
 /// What a running vehicle looks like right now (for tests and tools).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Snapshot {
+pub struct VehicleSnapshot {
     /// Op mode.
     pub op_mode: VehicleStateOpMode,
     /// Plan engine state.
@@ -74,7 +74,7 @@ pub struct Snapshot {
 
 enum Command {
     Inject(SimFault, oneshot::Sender<Result<(), FaultError>>),
-    Snapshot(oneshot::Sender<Snapshot>),
+    Snapshot(oneshot::Sender<VehicleSnapshot>),
 }
 
 /// Handle on one running simulated vehicle.
@@ -320,7 +320,7 @@ impl SimHandle {
     }
 
     /// The vehicle's current state.
-    pub async fn snapshot(&self) -> Result<Snapshot, SimError> {
+    pub async fn snapshot(&self) -> Result<VehicleSnapshot, SimError> {
         let (tx, rx) = oneshot::channel();
         let stopped = || SimError::Stopped(self.name.clone());
         self.commands
@@ -383,7 +383,7 @@ impl Driver {
                         }
                         Command::Snapshot(reply) => {
                             let v = &self.vehicle;
-                            let _ = reply.send(Snapshot {
+                            let _ = reply.send(VehicleSnapshot {
                                 op_mode: v.op_mode(),
                                 plan_state: v.plan_state(),
                                 last_outcome: v.last_outcome(),
