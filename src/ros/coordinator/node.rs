@@ -364,7 +364,7 @@ pub struct Coordinator {
     participant: rustdds::DomainParticipant,
     viz: Viz,
     /// Run-time parameters as `set_parameters` left them.
-    live: Arc<std::sync::Mutex<super::params::Live>>,
+    live: Arc<std::sync::Mutex<super::params::CoordinatorLiveParams>>,
     run_mission: Arc<MissionAction>,
     mission_goal: Option<MissionGoal>,
 }

@@ -1,9 +1,9 @@
 //! The coordinator node's declared ROS parameters: every option its flags set,
 //! with descriptions and ranges. The loop rate, the request and telemetry
-//! timeouts and the trail length may change at run time ([`Live`]: the loop
-//! reads them every tick); the rest shaped the process at start-up (the mission
-//! file, the headless driver, the frames, the DDS domain) and is read-only,
-//! with the reason.
+//! timeouts and the trail length may change at run time
+//! ([`CoordinatorLiveParams`]: the loop reads them every tick); the rest shaped
+//! the process at start-up (the mission file, the headless driver, the frames,
+//! the DDS domain) and is read-only, with the reason.
 
 use std::sync::{Arc, Mutex, PoisonError};
 
@@ -19,7 +19,7 @@ pub const AT_START: &str = "fixed when the coordinator starts (restart it to cha
 /// The settings the running loop reads on every tick, so a `set_parameters`
 /// takes effect at the next one.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Live {
+pub struct CoordinatorLiveParams {
     /// Control loop and status rate, Hz.
     pub rate_hz: f64,
     /// A request not answered within this long is failed, s.
@@ -30,10 +30,10 @@ pub struct Live {
     pub trail_s: f64,
 }
 
-impl Live {
+impl CoordinatorLiveParams {
     /// The start-up values.
-    pub fn from_options(o: &CoordinatorOptions) -> Live {
-        Live {
+    pub fn from_options(o: &CoordinatorOptions) -> CoordinatorLiveParams {
+        CoordinatorLiveParams {
             rate_hz: o.rate_hz,
             reply_timeout: o.core.reply_timeout,
             telemetry_timeout: o.core.telemetry_timeout,
@@ -56,7 +56,7 @@ impl Live {
 
     /// Applies a whole accepted batch, or nothing: `Err` names the first
     /// parameter that cannot change at run time.
-    pub fn apply_all(&self, batch: &[(String, V)]) -> Result<Live, String> {
+    pub fn apply_all(&self, batch: &[(String, V)]) -> Result<CoordinatorLiveParams, String> {
         let mut next = *self;
         for (name, v) in batch {
             if !next.apply(name, v) {
@@ -112,10 +112,13 @@ pub fn table(o: &CoordinatorOptions) -> ParamTable {
 }
 
 /// Declares the parameters of `node` (created with
-/// `start_parameter_services(false)`) and serves them; the returned [`Live`] is
-/// what accepted sets change, for the loop to read.
-pub fn spawn(node: &mut Node, o: &CoordinatorOptions) -> Result<Arc<Mutex<Live>>, String> {
-    let live = Arc::new(Mutex::new(Live::from_options(o)));
+/// `start_parameter_services(false)`) and serves them; the returned
+/// [`CoordinatorLiveParams`] is what accepted sets change, for the loop to read.
+pub fn spawn(
+    node: &mut Node,
+    o: &CoordinatorOptions,
+) -> Result<Arc<Mutex<CoordinatorLiveParams>>, String> {
+    let live = Arc::new(Mutex::new(CoordinatorLiveParams::from_options(o)));
     let hook_live = live.clone();
     let apply: ApplyHook = Arc::new(move |batch| {
         let mut l = hook_live.lock().unwrap_or_else(PoisonError::into_inner);
@@ -154,7 +157,7 @@ mod tests {
     fn every_dynamic_parameter_applies_and_every_fixed_one_refuses() {
         let o = opts();
         let t = table(&o);
-        let live = Live::from_options(&o);
+        let live = CoordinatorLiveParams::from_options(&o);
         assert!(t.names().contains(&"mission".to_string()));
         for name in t.names() {
             let spec = t.spec(&name).unwrap();
@@ -174,7 +177,7 @@ mod tests {
 
     #[test]
     fn a_batch_applies_whole_or_not_at_all() {
-        let live = Live::from_options(&opts());
+        let live = CoordinatorLiveParams::from_options(&opts());
         let next = live
             .apply_all(&[
                 ("rate".into(), V::Double(5.0)),
