@@ -42,7 +42,7 @@ use super::config::NodeSettings;
 use super::execute::{self, PlanFollower};
 use super::fence::BreachMonitor;
 use super::freshness::{self, CoordinatorClock, JUDGE_POLL, Judged};
-use super::params::{self, Live};
+use super::params::{self, BridgeLiveParams};
 use super::park::{self, PARK_PLAN_ID, Reason};
 use super::requests::{Client, Refusal, RequestIds, Source, guid_hex, participant_of};
 use super::status::{self, BridgeFacts};
@@ -155,7 +155,7 @@ struct Shared {
     /// The static transform and the origin were published.
     static_sent: bool,
     /// The settings `set_parameters` may change while the node runs.
-    live: Live,
+    live: BridgeLiveParams,
     /// The vehicle's IMC request-id space (see [`super::requests`]).
     ids: RequestIds,
     /// ROS node names per DDS participant (for the audit trail).
@@ -376,7 +376,7 @@ impl BridgeNode {
                 clock: CoordinatorClock::default(),
                 facts: BridgeFacts::default(),
                 static_sent: false,
-                live: Live::from_settings(&settings),
+                live: BridgeLiveParams::from_settings(&settings),
                 ids: RequestIds::new(settings.max_in_flight),
                 graph: Graph::default(),
             }),

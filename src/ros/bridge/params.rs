@@ -1,8 +1,9 @@
 //! The bridge node's declared ROS parameters: every option of the vehicles /
 //! bridge file (and the single-vehicle flags), with descriptions and ranges.
 //! Request limits, the service wait and the watchdog's timeout and switch may
-//! change at run time ([`Live`]); everything that shaped the node at start-up
-//! (link, addresses, topics, publishers) is read-only, with the reason.
+//! change at run time ([`BridgeLiveParams`]); everything that shaped the node
+//! at start-up (link, addresses, topics, publishers) is read-only, with the
+//! reason.
 
 use ros2_client::ParameterValue as V;
 
@@ -12,7 +13,7 @@ use crate::ros::params::{ParamSpec, ParamTable, Range};
 /// The settings a running bridge reads on every use, so a `set_parameters`
 /// takes effect at the next request / watchdog poll.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Live {
+pub struct BridgeLiveParams {
     /// Request limits.
     pub limits: Limits,
     /// Default wait of the `plan_control` service, s.
@@ -23,10 +24,10 @@ pub struct Live {
     pub watchdog_timeout_s: f64,
 }
 
-impl Live {
+impl BridgeLiveParams {
     /// The start-up values.
-    pub fn from_settings(s: &NodeSettings) -> Live {
-        Live {
+    pub fn from_settings(s: &NodeSettings) -> BridgeLiveParams {
+        BridgeLiveParams {
             limits: s.limits.clone(),
             request_timeout_s: s.request_timeout_s,
             watchdog_enabled: s.watchdog.enabled,
@@ -60,7 +61,7 @@ impl Live {
     /// vehicle's safety envelope: any DDS peer can call `set_parameters` (without
     /// SROS2 nobody is authenticated), so raising a limit, switching the watchdog
     /// off or lengthening its timeout needs a restart with a new configuration.
-    pub fn loosens(&self, start: &Live) -> Option<String> {
+    pub fn loosens(&self, start: &BridgeLiveParams) -> Option<String> {
         let (l, s) = (&self.limits, &start.limits);
         let limits: [(&str, f64, f64); 8] = [
             (
@@ -127,24 +128,25 @@ impl Live {
     }
 }
 
-impl Live {
+impl BridgeLiveParams {
     /// The live values after the accepted `set_parameters` of a whole batch (the
     /// table checked each type and range), with the watchdog timeout to set; `Err`
     /// refuses the batch - all of it - when one change is not a run-time parameter,
     /// or the result loosens the start-up configuration `settings`
-    /// ([`Live::loosens`]) or breaks a cross-check (nothing changes then).
+    /// ([`BridgeLiveParams::loosens`]) or breaks a cross-check (nothing changes
+    /// then).
     pub fn changed(
         &self,
         batch: &[(String, V)],
         settings: &NodeSettings,
-    ) -> Result<(Live, std::time::Duration), String> {
+    ) -> Result<(BridgeLiveParams, std::time::Duration), String> {
         let mut live = self.clone();
         for (name, value) in batch {
             if !live.apply(name, value) {
                 return Err(format!("{name} cannot change while the bridge runs"));
             }
         }
-        if let Some(why) = live.loosens(&Live::from_settings(settings)) {
+        if let Some(why) = live.loosens(&BridgeLiveParams::from_settings(settings)) {
             return Err(why);
         }
         if live.limits.max_speed_mps < settings.watchdog.speed_mps {
@@ -431,7 +433,7 @@ mod tests {
     #[test]
     fn a_change_is_checked_against_the_start_and_the_park_speed() {
         let s = settings();
-        let start = Live::from_settings(&s);
+        let start = BridgeLiveParams::from_settings(&s);
         let (live, timeout) = start
             .changed(&[("watchdog.timeout_s".into(), V::Double(2.5))], &s)
             .unwrap();
@@ -457,7 +459,7 @@ mod tests {
     #[test]
     fn a_running_bridge_only_tightens_its_safety_settings() {
         let s = settings();
-        let start = Live::from_settings(&s);
+        let start = BridgeLiveParams::from_settings(&s);
         let mut tighter = start.clone();
         assert!(tighter.apply("limits.max_speed_mps", &V::Double(1.0)));
         assert!(tighter.apply("watchdog.timeout_s", &V::Double(2.0)));
@@ -482,7 +484,7 @@ mod tests {
     fn every_dynamic_parameter_applies_and_every_fixed_one_refuses() {
         let s = settings();
         let t = table(&s);
-        let mut live = Live::from_settings(&s);
+        let mut live = BridgeLiveParams::from_settings(&s);
         for name in t.names() {
             let spec = t.spec(&name).unwrap();
             if spec.read_only.is_some() {
@@ -498,7 +500,7 @@ mod tests {
         }
         assert_eq!(
             live,
-            Live::from_settings(&s),
+            BridgeLiveParams::from_settings(&s),
             "applying the current values changes nothing"
         );
         let v = t.check("watchdog.timeout_s", &V::Double(2.5)).unwrap();
