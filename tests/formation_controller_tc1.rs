@@ -10,7 +10,7 @@ use formation_common::*;
 
 use imc_ros2::formation::controller::{Behaviour, EventKind, Strategy, WaitReason};
 use imc_ros2::formation::mission::{Epsilon, ProgressSource, Tc1Check, WaitBehaviour};
-use imc_ros2::formation::request::{CommandKind, Maneuver, PlanOp};
+use imc_ros2::formation::request::{CommandKind, FormationManeuver, PlanOp};
 use imc_ros2::geo::{bearing, destination, haversine_distance};
 
 #[test]
@@ -23,7 +23,7 @@ fn cs3_slave_ahead_too_close_waits_without_time_limit() {
     // Default wait behaviour: StationKeeping at the current position.
     let arg = waits[0].arg.as_ref().unwrap();
     assert!(
-        matches!(arg.maneuvers[0].1, Maneuver::StationKeeping { center, .. }
+        matches!(arg.maneuvers[0].1, FormationManeuver::StationKeeping { center, .. }
         if haversine_distance(center, r.on_path(1, 57.0, 0.0)) < 0.01)
     );
     assert!(
@@ -359,7 +359,7 @@ fn speed_sync_nudges_speed_without_waiting() {
     assert!(r.strategies().is_empty(), "speed sync never waits");
     let cmd = r.commands_to(2, |k| matches!(k, CommandKind::SpeedChange { .. }));
     assert!(
-        matches!(cmd[0].arg.as_ref().unwrap().maneuvers[0].1, Maneuver::Goto { speed, .. } if (speed - expected).abs() < 1e-3)
+        matches!(cmd[0].arg.as_ref().unwrap().maneuvers[0].1, FormationManeuver::Goto { speed, .. } if (speed - expected).abs() < 1e-3)
     );
     r.clear();
     // Same error: no re-send. Larger error within min_interval: no re-send either.

@@ -5,7 +5,7 @@ mod formation_common;
 use formation_common::*;
 
 use imc_ros2::formation::controller::{Behaviour, EventKind, Input};
-use imc_ros2::formation::request::{CommandKind, Maneuver};
+use imc_ros2::formation::request::{CommandKind, FormationManeuver};
 use imc_ros2::geo::{bearing, destination};
 
 /// Feed one member's navigation with an explicit speed and course.
@@ -61,7 +61,7 @@ fn lower_priority_yields_the_holder_keeps_its_plan_overriding_tc1() {
     let cmd = r.commands_to(1, |k| *k == CommandKind::Retreat);
     assert_eq!(cmd.len(), 1);
     if let Some(arg) = cmd[0].arg.as_ref() {
-        let Maneuver::Goto { speed, .. } = arg.maneuvers[0].1 else {
+        let FormationManeuver::Goto { speed, .. } = arg.maneuvers[0].1 else {
             panic!("not a Goto")
         };
         assert_eq!(speed, 2.0);

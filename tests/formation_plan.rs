@@ -4,7 +4,9 @@
 use imc_ros2::formation::FormationError;
 use imc_ros2::formation::mission::{Mission, PathModel};
 use imc_ros2::formation::plan::{check_path_collisions, displaced_waypoints, plan_team};
-use imc_ros2::formation::request::{Maneuver, prepare_plan, resume_plan, retreat_plan, wait_plan};
+use imc_ros2::formation::request::{
+    FormationManeuver, prepare_plan, resume_plan, retreat_plan, wait_plan,
+};
 use imc_ros2::geo::{WaypointPath, Wgs84, bearing, destination, haversine_distance};
 
 fn load(name: &str) -> Mission {
@@ -122,18 +124,22 @@ fn plan_builders_follow_the_method() {
     let prep = prepare_plan("x_lauv_2", mp.lead_in, w[0], 0.0, 1.0);
     assert_eq!(prep.plan_id, "x_lauv_2_prepare");
     assert_eq!(prep.maneuvers.len(), 2);
-    assert!(matches!(prep.maneuvers[0].1, Maneuver::Goto { target, .. } if target == mp.lead_in));
-    assert!(matches!(prep.maneuvers[1].1, Maneuver::Goto { target, .. } if target == w[0]));
+    assert!(
+        matches!(prep.maneuvers[0].1, FormationManeuver::Goto { target, .. } if target == mp.lead_in)
+    );
+    assert!(
+        matches!(prep.maneuvers[1].1, FormationManeuver::Goto { target, .. } if target == w[0])
+    );
     let res = resume_plan("x_lauv_2", w, 1, 0.0, 1.2);
     assert_eq!(res.plan_id, "x_lauv_2 from WP 1");
     assert_eq!(res.maneuvers.len(), w.len() - 1);
     assert_eq!(res.maneuvers[0].0, "wp1");
     assert!(
-        matches!(res.maneuvers[0].1, Maneuver::Goto { target, speed, .. } if target == w[1] && speed == 1.2)
+        matches!(res.maneuvers[0].1, FormationManeuver::Goto { target, speed, .. } if target == w[1] && speed == 1.2)
     );
     let wait = wait_plan("x_lauv_2", w[0], 0.0, 3.0, 1.0);
     assert!(
-        matches!(wait.maneuvers[0].1, Maneuver::StationKeeping { radius, duration: 0, .. } if radius == 3.0)
+        matches!(wait.maneuvers[0].1, FormationManeuver::StationKeeping { radius, duration: 0, .. } if radius == 3.0)
     );
     let r = retreat_plan("x_lauv_2", w[1], 0.0, 1.0);
     assert_eq!(r.plan_id, "x_lauv_2_retreat");

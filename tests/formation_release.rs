@@ -10,7 +10,7 @@ use formation_common::*;
 use imc_ros2::formation::Controller;
 use imc_ros2::formation::controller::{EventKind, Input, LastOutcome, Phase, PlanState};
 use imc_ros2::formation::mission::Release;
-use imc_ros2::formation::request::{CommandKind, Maneuver};
+use imc_ros2::formation::request::{CommandKind, FormationManeuver};
 use imc_ros2::geo::{Wgs84, destination, haversine_distance};
 use std::f64::consts::PI;
 
@@ -110,14 +110,14 @@ fn prepare_plan_holds_at_the_lead_in_point_with_a_radius_from_epsilon() {
             [
                 (
                     _,
-                    Maneuver::Goto {
+                    FormationManeuver::Goto {
                         target: approach, ..
                     },
                 ),
-                (_, Maneuver::Goto { target, .. }),
+                (_, FormationManeuver::Goto { target, .. }),
                 (
                     _,
-                    Maneuver::StationKeeping {
+                    FormationManeuver::StationKeeping {
                         center,
                         radius,
                         duration,

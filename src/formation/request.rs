@@ -22,7 +22,7 @@ pub enum PlanOp {
 
 /// One maneuver of a plan (IMC `Goto` or `StationKeeping`, surface or depth).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Maneuver {
+pub enum FormationManeuver {
     /// IMC Goto: go to `target` at `depth` (z DEPTH) and `speed` (m/s).
     Goto {
         /// Target (radians).
@@ -56,7 +56,7 @@ pub struct PlanSpec {
     /// Human description.
     pub description: String,
     /// (maneuver id, maneuver) in execution order.
-    pub maneuvers: Vec<(String, Maneuver)>,
+    pub maneuvers: Vec<(String, FormationManeuver)>,
 }
 
 /// Transition condition text Neptus writes between maneuvers (DUNE ignores it);
@@ -130,7 +130,7 @@ pub fn goto_plan(
         .map(|(k, &w)| {
             (
                 format!("wp{k}"),
-                Maneuver::Goto {
+                FormationManeuver::Goto {
                     target: w,
                     depth,
                     speed,
@@ -169,7 +169,7 @@ pub fn prepare_hold_plan(
     radius: f64,
     speed: f64,
 ) -> PlanSpec {
-    let goto = |target| Maneuver::Goto {
+    let goto = |target| FormationManeuver::Goto {
         target,
         depth,
         speed,
@@ -182,7 +182,7 @@ pub fn prepare_hold_plan(
             ("lead_in".into(), goto(lead_in)),
             (
                 "hold".into(),
-                Maneuver::StationKeeping {
+                FormationManeuver::StationKeeping {
                     center: lead_in,
                     depth,
                     radius,
@@ -219,7 +219,7 @@ pub fn wait_plan(base: &str, center: Wgs84, depth: f64, radius: f64, speed: f64)
         description: "formation preservation: station keeping".into(),
         maneuvers: vec![(
             "wait".into(),
-            Maneuver::StationKeeping {
+            FormationManeuver::StationKeeping {
                 center,
                 depth,
                 radius,
@@ -237,7 +237,7 @@ pub fn retreat_plan(base: &str, point: Wgs84, depth: f64, speed: f64) -> PlanSpe
         description: "collision avoidance: retreat".into(),
         maneuvers: vec![(
             "retreat".into(),
-            Maneuver::Goto {
+            FormationManeuver::Goto {
                 target: point,
                 depth,
                 speed,

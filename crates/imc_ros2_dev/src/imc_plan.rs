@@ -4,7 +4,7 @@
 
 use imc_ros2::formation::controller::{Input, LastOutcome, OpMode, PlanState, ReplyType};
 use imc_ros2::formation::request::{
-    Command, MANEUVER_IS_DONE, Maneuver, MemberId, PlanOp, PlanSpec,
+    Command, FormationManeuver, MANEUVER_IS_DONE, MemberId, PlanOp, PlanSpec,
 };
 use imc_ros2::imc::{
     Goto, Message, PlanControl, PlanControlFlags, PlanControlOp, PlanControlState, PlanControlType,
@@ -14,9 +14,9 @@ use imc_ros2::imc::{
 
 /// The IMC maneuver message: depth as `z` with `z_units` DEPTH, speed in m/s,
 /// roll/pitch/yaw "don't care" (-1).
-pub fn maneuver_to_imc(m: &Maneuver) -> Message {
+pub fn maneuver_to_imc(m: &FormationManeuver) -> Message {
     match *m {
-        Maneuver::Goto {
+        FormationManeuver::Goto {
             target,
             depth,
             speed,
@@ -33,7 +33,7 @@ pub fn maneuver_to_imc(m: &Maneuver) -> Message {
             yaw: -1.0,
             custom: "".into(),
         }),
-        Maneuver::StationKeeping {
+        FormationManeuver::StationKeeping {
             center,
             depth,
             radius,

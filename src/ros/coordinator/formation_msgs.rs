@@ -11,7 +11,9 @@ use crate::formation::controller::{
 };
 use crate::formation::mission::Role;
 use crate::formation::request::MANEUVER_IS_DONE;
-use crate::formation::request::{Command, CommandKind, Maneuver, MemberId, PlanOp, PlanSpec};
+use crate::formation::request::{
+    Command, CommandKind, FormationManeuver, MemberId, PlanOp, PlanSpec,
+};
 use crate::geo::{Wgs84, displacement};
 use crate::ros::msg::Maneuver as RosManeuver;
 use crate::ros::msg::{
@@ -34,9 +36,9 @@ pub fn header(now: f64, frame_id: &str) -> RosHeader {
 
 /// The IMC maneuver of a plan step as its ROS mirror (depth as z DEPTH, m/s,
 /// roll/pitch/yaw "don't care").
-pub fn maneuver_to_ros(m: &Maneuver) -> RosManeuver {
+pub fn maneuver_to_ros(m: &FormationManeuver) -> RosManeuver {
     match *m {
-        Maneuver::Goto {
+        FormationManeuver::Goto {
             target,
             depth,
             speed,
@@ -53,7 +55,7 @@ pub fn maneuver_to_ros(m: &Maneuver) -> RosManeuver {
             yaw: -1.0,
             custom: String::new(),
         }),
-        Maneuver::StationKeeping {
+        FormationManeuver::StationKeeping {
             center,
             depth,
             radius,
