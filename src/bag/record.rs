@@ -102,7 +102,7 @@ pub struct RecordOptions {
 
 /// Live progress, reported about once a second.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Progress {
+pub struct RecordingProgress {
     /// Seconds since recording started.
     pub elapsed_s: f64,
     /// Messages per topic so far.
@@ -170,7 +170,7 @@ pub async fn record(
     participant: DomainParticipant,
     options: RecordOptions,
     stop: impl Future<Output = ()>,
-    mut progress: impl FnMut(&Progress),
+    mut progress: impl FnMut(&RecordingProgress),
 ) -> Result<BagSummary, RecordError> {
     let mut writer = Rosbag2Writer::create(&options.output)?;
     let subscriber = participant
@@ -258,7 +258,7 @@ pub async fn record(
                 ticks = ticks.wrapping_add(1);
                 if ticks.is_multiple_of(4) {
                     writer.flush()?;
-                    progress(&Progress {
+                    progress(&RecordingProgress {
                         elapsed_s: started.elapsed().as_secs_f64(),
                         per_topic: names.iter().map(|(id, n)| (n.clone(), writer.message_count(*id))).collect(),
                         skipped: skipped.clone(),
@@ -275,7 +275,7 @@ pub async fn record(
     while let Ok((id, bytes, t)) = rx.try_recv() {
         writer.write(id, &bytes, t)?;
     }
-    progress(&Progress {
+    progress(&RecordingProgress {
         elapsed_s: started.elapsed().as_secs_f64(),
         per_topic: names
             .iter()

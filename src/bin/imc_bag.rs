@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::{CommandFactory as _, Parser, Subcommand};
-use imc_ros2::bag::record::{Progress, RecordOptions, record};
+use imc_ros2::bag::record::{RecordOptions, RecordingProgress, record};
 use imc_ros2::bag::topics::{Selection, absolute_topic};
 use imc_ros2::bag::{BagReader, SchemaRegistry};
 use imc_ros2::cli::{DdsArgs, init_logging};
@@ -72,7 +72,7 @@ enum Command {
     },
 }
 
-fn print_progress(p: &Progress) {
+fn print_progress(p: &RecordingProgress) {
     let counts: Vec<String> = p
         .per_topic
         .iter()
