@@ -7,7 +7,7 @@ use formation_common::*;
 
 use imc_ros2::formation::controller::{
     AbortReason, EventKind, Fault, Input, LastOutcome, OpMode, Phase, PlanState, ReplyType,
-    RequestOutcome, Strategy,
+    RequestState, Strategy,
 };
 use imc_ros2::formation::mission::{MemberSpec, Release, Role};
 use imc_ros2::formation::request::{CommandKind, PlanOp};
@@ -278,7 +278,7 @@ fn request_outcomes_are_tracked_per_request_id() {
     let wait = r.commands_to(1, is_wait)[0].clone();
     assert_eq!(
         r.c.request_outcome(wait.request_id),
-        Some(RequestOutcome::Pending)
+        Some(RequestState::Pending)
     );
     r.input(Input::PlanControlReply {
         member: 1,
@@ -288,7 +288,7 @@ fn request_outcomes_are_tracked_per_request_id() {
     });
     assert_eq!(
         r.c.request_outcome(wait.request_id),
-        Some(RequestOutcome::Success)
+        Some(RequestState::Success)
     );
     // A reply naming another member does not count.
     r.step_along(0.2, &[57.5, 60.0]);
@@ -301,7 +301,7 @@ fn request_outcomes_are_tracked_per_request_id() {
     });
     assert_eq!(
         r.c.request_outcome(resume.request_id),
-        Some(RequestOutcome::Pending)
+        Some(RequestState::Pending)
     );
     // FAILURE (or never acknowledged, reported by the bridge as FAILURE) of the
     // slave's current START: the slave is faulty and leaves the team.
@@ -314,7 +314,7 @@ fn request_outcomes_are_tracked_per_request_id() {
     });
     assert_eq!(
         r.c.request_outcome(resume.request_id),
-        Some(RequestOutcome::Failure)
+        Some(RequestState::Failure)
     );
     assert_eq!(
         r.count(|k| matches!(k, EventKind::CommandFailed { member: 1, .. })),

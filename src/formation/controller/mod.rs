@@ -47,7 +47,7 @@ use std::collections::VecDeque;
 pub use stopped::PLAN_STOPPED_GRACE;
 pub use types::{
     AbortReason, Behaviour, Event, EventKind, Fault, Input, LastOutcome, MemberStatus, OpMode,
-    Phase, PlanState, ReplyType, RequestOutcome, Status, Strategy, Time, WaitReason,
+    Phase, PlanState, ReplyType, RequestState, Status, Strategy, Time, WaitReason,
     course_over_ground,
 };
 
@@ -74,7 +74,7 @@ struct RequestRecord {
     member: MemberId,
     op: PlanOp,
     kind: CommandKind,
-    outcome: RequestOutcome,
+    outcome: RequestState,
 }
 
 /// The formation controller. See the module documentation.
@@ -213,7 +213,7 @@ impl Controller {
     }
 
     /// Outcome of a request id sent by this controller (recent ones only).
-    pub fn request_outcome(&self, request_id: u16) -> Option<RequestOutcome> {
+    pub fn request_outcome(&self, request_id: u16) -> Option<RequestState> {
         self.requests
             .iter()
             .rev()
@@ -225,7 +225,7 @@ impl Controller {
     pub fn pending_requests(&self) -> usize {
         self.requests
             .iter()
-            .filter(|r| r.outcome == RequestOutcome::Pending)
+            .filter(|r| r.outcome == RequestState::Pending)
             .count()
     }
 
@@ -581,7 +581,7 @@ impl Controller {
             member: id,
             op,
             kind,
-            outcome: RequestOutcome::Pending,
+            outcome: RequestState::Pending,
         });
         self.commands.push_back(Command {
             member: id,

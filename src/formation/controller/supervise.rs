@@ -5,7 +5,7 @@ use super::Controller;
 use super::stopped::{PLAN_STOPPED_GRACE, StoppedView, idle_state, stopped};
 use super::types::{
     AbortReason, Behaviour, EventKind, Fault, Input, LastOutcome, OpMode, Phase, PlanState,
-    ReplyType, RequestOutcome, Time,
+    ReplyType, RequestState, Time,
 };
 use crate::formation::mission::{Release, Role};
 use crate::formation::request::{CommandKind, MemberId, PlanOp};
@@ -186,8 +186,8 @@ fn plan_control_reply(
     match reply {
         ReplyType::InProgress => {}
         ReplyType::Success => {
-            if rec.outcome == RequestOutcome::Pending {
-                rec.outcome = RequestOutcome::Success;
+            if rec.outcome == RequestState::Pending {
+                rec.outcome = RequestState::Success;
             }
             // The stopped-plan clock counts from the acknowledgement of the
             // current plan: idle reports from before it are the old plan's.
@@ -200,7 +200,7 @@ fn plan_control_reply(
             }
         }
         ReplyType::Failure => {
-            rec.outcome = RequestOutcome::Failure;
+            rec.outcome = RequestState::Failure;
             let (op, kind) = (rec.op, rec.kind);
             c.emit(
                 now,
@@ -353,7 +353,7 @@ fn stopped_view(c: &Controller, id: MemberId) -> StoppedView {
     let start_acknowledged = m
         .current
         .as_ref()
-        .is_some_and(|cur| c.request_outcome(cur.request_id) != Some(RequestOutcome::Pending));
+        .is_some_and(|cur| c.request_outcome(cur.request_id) != Some(RequestState::Pending));
     StoppedView {
         running: c.phase == Phase::Running,
         in_mission: m.active && !m.finished,

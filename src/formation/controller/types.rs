@@ -434,7 +434,7 @@ pub struct Event {
 
 /// Outcome of a request, tracked per request id.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RequestOutcome {
+pub enum RequestState {
     /// Sent, no reply yet.
     Pending,
     /// Acknowledged with SUCCESS.
