@@ -21,7 +21,7 @@ use imc_ros2::ros::msg::*;
 use imc_ros2::ros::participant::{DdsSettings, create_context_with};
 use imc_ros2::ros::qos;
 use imc_ros2::ros::security::SecurityEnv;
-use imc_ros2::ros::security::keystore::{self, Role};
+use imc_ros2::ros::security::keystore::{self, EnclaveRole};
 use imc_ros2::ros::std_types::*;
 use ros_common::*;
 use ros2_client::{Context, Name, Node, ServiceMapping, ServiceTypeName};
@@ -47,10 +47,10 @@ fn team_keystore(dir: &Path) -> std::path::PathBuf {
     keystore::create(&ks).unwrap();
     let (from, to) = ("2020-01-01T00:00:00", "2099-01-01T00:00:00");
     for (e, r) in [
-        ("/t/bridge", Role::Bridge),
-        ("/t/coordinator", Role::Coordinator),
-        ("/t/operator", Role::Operator),
-        ("/t/viewer", Role::Viewer),
+        ("/t/bridge", EnclaveRole::Bridge),
+        ("/t/coordinator", EnclaveRole::Coordinator),
+        ("/t/operator", EnclaveRole::Operator),
+        ("/t/viewer", EnclaveRole::Viewer),
     ] {
         keystore::add_enclave(&ks, e, r, from, to).unwrap();
     }

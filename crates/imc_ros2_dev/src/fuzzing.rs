@@ -120,7 +120,7 @@ pub fn fence_config(data: &[u8]) {
 /// `enclaves/`; the permissions of an accepted enclave name and role are well-formed
 /// XML whose subject is the enclave's `CN` and which ends with `<default>DENY`.
 pub fn keystore_inputs(data: &[u8]) {
-    use imc_ros2::ros::security::keystore::{Role, permissions_xml, subject_cn};
+    use imc_ros2::ros::security::keystore::{EnclaveRole, permissions_xml, subject_cn};
     use imc_ros2::ros::security::{SecurityEnv, SecurityPlan, check_enclave, resolve};
     let text = String::from_utf8_lossy(data);
     let mut parts = text.split('\0').map(|s| s.to_string());
@@ -145,7 +145,7 @@ pub fn keystore_inputs(data: &[u8]) {
         }
     }
     let enclave = env.enclave_override.unwrap_or_default();
-    let (Ok(()), Ok(role)) = (check_enclave(&enclave), role.parse::<Role>()) else {
+    let (Ok(()), Ok(role)) = (check_enclave(&enclave), role.parse::<EnclaveRole>()) else {
         return;
     };
     let cn = subject_cn(&enclave);

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Subcommand};
-use imc_ros2::ros::security::keystore::{self, Role};
+use imc_ros2::ros::security::keystore::{self, EnclaveRole};
 
 /// `imc_tool keystore` arguments.
 #[derive(Debug, Args)]
@@ -28,7 +28,7 @@ enum KeystoreCommand {
         enclave: String,
         /// coordinator | operator | bridge | viewer.
         #[arg(long)]
-        role: Role,
+        role: EnclaveRole,
         /// Validity of the permissions, years from today.
         #[arg(long, default_value_t = 10)]
         years: u32,

@@ -12,7 +12,7 @@
 //!
 //! The governance ([`governance_xml`]) admits only authenticated participants
 //! and encrypts discovery, liveliness, RTPS messages and all topics' data. Each
-//! enclave's permissions ([`permissions_xml`]) follow its [`Role`]: the
+//! enclave's permissions ([`permissions_xml`]) follow its [`EnclaveRole`]: the
 //! coordinator and operators may write the vehicles' request topics and call
 //! their services; a bridge serves its vehicle; a viewer only reads. The XML
 //! text is made here (pure); signing and keys are openssl's.
@@ -24,7 +24,7 @@ use super::{check_enclave, enclave_dir};
 
 /// Who an enclave is: decides its permissions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Role {
+pub enum EnclaveRole {
     /// `formation_coordinator`: writes requests, serves `/formation/*`.
     Coordinator,
     /// A person's tool: writes requests and calls every service.
@@ -35,14 +35,14 @@ pub enum Role {
     Viewer,
 }
 
-impl std::str::FromStr for Role {
+impl std::str::FromStr for EnclaveRole {
     type Err = String;
-    fn from_str(s: &str) -> Result<Role, String> {
+    fn from_str(s: &str) -> Result<EnclaveRole, String> {
         match s {
-            "coordinator" => Ok(Role::Coordinator),
-            "operator" => Ok(Role::Operator),
-            "bridge" => Ok(Role::Bridge),
-            "viewer" => Ok(Role::Viewer),
+            "coordinator" => Ok(EnclaveRole::Coordinator),
+            "operator" => Ok(EnclaveRole::Operator),
+            "bridge" => Ok(EnclaveRole::Bridge),
+            "viewer" => Ok(EnclaveRole::Viewer),
             other => Err(format!(
                 "role {other:?}: one of coordinator, operator, bridge, viewer"
             )),
@@ -183,7 +183,7 @@ const BRIDGE_DENIED: [&str; 1] = ["rr/formation/*"];
 /// DDS topic expressions of a role (ROS topic `/a/b` is DDS `rt/a/b`; a
 /// service `/a/s` is `rq/a/sRequest` and `rr/a/sReply`): (denied publish,
 /// publish, subscribe). Everything not listed is denied (`<default>DENY`).
-pub fn rules(role: Role) -> (Vec<String>, Vec<String>, Vec<String>) {
+pub fn rules(role: EnclaveRole) -> (Vec<String>, Vec<String>, Vec<String>) {
     // Every node publishes its graph information and log and answers its own
     // parameter services.
     let mut publish: Vec<String> = ["ros_discovery_info", "rt/rosout", "rt/parameter_events"]
@@ -195,20 +195,20 @@ pub fn rules(role: Role) -> (Vec<String>, Vec<String>, Vec<String>) {
     match role {
         // May command: every topic, every service call, and answer its own
         // services (the coordinator serves `/formation/*`).
-        Role::Coordinator | Role::Operator => {
+        EnclaveRole::Coordinator | EnclaveRole::Operator => {
             publish.extend(["rt/*", "rq/*", "rr/*"].iter().map(|t| t.to_string()))
         }
         // A bridge never commands: only its telemetry, events, audit and the
         // replies of its vehicle's services (an allow list: RustDDS 0.15 also
         // applies deny rules to reading).
-        Role::Bridge => {
+        EnclaveRole::Bridge => {
             publish.extend(BRIDGE_TOPICS.iter().map(|t| t.to_string()));
             publish.extend(BRIDGE_SERVICES.iter().map(|s| format!("rr/*/{s}Reply")));
             deny.extend(BRIDGE_DENIED.iter().map(|t| t.to_string()));
         }
         // Reads only: no topic but the graph's, no service call, no service
         // but its own parameters.
-        Role::Viewer => {}
+        EnclaveRole::Viewer => {}
     }
     (deny, publish, vec!["*".to_string()])
 }
@@ -220,7 +220,12 @@ fn topics(list: &[String]) -> String {
 }
 
 /// The permissions of one enclave (`not_before`, `not_after`: ISO 8601 UTC).
-pub fn permissions_xml(enclave: &str, role: Role, not_before: &str, not_after: &str) -> String {
+pub fn permissions_xml(
+    enclave: &str,
+    role: EnclaveRole,
+    not_before: &str,
+    not_after: &str,
+) -> String {
     let (deny, publish, subscribe) = rules(role);
     let deny_rule = if deny.is_empty() {
         String::new()
@@ -384,7 +389,7 @@ pub fn create(ks: &Path) -> Result<(), KeystoreError> {
 pub fn add_enclave(
     ks: &Path,
     enclave: &str,
-    role: Role,
+    role: EnclaveRole,
     not_before: &str,
     not_after: &str,
 ) -> Result<PathBuf, KeystoreError> {
@@ -474,8 +479,8 @@ mod tests {
     fn subjects_and_roles() {
         assert_eq!(subject_cn("/imc_ros2/bridge"), "imc_ros2.bridge");
         assert_eq!(subject_cn("/"), "root");
-        assert_eq!("viewer".parse::<Role>(), Ok(Role::Viewer));
-        assert!("admin".parse::<Role>().is_err());
+        assert_eq!("viewer".parse::<EnclaveRole>(), Ok(EnclaveRole::Viewer));
+        assert!("admin".parse::<EnclaveRole>().is_err());
     }
 
     /// Whether permissions XML `x` lets its subject publish DDS topic `t`:
@@ -514,7 +519,7 @@ mod tests {
     fn a_viewer_may_publish_no_request_and_no_service_call() {
         let x = permissions_xml(
             "/team/viewer",
-            Role::Viewer,
+            EnclaveRole::Viewer,
             "2026-01-01T00:00:00",
             "2036-01-01T00:00:00",
         );
@@ -531,7 +536,7 @@ mod tests {
         }
         assert!(allows(publish, "rr/team/viewer/get_parametersReply"));
         assert!(x.contains("<default>DENY</default>"));
-        let c = permissions_xml("/team/coordinator", Role::Coordinator, "a", "b");
+        let c = permissions_xml("/team/coordinator", EnclaveRole::Coordinator, "a", "b");
         let publish = &c;
         for t in [
             "rt/lauv_1/imc/plan_control_request",
@@ -544,7 +549,7 @@ mod tests {
 
     #[test]
     fn a_bridge_answers_only_its_vehicles_services_and_commands_nothing() {
-        let b = permissions_xml("/team/bridge", Role::Bridge, "a", "b");
+        let b = permissions_xml("/team/bridge", EnclaveRole::Bridge, "a", "b");
         let publish = &b;
         for t in [
             "rt/lauv_1/fix",
