@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used)]
 
 use imc_ros2::bag::msgdef::{MessageSchema, parse_schema};
-use imc_ros2::bag::{BagError, SchemaRegistry, Value, cdr};
+use imc_ros2::bag::{BagError, BagValue, SchemaRegistry, cdr};
 use proptest::prelude::*;
 
 fn schema(ty: &str) -> MessageSchema {
@@ -14,8 +14,8 @@ fn schema(ty: &str) -> MessageSchema {
 
 fn sample(ty: &str) -> (MessageSchema, Vec<u8>) {
     let s = schema(ty);
-    let mut v = Value::zero(&s, ty).unwrap();
-    v.set_path("header.frame_id", Value::String("map".into()));
+    let mut v = BagValue::zero(&s, ty).unwrap();
+    v.set_path("header.frame_id", BagValue::String("map".into()));
     (s.clone(), cdr::encode(&s, &v).unwrap())
 }
 
@@ -98,14 +98,17 @@ fn padding_is_trimmed_only_when_it_is_padding() {
 #[test]
 fn encode_refuses_values_that_do_not_fit() {
     let s = schema("sensor_msgs/msg/NavSatFix");
-    let mut v = Value::zero(&s, "sensor_msgs/msg/NavSatFix").unwrap();
-    v.set_path("status.status", Value::Int(300));
+    let mut v = BagValue::zero(&s, "sensor_msgs/msg/NavSatFix").unwrap();
+    v.set_path("status.status", BagValue::Int(300));
     assert!(cdr::encode(&s, &v).is_err(), "int8 out of range");
-    let mut v = Value::zero(&s, "sensor_msgs/msg/NavSatFix").unwrap();
-    v.set_path("position_covariance", Value::Array(vec![Value::Float(0.0)]));
+    let mut v = BagValue::zero(&s, "sensor_msgs/msg/NavSatFix").unwrap();
+    v.set_path(
+        "position_covariance",
+        BagValue::Array(vec![BagValue::Float(0.0)]),
+    );
     assert!(cdr::encode(&s, &v).is_err(), "float64[9] with one element");
     assert!(
-        cdr::encode(&s, &Value::Message(vec![])).is_err(),
+        cdr::encode(&s, &BagValue::Message(vec![])).is_err(),
         "missing fields"
     );
 }

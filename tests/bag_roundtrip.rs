@@ -9,7 +9,7 @@ use bag_common as common;
 use imc_ros2::bag::cdr;
 use imc_ros2::bag::msgdef::parse_schema;
 use imc_ros2::bag::{
-    BagReader, MetadataFile, OfferedQos, Rosbag2Writer, SchemaRegistry, TopicInfo, Value,
+    BagReader, BagValue, MetadataFile, OfferedQos, Rosbag2Writer, SchemaRegistry, TopicInfo,
 };
 
 fn topic(registry: &SchemaRegistry, name: &str, ty: &str, qos: OfferedQos) -> TopicInfo {
@@ -27,11 +27,11 @@ fn fix(registry: &SchemaRegistry, lat: f64, lon: f64, sec: i64) -> Vec<u8> {
         &registry.schema_text("sensor_msgs/msg/NavSatFix").unwrap(),
     )
     .unwrap();
-    let mut v = Value::zero(&schema, "sensor_msgs/msg/NavSatFix").unwrap();
-    assert!(v.set_path("latitude", Value::Float(lat)));
-    assert!(v.set_path("longitude", Value::Float(lon)));
-    assert!(v.set_path("header.stamp.sec", Value::Int(sec)));
-    assert!(v.set_path("header.frame_id", Value::String("wgs84".into())));
+    let mut v = BagValue::zero(&schema, "sensor_msgs/msg/NavSatFix").unwrap();
+    assert!(v.set_path("latitude", BagValue::Float(lat)));
+    assert!(v.set_path("longitude", BagValue::Float(lon)));
+    assert!(v.set_path("header.stamp.sec", BagValue::Int(sec)));
+    assert!(v.set_path("header.frame_id", BagValue::String("wgs84".into())));
     cdr::encode(&schema, &v).unwrap()
 }
 
@@ -64,30 +64,31 @@ pub fn write_sample_bag() -> (tempfile::TempDir, std::path::PathBuf) {
         "diagnostic_msgs/msg/DiagnosticArray",
     ] {
         let schema = parse_schema(ty, &registry.schema_text(ty).unwrap()).unwrap();
-        let mut v = Value::zero(&schema, ty).unwrap();
+        let mut v = BagValue::zero(&schema, ty).unwrap();
         let name = match ty {
             "nav_msgs/msg/Odometry" => {
-                assert!(v.set_path("pose.pose.position.x", Value::Float(12.5)));
-                assert!(v.set_path("pose.pose.orientation.w", Value::Float(1.0)));
-                assert!(v.set_path("child_frame_id", Value::String("base_link".into())));
+                assert!(v.set_path("pose.pose.position.x", BagValue::Float(12.5)));
+                assert!(v.set_path("pose.pose.orientation.w", BagValue::Float(1.0)));
+                assert!(v.set_path("child_frame_id", BagValue::String("base_link".into())));
                 "/lauv_1/odom"
             }
             "nav_msgs/msg/Path" => {
                 let pose_schema = &schema;
-                let mut p = Value::zero(pose_schema, "geometry_msgs/msg/PoseStamped").unwrap();
-                assert!(p.set_path("pose.position.y", Value::Float(-3.0)));
-                assert!(v.set_path("poses", Value::Array(vec![p.clone(), p])));
+                let mut p = BagValue::zero(pose_schema, "geometry_msgs/msg/PoseStamped").unwrap();
+                assert!(p.set_path("pose.position.y", BagValue::Float(-3.0)));
+                assert!(v.set_path("poses", BagValue::Array(vec![p.clone(), p])));
                 "/formation/lauv_1/path"
             }
             _ => {
-                let mut s = Value::zero(&schema, "diagnostic_msgs/msg/DiagnosticStatus").unwrap();
-                assert!(s.set_path("name", Value::String("lauv_1 link".into())));
-                assert!(s.set_path("level", Value::Uint(1)));
-                let mut kv = Value::zero(&schema, "diagnostic_msgs/msg/KeyValue").unwrap();
-                assert!(kv.set_path("key", Value::String("rx".into())));
-                assert!(kv.set_path("value", Value::String("42".into())));
-                assert!(s.set_path("values", Value::Array(vec![kv])));
-                assert!(v.set_path("status", Value::Array(vec![s])));
+                let mut s =
+                    BagValue::zero(&schema, "diagnostic_msgs/msg/DiagnosticStatus").unwrap();
+                assert!(s.set_path("name", BagValue::String("lauv_1 link".into())));
+                assert!(s.set_path("level", BagValue::Uint(1)));
+                let mut kv = BagValue::zero(&schema, "diagnostic_msgs/msg/KeyValue").unwrap();
+                assert!(kv.set_path("key", BagValue::String("rx".into())));
+                assert!(kv.set_path("value", BagValue::String("42".into())));
+                assert!(s.set_path("values", BagValue::Array(vec![kv])));
+                assert!(v.set_path("status", BagValue::Array(vec![s])));
                 "/diagnostics"
             }
         };
@@ -103,11 +104,11 @@ pub fn write_sample_bag() -> (tempfile::TempDir, std::path::PathBuf) {
     // An own type, whose definition comes from msg/ (comments and all).
     let st = "imc_ros_msgs/msg/FormationStatus";
     let schema = parse_schema(st, &registry.schema_text(st).unwrap()).unwrap();
-    let mut status = Value::zero(&schema, st).unwrap();
-    let mut member = Value::zero(&schema, "imc_ros_msgs/msg/FormationMember").unwrap();
-    assert!(member.set_path("name", Value::String("lauv_2".into())));
-    assert!(member.set_path("epsilon", Value::Float(5.5)));
-    assert!(status.set_path("members", Value::Array(vec![member])));
+    let mut status = BagValue::zero(&schema, st).unwrap();
+    let mut member = BagValue::zero(&schema, "imc_ros_msgs/msg/FormationMember").unwrap();
+    assert!(member.set_path("name", BagValue::String("lauv_2".into())));
+    assert!(member.set_path("epsilon", BagValue::Float(5.5)));
+    assert!(status.set_path("members", BagValue::Array(vec![member])));
     let id = w
         .add_topic(topic(
             &registry,
@@ -121,8 +122,8 @@ pub fn write_sample_bag() -> (tempfile::TempDir, std::path::PathBuf) {
     // The converter-style entry point.
     let s_schema = registry.schema_text("std_msgs/msg/String").unwrap();
     let schema = parse_schema("std_msgs/msg/String", &s_schema).unwrap();
-    let mut v = Value::zero(&schema, "std_msgs/msg/String").unwrap();
-    v.set_path("data", Value::String("hello".into()));
+    let mut v = BagValue::zero(&schema, "std_msgs/msg/String").unwrap();
+    v.set_path("data", BagValue::String("hello".into()));
     let bytes = cdr::encode(&schema, &v).unwrap();
     w.write_message(
         "/note",

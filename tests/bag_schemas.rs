@@ -6,7 +6,7 @@
 use std::fmt::Debug;
 
 use imc_ros2::bag::msgdef::parse_schema;
-use imc_ros2::bag::{SchemaRegistry, Value, cdr};
+use imc_ros2::bag::{BagValue, SchemaRegistry, cdr};
 use imc_ros2::ros::RosType;
 use imc_ros2::ros::cdr::{from_cdr_bytes, to_cdr_bytes};
 use imc_ros2::ros::msg::*;
@@ -14,7 +14,7 @@ use imc_ros2::ros::std_types::*;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-fn check<T: Serialize + DeserializeOwned + RosType + PartialEq + Debug>(value: T) -> Value {
+fn check<T: Serialize + DeserializeOwned + RosType + PartialEq + Debug>(value: T) -> BagValue {
     let registry = SchemaRegistry::with_known_types();
     let name = format!("{}/msg/{}", T::PACKAGE, T::NAME);
     let text = registry.schema_text(&name).unwrap();
@@ -26,7 +26,7 @@ fn check<T: Serialize + DeserializeOwned + RosType + PartialEq + Debug>(value: T
     let back: T = from_cdr_bytes(&again).unwrap();
     assert_eq!(back, value);
     // The zero value of the schema is a valid sample of the struct too.
-    let zero = cdr::encode(&schema, &Value::zero(&schema, &name).unwrap()).unwrap();
+    let zero = cdr::encode(&schema, &BagValue::zero(&schema, &name).unwrap()).unwrap();
     from_cdr_bytes::<T>(&zero).unwrap();
     decoded
 }
@@ -55,7 +55,7 @@ fn standard_types_match_the_structs() {
     fix.position_covariance[4] = 2.0;
     fix.position_covariance_type = 2;
     let v = check(fix);
-    assert_eq!(v.path("status.status"), Some(&Value::Int(-1)));
+    assert_eq!(v.path("status.status"), Some(&BagValue::Int(-1)));
     assert_eq!(v.stamp_ns("header.stamp"), Some(7_250_000_000));
 
     let mut odom = Odometry {

@@ -1,4 +1,4 @@
-//! CDR (XCDR1, as ROS 2 uses it) encoding and decoding of [`Value`]s driven
+//! CDR (XCDR1, as ROS 2 uses it) encoding and decoding of [`BagValue`]s driven
 //! by a [`MessageSchema`]: the 4-byte encapsulation header, alignment of each
 //! primitive to its size relative to the payload start, u32-prefixed strings
 //! (with a NUL) and sequences, fixed arrays without prefix. `wstring` is
@@ -9,14 +9,14 @@
 
 use super::BagError;
 use super::msgdef::{Arity, BaseType, MAX_NESTING, MessageSchema, Primitive, SchemaField};
-use super::value::Value;
+use super::value::BagValue;
 
 /// Encapsulation header of little-endian plain CDR.
 pub const CDR_LE_HEADER: [u8; 4] = [0x00, 0x01, 0x00, 0x00];
 
 /// Decodes a serialised message (with its encapsulation header) of the
 /// schema's root type.
-pub fn decode(schema: &MessageSchema, bytes: &[u8]) -> Result<Value, BagError> {
+pub fn decode(schema: &MessageSchema, bytes: &[u8]) -> Result<BagValue, BagError> {
     let (header, payload) = bytes
         .split_at_checked(4)
         .ok_or(BagError::Cdr("shorter than the encapsulation header"))?;
@@ -60,7 +60,7 @@ pub fn trim_padding<'a>(schema: &MessageSchema, bytes: &'a [u8]) -> &'a [u8] {
 
 /// Encodes `value` (a message of the schema's root type) as little-endian
 /// CDR with its encapsulation header.
-pub fn encode(schema: &MessageSchema, value: &Value) -> Result<Vec<u8>, BagError> {
+pub fn encode(schema: &MessageSchema, value: &BagValue) -> Result<Vec<u8>, BagError> {
     let mut writer = Writer { out: Vec::new() };
     writer.message(schema, &schema.root, value, 0)?;
     let mut bytes = CDR_LE_HEADER.to_vec();
@@ -116,7 +116,7 @@ impl Reader<'_> {
         schema: &MessageSchema,
         name: &str,
         depth: usize,
-    ) -> Result<Value, BagError> {
+    ) -> Result<BagValue, BagError> {
         if depth > MAX_NESTING {
             return Err(BagError::TooDeep(name.to_string()));
         }
@@ -125,7 +125,7 @@ impl Reader<'_> {
             let value = self.field(schema, field, depth)?;
             out.push((field.name.clone(), value));
         }
-        Ok(Value::Message(out))
+        Ok(BagValue::Message(out))
     }
 
     fn field(
@@ -133,7 +133,7 @@ impl Reader<'_> {
         schema: &MessageSchema,
         field: &SchemaField,
         depth: usize,
-    ) -> Result<Value, BagError> {
+    ) -> Result<BagValue, BagError> {
         let count = match field.arity {
             Arity::Single => return self.element(schema, &field.base, depth),
             Arity::Fixed(n) => n,
@@ -148,7 +148,7 @@ impl Reader<'_> {
         for _ in 0..count {
             items.push(self.element(schema, &field.base, depth)?);
         }
-        Ok(Value::Array(items))
+        Ok(BagValue::Array(items))
     }
 
     fn element(
@@ -156,31 +156,33 @@ impl Reader<'_> {
         schema: &MessageSchema,
         base: &BaseType,
         depth: usize,
-    ) -> Result<Value, BagError> {
+    ) -> Result<BagValue, BagError> {
         let p = match base {
             BaseType::Message(name) => return self.message(schema, name, depth + 1),
             BaseType::Primitive(p) => *p,
         };
         Ok(match p {
-            Primitive::Bool => Value::Bool(self.fixed::<1>()?[0] != 0),
+            Primitive::Bool => BagValue::Bool(self.fixed::<1>()?[0] != 0),
             Primitive::Byte | Primitive::Char | Primitive::Uint8 => {
-                Value::Uint(u64::from(self.fixed::<1>()?[0]))
+                BagValue::Uint(u64::from(self.fixed::<1>()?[0]))
             }
-            Primitive::Int8 => Value::Int(i64::from(i8::from_le_bytes(self.fixed::<1>()?))),
-            Primitive::Int16 => Value::Int(i64::from(i16::from_le_bytes(self.fixed::<2>()?))),
-            Primitive::Uint16 => Value::Uint(u64::from(u16::from_le_bytes(self.fixed::<2>()?))),
-            Primitive::Int32 => Value::Int(i64::from(i32::from_le_bytes(self.fixed::<4>()?))),
-            Primitive::Uint32 => Value::Uint(u64::from(self.u32()?)),
-            Primitive::Int64 => Value::Int(i64::from_le_bytes(self.fixed::<8>()?)),
-            Primitive::Uint64 => Value::Uint(u64::from_le_bytes(self.fixed::<8>()?)),
-            Primitive::Float32 => Value::Float(f64::from(f32::from_le_bytes(self.fixed::<4>()?))),
-            Primitive::Float64 => Value::Float(f64::from_le_bytes(self.fixed::<8>()?)),
+            Primitive::Int8 => BagValue::Int(i64::from(i8::from_le_bytes(self.fixed::<1>()?))),
+            Primitive::Int16 => BagValue::Int(i64::from(i16::from_le_bytes(self.fixed::<2>()?))),
+            Primitive::Uint16 => BagValue::Uint(u64::from(u16::from_le_bytes(self.fixed::<2>()?))),
+            Primitive::Int32 => BagValue::Int(i64::from(i32::from_le_bytes(self.fixed::<4>()?))),
+            Primitive::Uint32 => BagValue::Uint(u64::from(self.u32()?)),
+            Primitive::Int64 => BagValue::Int(i64::from_le_bytes(self.fixed::<8>()?)),
+            Primitive::Uint64 => BagValue::Uint(u64::from_le_bytes(self.fixed::<8>()?)),
+            Primitive::Float32 => {
+                BagValue::Float(f64::from(f32::from_le_bytes(self.fixed::<4>()?)))
+            }
+            Primitive::Float64 => BagValue::Float(f64::from_le_bytes(self.fixed::<8>()?)),
             Primitive::String => {
                 let len = usize::try_from(self.u32()?).unwrap_or(usize::MAX);
                 let bytes = self.take(len)?;
                 // The length counts the terminating NUL.
                 let text = bytes.strip_suffix(&[0]).unwrap_or(bytes);
-                Value::String(
+                BagValue::String(
                     String::from_utf8(text.to_vec())
                         .map_err(|_| BagError::Cdr("string is not UTF-8"))?,
                 )
@@ -218,7 +220,7 @@ impl Writer {
         &mut self,
         schema: &MessageSchema,
         name: &str,
-        value: &Value,
+        value: &BagValue,
         depth: usize,
     ) -> Result<(), BagError> {
         if depth > MAX_NESTING {
@@ -258,7 +260,7 @@ impl Writer {
         &mut self,
         schema: &MessageSchema,
         base: &BaseType,
-        value: &Value,
+        value: &BagValue,
         depth: usize,
     ) -> Result<(), BagError> {
         let p = match base {
@@ -268,16 +270,16 @@ impl Writer {
         let mismatch = || BagError::ValueMismatch(format!("{value:?} is not a {p:?}"));
         let int = || -> Result<i128, BagError> {
             match *value {
-                Value::Int(i) => Ok(i128::from(i)),
-                Value::Uint(u) => Ok(i128::from(u)),
-                Value::Bool(b) => Ok(i128::from(b)),
+                BagValue::Int(i) => Ok(i128::from(i)),
+                BagValue::Uint(u) => Ok(i128::from(u)),
+                BagValue::Bool(b) => Ok(i128::from(b)),
                 _ => Err(mismatch()),
             }
         };
         let range = |_| mismatch();
         match p {
             Primitive::Bool => match value {
-                Value::Bool(b) => self.put(&[u8::from(*b)]),
+                BagValue::Bool(b) => self.put(&[u8::from(*b)]),
                 _ => return Err(mismatch()),
             },
             Primitive::Byte | Primitive::Char | Primitive::Uint8 => {

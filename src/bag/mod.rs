@@ -28,7 +28,7 @@ pub use metadata::MetadataFile;
 pub use qos::OfferedQos;
 pub use reader::{BagReader, DecodedMessage, RawMessage};
 pub use schema::SchemaRegistry;
-pub use value::Value;
+pub use value::BagValue;
 pub use writer::{BagSummary, Rosbag2Writer, TopicId, TopicInfo};
 
 /// Errors of the bag layer.

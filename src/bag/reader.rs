@@ -10,7 +10,7 @@ use super::BagError;
 use super::cdr;
 use super::metadata::MetadataFile;
 use super::msgdef::{MessageSchema, parse_schema};
-use super::value::Value;
+use super::value::BagValue;
 
 /// Largest MCAP file read into memory (a bag of a few hours of a team).
 pub const MAX_MCAP_BYTES: u64 = 4 << 30;
@@ -38,7 +38,7 @@ pub struct DecodedMessage {
     /// Receive (log) time, ns since the epoch.
     pub log_time_ns: u64,
     /// The message.
-    pub value: Value,
+    pub value: BagValue,
 }
 
 /// An opened bag.

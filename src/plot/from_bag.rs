@@ -21,7 +21,7 @@ use super::model::{
     MemberSeries, PlannedPath, RunData, RunEvent, StatusSample, Track, TrackSample,
 };
 use crate::bag::msgdef::parse_constants;
-use crate::bag::{BagReader, DecodedMessage, SchemaRegistry, Value};
+use crate::bag::{BagReader, BagValue, DecodedMessage, SchemaRegistry};
 use crate::geo::{Wgs84, displacement};
 
 const ODOMETRY: &str = "nav_msgs/msg/Odometry";
@@ -45,10 +45,10 @@ fn vehicle_of(topic: &str, suffix: &str) -> Option<String> {
     (!inner.is_empty()).then(|| inner.to_string())
 }
 
-fn f(value: &Value, path: &str) -> Option<f64> {
+fn f(value: &BagValue, path: &str) -> Option<f64> {
     value
         .path(path)
-        .and_then(Value::as_f64)
+        .and_then(BagValue::as_f64)
         .filter(|x| x.is_finite())
 }
 
@@ -124,7 +124,7 @@ pub fn run_data(messages: &[DecodedMessage]) -> RunData {
                 };
                 let points = v
                     .path("poses")
-                    .and_then(Value::as_array)
+                    .and_then(BagValue::as_array)
                     .unwrap_or_default()
                     .iter()
                     .filter_map(|p| Some([f(p, "pose.position.x")?, f(p, "pose.position.y")?]))
@@ -134,10 +134,10 @@ pub fn run_data(messages: &[DecodedMessage]) -> RunData {
             FORMATION_STATUS => {
                 for member in v
                     .path("members")
-                    .and_then(Value::as_array)
+                    .and_then(BagValue::as_array)
                     .unwrap_or_default()
                 {
-                    let Some(name) = member.path("name").and_then(Value::as_str) else {
+                    let Some(name) = member.path("name").and_then(BagValue::as_str) else {
                         continue;
                     };
                     let series = members
@@ -146,7 +146,7 @@ pub fn run_data(messages: &[DecodedMessage]) -> RunData {
                             vehicle: name.to_string(),
                             ..MemberSeries::default()
                         });
-                    series.master = member.path("role").and_then(Value::as_u64) == Some(0);
+                    series.master = member.path("role").and_then(BagValue::as_u64) == Some(0);
                     series.samples.push(StatusSample {
                         t,
                         progress: f(member, "progress").unwrap_or(-1.0),
@@ -158,7 +158,10 @@ pub fn run_data(messages: &[DecodedMessage]) -> RunData {
                 }
             }
             FORMATION_EVENT => {
-                let kind = v.path("kind").and_then(Value::as_u64).unwrap_or(u64::MAX);
+                let kind = v
+                    .path("kind")
+                    .and_then(BagValue::as_u64)
+                    .unwrap_or(u64::MAX);
                 events.push(RunEvent {
                     t,
                     kind: kinds
@@ -167,14 +170,14 @@ pub fn run_data(messages: &[DecodedMessage]) -> RunData {
                         .unwrap_or_else(|| format!("KIND_{kind}")),
                     vehicles: v
                         .path("vehicles")
-                        .and_then(Value::as_array)
+                        .and_then(BagValue::as_array)
                         .unwrap_or_default()
                         .iter()
                         .filter_map(|s| s.as_str().map(str::to_string))
                         .collect(),
                     text: v
                         .path("text")
-                        .and_then(Value::as_str)
+                        .and_then(BagValue::as_str)
                         .unwrap_or_default()
                         .to_string(),
                 });
