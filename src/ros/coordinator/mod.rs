@@ -17,7 +17,8 @@
 //!   feedback, result).
 //! * [`scenario`]: mission files with an optional `faults:` section.
 //! * [`timing`]: control-loop tick durations for the summary.
-//! * [`clock`]: the node's time - monotonic, on the epoch scale read once at start.
+//! * the node's time is [`crate::clock`]'s [`MonotonicClock`](crate::clock::MonotonicClock):
+//!   monotonic, on the epoch scale read once at start.
 //! * [`params`]: its declared ROS parameters (the flags), some settable at run time.
 //! * [`node`]: the ROS node (DDS IO around the core).
 //!
