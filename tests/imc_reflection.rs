@@ -3,7 +3,7 @@
 
 use std::borrow::Cow;
 
-use imc_ros2::imc::registry::{self, FieldKind, ImcType, MessageDef};
+use imc_ros2::imc::registry::{self, FieldDefKind, ImcType, MessageDef};
 use imc_ros2::imc::value::{DynMessage, Value};
 use imc_ros2::imc::*;
 
@@ -146,15 +146,15 @@ fn field_metadata() {
     );
     let ty = pc.field("type").unwrap();
     assert_eq!(ty.imc_type, ImcType::UInt8);
-    let FieldKind::Enum(values) = ty.kind else {
+    let FieldDefKind::Enum(values) = ty.kind else {
         panic!("{:?}", ty.kind)
     };
     assert!(values.contains(&(3, "IN_PROGRESS")));
-    let FieldKind::Bitfield(bits) = pc.field("flags").unwrap().kind else {
+    let FieldDefKind::Bitfield(bits) = pc.field("flags").unwrap().kind else {
         panic!()
     };
     assert_eq!(bits, &[(1, "CALIBRATE"), (2, "IGNORE_ERRORS")]);
-    assert_eq!(pc.field("request_id").unwrap().kind, FieldKind::Plain);
+    assert_eq!(pc.field("request_id").unwrap().kind, FieldDefKind::Plain);
     assert_eq!(pc.field("arg").unwrap().imc_type, ImcType::Message);
 
     let es = MessageDef::by_name("EstimatedState").unwrap();
@@ -169,7 +169,7 @@ fn field_metadata() {
     );
     assert_eq!(spec.field("start_actions").unwrap().message_type, None);
     let vs = MessageDef::by_name("VehicleState").unwrap();
-    let FieldKind::Bitfield(loops) = vs.field("control_loops").unwrap().kind else {
+    let FieldDefKind::Bitfield(loops) = vs.field("control_loops").unwrap().kind else {
         panic!()
     };
     assert!(loops.contains(&(0x8000_0000, "NO_OVERRIDE")));

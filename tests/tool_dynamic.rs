@@ -9,7 +9,7 @@ mod tool_support;
 use std::fmt::Write as _;
 
 use imc_ros2::imc::json::{Catalogue, Decoded};
-use imc_ros2::imc::registry::{self, FieldKind};
+use imc_ros2::imc::registry::{self, FieldDefKind};
 use imc_ros2::imc::xml::Definitions;
 use imc_ros2::imc::*;
 use serde_json::json;
@@ -167,9 +167,9 @@ fn xml_of_compiled(offset: u16, only: Option<u16>) -> String {
         .unwrap();
         for f in def.fields {
             let (unit, values) = match f.kind {
-                FieldKind::Plain => (f.unit.map(|u| format!(" unit=\"{u}\"")), &[][..]),
-                FieldKind::Enum(v) => (Some(" unit=\"Enumerated\"".into()), v),
-                FieldKind::Bitfield(v) => (Some(" unit=\"Bitfield\"".into()), v),
+                FieldDefKind::Plain => (f.unit.map(|u| format!(" unit=\"{u}\"")), &[][..]),
+                FieldDefKind::Enum(v) => (Some(" unit=\"Enumerated\"".into()), v),
+                FieldDefKind::Bitfield(v) => (Some(" unit=\"Bitfield\"".into()), v),
             };
             writeln!(
                 text,

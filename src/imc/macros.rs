@@ -76,8 +76,8 @@ macro_rules! imc_enum {
         impl $crate::imc::wire::Field for $name {
             const IMC_TYPE: $crate::imc::registry::ImcType =
                 <$repr as $crate::imc::wire::Field>::IMC_TYPE;
-            const KIND: $crate::imc::registry::FieldKind =
-                $crate::imc::registry::FieldKind::Enum(Self::VALUES);
+            const KIND: $crate::imc::registry::FieldDefKind =
+                $crate::imc::registry::FieldDefKind::Enum(Self::VALUES);
             #[inline(always)]
             fn read<O: $crate::imc::wire::Order>(
                 r: &mut $crate::imc::wire::Reader<'_, O>,
@@ -246,8 +246,8 @@ macro_rules! imc_bitfield {
         impl $crate::imc::wire::Field for $name {
             const IMC_TYPE: $crate::imc::registry::ImcType =
                 <$repr as $crate::imc::wire::Field>::IMC_TYPE;
-            const KIND: $crate::imc::registry::FieldKind =
-                $crate::imc::registry::FieldKind::Bitfield(Self::VALUES);
+            const KIND: $crate::imc::registry::FieldDefKind =
+                $crate::imc::registry::FieldDefKind::Bitfield(Self::VALUES);
             #[inline(always)]
             fn read<O: $crate::imc::wire::Order>(
                 r: &mut $crate::imc::wire::Reader<'_, O>,

@@ -98,7 +98,7 @@ impl fmt::Display for ImcType {
 
 /// Whether a field's integer carries named values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FieldKind {
+pub enum FieldDefKind {
     /// A plain number, text, data or message.
     Plain,
     /// An enumeration: (value, IMC name) pairs.
@@ -117,7 +117,7 @@ pub struct FieldDef {
     /// Unit as IMC writes it (`rad`, `m/s`, `s`, ...), if any.
     pub unit: Option<&'static str>,
     /// Enumeration / bitfield names.
-    pub kind: FieldKind,
+    pub kind: FieldDefKind,
     /// Message type a `message` / `message-list` is restricted to, if any.
     pub message_type: Option<&'static str>,
 }

@@ -8,7 +8,7 @@ use super::error::{DecodeError, FromDynError};
 use super::header::ByteOrder;
 use super::message::Message;
 use super::plaintext::Plaintext;
-use super::registry::{FieldKind, ImcType};
+use super::registry::{FieldDefKind, ImcType};
 use super::value::{DynMessage, Value};
 
 /// Deepest nesting of inline messages / list elements accepted when decoding (a
@@ -155,7 +155,7 @@ pub trait Field: Sized {
     /// IMC type name of the field.
     const IMC_TYPE: ImcType;
     /// Enumeration / bitfield value names, if any.
-    const KIND: FieldKind = FieldKind::Plain;
+    const KIND: FieldDefKind = FieldDefKind::Plain;
     /// Element type of an inline message or message list, when the definition fixes it.
     const MESSAGE_TYPE: Option<&'static str> = None;
     /// Reads the field.

@@ -28,7 +28,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 pub use crate::imc::registry::ImcType;
-use crate::imc::registry::{self, FieldKind as StaticKind};
+use crate::imc::registry::{self, FieldDefKind};
 
 /// Largest IMC.xml accepted (uncompressed), so a hostile file cannot exhaust memory.
 /// The full IMC 5.4 definition is well below 2 MiB.
@@ -225,9 +225,9 @@ impl Definitions {
                         imc_type: f.imc_type,
                         unit: f.unit.map(str::to_owned),
                         kind: match f.kind {
-                            StaticKind::Plain => FieldKind::Plain,
-                            StaticKind::Enum(values) => FieldKind::Enum(named(values)),
-                            StaticKind::Bitfield(values) => FieldKind::Bitfield(named(values)),
+                            FieldDefKind::Plain => FieldKind::Plain,
+                            FieldDefKind::Enum(values) => FieldKind::Enum(named(values)),
+                            FieldDefKind::Bitfield(values) => FieldKind::Bitfield(named(values)),
                         },
                         message_type: f.message_type.map(str::to_owned),
                     })
