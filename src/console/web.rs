@@ -5,7 +5,7 @@
 //! Routes:
 //! * `GET /`, `/app.js`, `/style.css`: the page (embedded, no CDN, works offline);
 //! * `GET /api/state`, `/api/history`: the [`Snapshot`](super::state::Snapshot)
-//!   and [`History`](super::state::History) as JSON;
+//!   and [`ConsoleHistory`](super::state::ConsoleHistory) as JSON;
 //! * `POST /api/preview`, `/api/import`, `/api/command`: see [`super::api`];
 //! * `GET /ws`: the live state - a `hello` message (snapshot, history, page
 //!   config) then an `update` (snapshot and new events) every push period.
@@ -79,8 +79,8 @@ impl CommandQueues {
     }
 
     /// The queue of `action`.
-    pub fn of(&self, action: super::actions::Action) -> &mpsc::Sender<CommandJob> {
-        if action == super::actions::Action::Abort {
+    pub fn of(&self, action: super::actions::OperatorAction) -> &mpsc::Sender<CommandJob> {
+        if action == super::actions::OperatorAction::Abort {
             &self.abort
         } else {
             &self.normal
@@ -408,8 +408,8 @@ async fn api_command(
                     st.set_last_mission(m);
                 }
                 match (req.action, vehicle) {
-                    (super::actions::Action::Detach, Some(v)) => st.set_detached(&v, true),
-                    (super::actions::Action::Attach, Some(v)) => st.set_detached(&v, false),
+                    (super::actions::OperatorAction::Detach, Some(v)) => st.set_detached(&v, true),
+                    (super::actions::OperatorAction::Attach, Some(v)) => st.set_detached(&v, false),
                     _ => {}
                 }
             }

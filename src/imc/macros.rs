@@ -43,7 +43,7 @@ macro_rules! imc_newtype_decl {
 
 /// The conversions and the `Field` impl shared by `imc_enum!` and `imc_bitfield!`:
 /// both are a transparent newtype over `$repr` that codes as `$repr` on the wire and
-/// differ only in the `FieldKind` variant (`$kind`) their reflection reports.
+/// differ only in the `FieldDefKind` variant (`$kind`) their reflection reports.
 macro_rules! imc_newtype_field {
     ($name:ident : $repr:ty, $kind:ident) => {
         impl From<$repr> for $name {
@@ -61,8 +61,8 @@ macro_rules! imc_newtype_field {
         impl $crate::imc::wire::Field for $name {
             const IMC_TYPE: $crate::imc::registry::ImcType =
                 <$repr as $crate::imc::wire::Field>::IMC_TYPE;
-            const KIND: $crate::imc::registry::FieldKind =
-                $crate::imc::registry::FieldKind::$kind(Self::VALUES);
+            const KIND: $crate::imc::registry::FieldDefKind =
+                $crate::imc::registry::FieldDefKind::$kind(Self::VALUES);
             #[inline(always)]
             fn read<O: $crate::imc::wire::Order>(
                 r: &mut $crate::imc::wire::Reader<'_, O>,

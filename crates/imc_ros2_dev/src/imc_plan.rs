@@ -3,7 +3,7 @@
 //! StationKeeping), and IMC observations turned into controller inputs.
 
 use imc_ros2::formation::controller::{Input, LastOutcome, OpMode, PlanState, ReplyType};
-use imc_ros2::formation::request::{Command, Maneuver, MemberId, PlanSpec};
+use imc_ros2::formation::request::{Command, FormationManeuver, MemberId, PlanSpec};
 use imc_ros2::imc::{
     Message, PlanControl, PlanControlState, PlanControlType, PlanSpecification, VehicleState,
 };
@@ -17,7 +17,7 @@ use imc_ros2::ros::coordinator::formation_msgs::{
 
 /// The IMC maneuver message: depth as `z` with `z_units` DEPTH, speed in m/s,
 /// roll/pitch/yaw "don't care" (-1).
-pub fn maneuver_to_imc(m: &Maneuver) -> Message {
+pub fn maneuver_to_imc(m: &FormationManeuver) -> Message {
     Message::try_from(&maneuver_to_ros(m))
         .expect("a Goto or StationKeeping mirror always converts to IMC")
 }

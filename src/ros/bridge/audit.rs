@@ -17,7 +17,7 @@ use super::requests::{Client, Source, participant_of};
 /// What the bridge did with a command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Action {
+pub enum Disposition {
     /// Sent to the vehicle; see `outcome`.
     Forwarded,
     /// Refused before anything was sent (invalid, over a limit, duplicate id, link down).
@@ -29,7 +29,7 @@ pub enum Action {
 /// How a forwarded command ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Outcome {
+pub enum ForwardOutcome {
     /// The vehicle replied SUCCESS (Abort: handed to the link, it has no reply).
     Success,
     /// The vehicle replied FAILURE.
@@ -69,11 +69,11 @@ pub struct AuditRecord {
     /// The request's plan id.
     pub plan_id: String,
     /// What the bridge did.
-    pub action: Action,
+    pub action: Disposition,
     /// Why it was rejected or dropped (empty when forwarded).
     pub reason: String,
     /// How a forwarded command ended.
-    pub outcome: Option<Outcome>,
+    pub outcome: Option<ForwardOutcome>,
     /// The vehicle's reply text (forwarded) .
     pub info: String,
 }
@@ -103,7 +103,7 @@ impl AuditRecord {
             imc_request_id: None,
             op,
             plan_id: plan_id.to_string(),
-            action: Action::Rejected,
+            action: Disposition::Rejected,
             reason: String::new(),
             outcome: None,
             info: String::new(),
@@ -158,13 +158,13 @@ impl Graph {
 
 /// The journal file (JSON Lines, appended).
 #[derive(Debug)]
-pub struct Journal {
+pub struct AuditJournal {
     file: Option<std::fs::File>,
 }
 
-impl Journal {
+impl AuditJournal {
     /// Opens (creates) `path` for appending; `None`: no file.
-    pub fn open(path: Option<&Path>) -> std::io::Result<Journal> {
+    pub fn open(path: Option<&Path>) -> std::io::Result<AuditJournal> {
         let file = match path {
             Some(p) => Some(
                 std::fs::OpenOptions::new()
@@ -174,7 +174,7 @@ impl Journal {
             ),
             None => None,
         };
-        Ok(Journal { file })
+        Ok(AuditJournal { file })
     }
 
     /// Appends one line (written through at once: an audit must survive a crash).
@@ -206,9 +206,9 @@ mod tests {
             imc_request_id: Some(17),
             op: op_name(0),
             plan_id: "formation_lauv_1".into(),
-            action: Action::Forwarded,
+            action: Disposition::Forwarded,
             reason: String::new(),
-            outcome: Some(Outcome::Success),
+            outcome: Some(ForwardOutcome::Success),
             info: "plan started".into(),
         }
     }
@@ -233,7 +233,7 @@ mod tests {
         let expected = AuditRecord {
             time: 1_765_500_001.0,
             imc_request_id: None,
-            action: Action::Rejected,
+            action: Disposition::Rejected,
             outcome: None,
             info: String::new(),
             ..record()
@@ -276,10 +276,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("audit.jsonl");
         std::fs::write(&path, "{\"earlier\":1}\n").unwrap();
-        let mut j = Journal::open(Some(&path)).unwrap();
+        let mut j = AuditJournal::open(Some(&path)).unwrap();
         j.append(&record().to_line()).unwrap();
         let mut r = record();
-        r.action = Action::Rejected;
+        r.action = Disposition::Rejected;
         r.reason = "speed over the limit".into();
         r.outcome = None;
         j.append(&r.to_line()).unwrap();
@@ -290,7 +290,7 @@ mod tests {
         assert_eq!(last["action"], "rejected");
         assert!(last["outcome"].is_null());
         // No file configured: nothing to write, no error.
-        Journal::open(None).unwrap().append("x").unwrap();
+        AuditJournal::open(None).unwrap().append("x").unwrap();
     }
 
     #[test]

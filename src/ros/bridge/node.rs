@@ -37,12 +37,12 @@ use crate::ros::viz_types::TFMessage;
 use crate::ros::backoff::ReceiveBackoff;
 
 use super::answers;
-use super::audit::{self, Action, AuditRecord, Graph, Journal, Outcome};
+use super::audit::{self, AuditJournal, AuditRecord, Disposition, ForwardOutcome, Graph};
 use super::config::NodeSettings;
 use super::execute::{self, PlanFollower};
 use super::fence::BreachMonitor;
 use super::freshness::{self, CoordinatorClock, JUDGE_POLL, Judged};
-use super::params::{self, Live};
+use super::params::{self, BridgeLiveParams};
 use super::park::{self, PARK_PLAN_ID, Reason};
 use super::requests::{Client, Refusal, RequestIds, Source, guid_hex, participant_of};
 use super::status::{self, BridgeFacts};
@@ -155,7 +155,7 @@ struct Shared {
     /// The static transform and the origin were published.
     static_sent: bool,
     /// The settings `set_parameters` may change while the node runs.
-    live: Live,
+    live: BridgeLiveParams,
     /// The vehicle's IMC request-id space (see [`super::requests`]).
     ids: RequestIds,
     /// ROS node names per DDS participant (for the audit trail).
@@ -170,7 +170,7 @@ struct Inner {
     link: LinkHandle,
     pubs: Pubs,
     shared: Mutex<Shared>,
-    journal: Mutex<Journal>,
+    journal: Mutex<AuditJournal>,
     /// The vehicle's last PlanControlState (the `execute_plan` goals follow it).
     plan_control_state: tokio::sync::watch::Sender<Option<msg::PlanControlState>>,
 }
@@ -343,8 +343,8 @@ impl BridgeNode {
         let abort_server = trigger(&mut node, "abort")?;
         let stop_server = trigger(&mut node, "stop_plan")?;
 
-        let journal =
-            Journal::open(settings.audit_journal.as_deref()).map_err(|e| BridgeError::Create {
+        let journal = AuditJournal::open(settings.audit_journal.as_deref()).map_err(|e| {
+            BridgeError::Create {
                 what: format!(
                     "audit journal {}",
                     settings
@@ -354,7 +354,8 @@ impl BridgeNode {
                         .display()
                 ),
                 reason: e.to_string(),
-            })?;
+            }
+        })?;
         let graph_events = node.status_receiver();
         let timeout = Duration::try_from_secs_f64(settings.watchdog.timeout_s)
             .unwrap_or(Duration::from_secs(5));
@@ -375,7 +376,7 @@ impl BridgeNode {
                 clock: CoordinatorClock::default(),
                 facts: BridgeFacts::default(),
                 static_sent: false,
-                live: Live::from_settings(&settings),
+                live: BridgeLiveParams::from_settings(&settings),
                 ids: RequestIds::new(settings.max_in_flight),
                 graph: Graph::default(),
             }),
@@ -933,7 +934,7 @@ async fn coordinator_request(inner: &Inner, pc: msg::PlanControl, client: Client
     let received = epoch_now();
     if let Err(why) = fresh(inner, &pc).await {
         let mut r = audit_base(inner, &client, audit::op_name(pc.op), &pc.plan_id, received);
-        r.action = Action::Dropped;
+        r.action = Disposition::Dropped;
         r.reason = why;
         audit(inner, r);
         return;
@@ -1118,8 +1119,8 @@ fn abort_call(inner: &Inner, guid: String) -> TriggerResponse {
     let mut r = audit_base(inner, &client, "ABORT".into(), "", epoch_now());
     let resp = send_abort(inner);
     if resp.success {
-        r.action = Action::Forwarded;
-        r.outcome = Some(Outcome::Success);
+        r.action = Disposition::Forwarded;
+        r.outcome = Some(ForwardOutcome::Success);
         r.info = resp.message.clone();
     } else {
         r.reason = resp.message.clone();
