@@ -171,6 +171,18 @@ def short(x, n=400):
     return s if len(s) <= n else s[:n] + "..."
 
 
+# How long a module's set-up waits for DDS discovery between rclpy (Fast DDS) and
+# our RustDDS processes. When discovery works it takes 0.05-0.5 s (20 of 20 such
+# set-ups measured 2026-12-18). When it fails, waiting longer does not help (seen
+# with 60 s): some endpoints stay undiscovered (typically the coordinator's
+# participant and the first bridge node's writers) in about 3 set-ups in 10 on
+# this 2-core machine, with this session's binaries and the previous ones alike.
+# Cause not found. So a set-up gives up soon and run.py starts the module again,
+# fresh (new processes, new domain), up to SETUP_ATTEMPTS times; the tests
+# themselves never rerun.
+DISCOVERY_WAIT_S = 20.0
+
+
 def wait_until(pred, timeout, interval=0.05, spin=None):
     """Polls `pred` (spinning `spin(interval)` if given) until true or timeout."""
     deadline = time.monotonic() + timeout

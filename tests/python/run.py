@@ -29,6 +29,8 @@ LONGEST_FIRST = ["test_coordinator", "test_actions", "test_viz", "test_params", 
 
 # What harness.run_modules prints when a module's set-up fails.
 SETUP_FAILED = ": setup failed,"
+# How many times a module whose set-up fails is started (harness.DISCOVERY_WAIT_S).
+SETUP_ATTEMPTS = 4
 
 
 def _counts(output):
@@ -44,7 +46,7 @@ def _parallel(mods, jobs):
     order = sorted(mods, key=lambda m: LONGEST_FIRST.index(m) if m in LONGEST_FIRST else 0)
     pending = list(order)
     running = {}
-    retried = set()
+    attempts = {}
     passed = failed = 0
     while pending or running:
         while pending and len(running) < jobs:
@@ -65,13 +67,14 @@ def _parallel(mods, jobs):
             ok, bad = _counts(out)
             if p.returncode != 0 and bad == 0:
                 bad = 1
-            if SETUP_FAILED in out and m not in retried:
-                # Once, in a fresh process on a new domain: the set-up waits for
-                # DDS discovery between rclpy (Fast DDS) and our RustDDS processes,
-                # which now and then does not happen within its minute (seen
-                # 2026-12-18, cause not found). The tests themselves never rerun.
-                retried.add(m)
-                print(f"---- {m}: set-up failed, retried once:", flush=True)
+            attempts[m] = attempts.get(m, 0) + 1
+            if SETUP_FAILED in out and attempts[m] < SETUP_ATTEMPTS:
+                # In a fresh process on a new domain: the set-up waits for DDS
+                # discovery between rclpy (Fast DDS) and our RustDDS processes, which
+                # fails in about 3 set-ups in 10 here (harness.DISCOVERY_WAIT_S).
+                # The tests themselves never rerun.
+                print(f"---- {m}: set-up failed (attempt {attempts[m]} of {SETUP_ATTEMPTS}), "
+                      "started again:", flush=True)
                 print(out, end="" if out.endswith("\n") else "\n", flush=True)
                 pending.insert(0, m)
                 continue

@@ -17,7 +17,7 @@ import sys
 import time
 
 from harness import DEMO_X as X
-from harness import ROOT, Team, close_module, wait_until
+from harness import DISCOVERY_WAIT_S, ROOT, Team, close_module, wait_until
 
 
 SCRIPT = os.path.join(ROOT, "examples", "rclpy", "run_mission_action.py")
@@ -94,9 +94,9 @@ def setup_module():
     CTX["plan"] = ActionClient(node, ExecutePlan, f"/{PLAN_VEHICLE}/execute_plan")
     CTX["mission"] = ActionClient(node, RunMission, "/formation/run_mission")
     for name in ("plan", "mission"):
-        assert CTX[name].wait_for_server(timeout_sec=60.0), \
+        assert CTX[name].wait_for_server(timeout_sec=DISCOVERY_WAIT_S), \
             f"{name}: action server not discovered" + _log_tail()
-    ok = wait_until(lambda: CTX["status"] and CTX["pcs"], 60.0, spin=_spin)
+    ok = wait_until(lambda: CTX["status"] and CTX["pcs"], DISCOVERY_WAIT_S, spin=_spin)
     assert ok, "no coordinator status or no lauv_3 plan state" + _log_tail()
 
 

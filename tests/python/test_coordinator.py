@@ -13,7 +13,7 @@ import subprocess
 import sys
 import time
 
-from harness import DEMO_VEHICLES, ROOT, Team, close_module, wait_until
+from harness import DEMO_VEHICLES, DISCOVERY_WAIT_S, ROOT, Team, close_module, wait_until
 
 MISSION = os.path.join(ROOT, "config", "missions", "demo.yaml")
 SCRIPT = os.path.join(ROOT, "examples", "rclpy", "run_team.py")
@@ -54,7 +54,8 @@ def setup_module():
     # Everything discovered: the coordinator's status, and every bridge's request
     # reader (our own plan_control subscriptions do not count: those are readers too).
     ok = wait_until(lambda: CTX["status"] and all(
-        node.count_publishers(f"/{v}/imc/plan_control_state") > 0 for v in VEHICLES), 60.0, spin=_spin)
+        node.count_publishers(f"/{v}/imc/plan_control_state") > 0 for v in VEHICLES),
+        DISCOVERY_WAIT_S, spin=_spin)
     assert ok, "the coordinator's status or a bridge was never discovered" + _log_tail()
 
 

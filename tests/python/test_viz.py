@@ -16,7 +16,7 @@ import json
 import math
 import os
 
-from harness import DEMO_VEHICLES, ROOT, Team, close_module, wait_until
+from harness import DEMO_VEHICLES, DISCOVERY_WAIT_S, ROOT, Team, close_module, wait_until
 
 MISSION = os.path.join(ROOT, "config", "missions", "demo.yaml")
 RVIZ = os.path.join(ROOT, "config", "imc_ros2.rviz")
@@ -124,7 +124,8 @@ def setup_module():
     for v in VEHICLES:
         node.create_subscription(NavSatFix, f"/{v}/fix", _keep(CTX["fix"][v]), 10)
         node.create_subscription(Odometry, f"/{v}/odom", _keep(CTX["odom"][v]), 10)
-    ok = wait_until(lambda: CTX["status"] and all(CTX["fix"][v] for v in VEHICLES), 60.0, spin=_spin)
+    ok = wait_until(lambda: CTX["status"] and all(CTX["fix"][v] for v in VEHICLES),
+                    DISCOVERY_WAIT_S, spin=_spin)
     assert ok, "the coordinator's status or a vehicle's fix never arrived" + _log_tail("imc_bridge")
 
 
