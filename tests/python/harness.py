@@ -172,8 +172,8 @@ def short(x, n=400):
 
 
 # How long a module's set-up waits for DDS discovery between rclpy (Fast DDS) and
-# our RustDDS processes. When discovery works it takes 0.05-0.5 s (20 of 20 such
-# set-ups measured 2026-12-18). When it fails, waiting longer does not help (seen
+# our RustDDS processes. When discovery works it takes 0.05-0.5 s (the 20 set-ups
+# that worked of 31 measured 2026-12-18). When it fails, waiting longer does not help (seen
 # with 60 s): some endpoints stay undiscovered (typically the coordinator's
 # participant and the first bridge node's writers) in about 3 set-ups in 10 on
 # this 2-core machine, with this session's binaries and the previous ones alike.
