@@ -293,6 +293,13 @@ pub type TriggerClient = ros2_client::Client<TriggerRequest, TriggerResponse>;
 pub const SERVICE_DISCOVERY: Duration = Duration::from_secs(30);
 /// How long a discovered service call may take at most.
 pub const SERVICE_CALL: Duration = Duration::from_secs(40);
+/// How long a call waits after the service is discovered. `wait_for_service` sees
+/// discovery from the client's side only (its request writer matched the server's
+/// reader, its reply reader the server's writer); the server may learn of the
+/// client's reply reader a little later, and a reply sent before that is lost
+/// (Volatile). The likely cause of a hang seen once in a fresh-clone `.ci/run` on
+/// 2026-12-18: an `abort` call on a client made just before it never got its reply.
+pub const SERVICE_SETTLE: Duration = Duration::from_secs(2);
 
 /// A client of `/<vehicle>/plan_control`.
 pub fn pc_client(peer: &mut Peer, vehicle: &str) -> PcClient {
@@ -329,6 +336,7 @@ pub async fn call<Q: ros2_client::Message + Clone + 'static, S: ros2_client::Mes
     tokio::time::timeout(SERVICE_DISCOVERY, client.wait_for_service(&peer.node))
         .await
         .expect("service not discovered");
+    tokio::time::sleep(SERVICE_SETTLE).await;
     tokio::time::timeout(SERVICE_CALL, client.async_call_service(req))
         .await
         .expect("service call hung")
