@@ -91,8 +91,18 @@ fn shell_scripts_pass_bash_n_and_shellcheck() {
     }
     match Command::new("shellcheck").args(scripts()).output() {
         Ok(o) => assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout)),
-        Err(_) => println!("SKIPPED shellcheck: not installed (apt-get install shellcheck)"),
+        Err(_) => skip("shellcheck: not installed (apt-get install shellcheck)"),
     }
+}
+
+/// A check whose tool is missing: skipped on a developer's machine, a failure under
+/// CI (`CI=true`), where `.ci/run` installs the tool.
+fn skip(what: &str) {
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "{what}, and CI=true: the check must run"
+    );
+    println!("SKIPPED {what}");
 }
 
 #[test]
@@ -106,12 +116,80 @@ fn the_ros2_launch_file_is_valid_python() {
         .output()
     {
         Ok(o) => o,
-        Err(_) => {
-            println!("SKIPPED: no python3");
-            return;
-        }
+        Err(_) => return skip("python3: not installed"),
     };
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// A fake rclpy-suite module (no rclpy needed) that counts its runs in $FAKE_DIR: its
+/// first `setup_fails` set-ups and first `test_fails` runs of `test_it` fail.
+fn fake_module(dir: &Path, name: &str, setup_fails: u32, test_fails: u32) {
+    let text = format!(
+        r#"import os
+def _count(what):
+    path = os.path.join(os.environ["FAKE_DIR"], "{name}." + what)
+    n = int(open(path).read()) if os.path.exists(path) else 0
+    open(path, "w").write(str(n + 1))
+    return n
+def setup_module():
+    assert _count("setup") >= {setup_fails}, "set-up fails"
+def test_it():
+    assert _count("test") >= {test_fails}, "test fails"
+def test_fine():
+    pass
+"#
+    );
+    std::fs::write(dir.join(format!("{name}.py")), text).unwrap();
+}
+
+/// Runs tests/python/run.py on the fake `module`: (success, stdout).
+fn run_suite(dir: &Path, module: &str) -> Option<(bool, String)> {
+    let o = Command::new("python3")
+        .arg(root().join("tests/python/run.py"))
+        .arg(module)
+        .env("PYTHONPATH", dir)
+        .env("FAKE_DIR", dir)
+        .env("PYTHONPYCACHEPREFIX", dir.join("pycache"))
+        .env("TMPDIR", dir)
+        .output()
+        .ok()?;
+    Some((
+        o.status.success(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+    ))
+}
+
+#[test]
+fn the_rclpy_runner_reruns_a_failed_module_once_and_fails_what_fails_twice() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    fake_module(dir, "fake_flaky", 0, 1);
+    fake_module(dir, "fake_broken", 0, 2);
+    fake_module(dir, "fake_setup", 2, 0);
+    let Some((ok, out)) = run_suite(dir, "fake_flaky") else {
+        return skip("python3: not installed");
+    };
+    // One failed attempt, then a whole fresh run that passes: the suite passes, and
+    // says so.
+    assert!(ok, "{out}");
+    assert!(out.contains("FAIL fake_flaky.test_it"), "{out}");
+    assert!(
+        out.contains("rerun: fake_flaky (attempt 1 failed: fake_flaky.test_it)"),
+        "{out}"
+    );
+    assert!(out.ends_with("2 passed, 0 failed\n"), "{out}");
+    // A test that fails twice fails the suite.
+    let (ok, out) = run_suite(dir, "fake_broken").unwrap();
+    assert!(!ok, "{out}");
+    assert!(out.contains("rerun 1 of 1"), "{out}");
+    assert!(out.ends_with("1 passed, 1 failed\n"), "{out}");
+    let runs = std::fs::read_to_string(dir.join("fake_broken.test")).unwrap();
+    assert_eq!(runs, "2", "the broken test ran once and was rerun once");
+    // A set-up that fails is started again, and the tests then run once.
+    let (ok, out) = run_suite(dir, "fake_setup").unwrap();
+    assert!(ok, "{out}");
+    assert!(out.contains("set-up failed (attempt 2 of 4)"), "{out}");
+    assert!(!out.contains("rerun:"), "{out}");
 }
 
 #[test]

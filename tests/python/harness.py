@@ -12,6 +12,7 @@ import importlib
 import math
 import random
 import os
+import shutil
 import socket
 import subprocess
 import sys
@@ -178,8 +179,8 @@ def short(x, n=400):
 # participant and the first bridge node's writers) in about 3 set-ups in 10 on
 # this 2-core machine, with this session's binaries and the previous ones alike.
 # Cause not found. So a set-up gives up soon and run.py starts the module again,
-# fresh (new processes, new domain), up to SETUP_ATTEMPTS times; the tests
-# themselves never rerun.
+# fresh (new processes, new domain), up to SETUP_ATTEMPTS times. A module with a
+# failed test is run once more, whole (run.FAILED_RERUNS).
 DISCOVERY_WAIT_S = 20.0
 
 
@@ -228,7 +229,8 @@ class Processes:
     def start(self, name, args, rust_log="info,rustdds=error,ros2_client=error"):
         log = open(os.path.join(self.dir, f"{name}.log"), "w", encoding="utf-8")
         self.logs[name] = log.name
-        env = dict(os.environ, RUST_LOG=rust_log)
+        # $RCLPY_RUST_LOG, for diagnosis, replaces every process's log filter.
+        env = dict(os.environ, RUST_LOG=os.environ.get("RCLPY_RUST_LOG", rust_log))
         p = subprocess.Popen([cargo_bin(name)] + args, env=env, stdout=log, stderr=subprocess.STDOUT)
         self.procs.append(p)
         return p
@@ -260,6 +262,10 @@ class Processes:
                 p.kill()
                 p.wait()
         self.procs.clear()
+        keep = os.environ.get("RCLPY_KEEP_LOGS")
+        if keep:
+            # For diagnosis: every module's process logs, kept under $RCLPY_KEEP_LOGS.
+            shutil.copytree(self.dir, os.path.join(keep, os.path.basename(self.dir)))
         self._tmp.cleanup()
 
 

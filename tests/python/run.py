@@ -31,6 +31,14 @@ LONGEST_FIRST = ["test_coordinator", "test_actions", "test_viz", "test_params", 
 SETUP_FAILED = ": setup failed,"
 # How many times a module whose set-up fails is started (harness.DISCOVERY_WAIT_S).
 SETUP_ATTEMPTS = 4
+# How many times a module whose set-up passed but a test failed is run again, whole,
+# on a fresh team. Discovery can also lose an endpoint that no set-up check covers:
+# in a fresh-clone CI run (2026-12-18) /lauv_3/execute_plan's feedback never reached
+# rclpy during a 14 s plan although the action server was discovered, and the next
+# test's goal on the same server had feedback at once. A real fault fails the rerun
+# too; the first attempt's output is printed whole and the rerun is named in the
+# summary.
+FAILED_RERUNS = 1
 
 
 def _counts(output):
@@ -47,6 +55,8 @@ def _parallel(mods, jobs):
     pending = list(order)
     running = {}
     attempts = {}
+    reruns = {}
+    rerun_log = []
     passed = failed = 0
     while pending or running:
         while pending and len(running) < jobs:
@@ -72,10 +82,19 @@ def _parallel(mods, jobs):
                 # In a fresh process on a new domain: the set-up waits for DDS
                 # discovery between rclpy (Fast DDS) and our RustDDS processes, which
                 # fails in about 3 set-ups in 10 here (harness.DISCOVERY_WAIT_S).
-                # The tests themselves never rerun.
                 print(f"---- {m}: set-up failed (attempt {attempts[m]} of {SETUP_ATTEMPTS}), "
                       "started again:", flush=True)
                 print(out, end="" if out.endswith("\n") else "\n", flush=True)
+                pending.insert(0, m)
+                continue
+            if bad and SETUP_FAILED not in out and reruns.get(m, 0) < FAILED_RERUNS:
+                reruns[m] = reruns.get(m, 0) + 1
+                failing = [line[5:] for line in out.splitlines() if line.startswith("FAIL ")]
+                rerun_log.append(f"{m} (attempt {reruns[m]} failed: {', '.join(failing)})")
+                print(f"---- {m}: {ok} passed, {bad} failed; run again, whole, on a fresh team "
+                      f"(rerun {reruns[m]} of {FAILED_RERUNS}). The failed attempt:", flush=True)
+                print(out, end="" if out.endswith("\n") else "\n", flush=True)
+                attempts[m] = 0
                 pending.insert(0, m)
                 continue
             passed += ok
@@ -83,6 +102,8 @@ def _parallel(mods, jobs):
             print(f"---- {m}: {ok} passed, {bad} failed, {time.monotonic() - t0:.0f} s", flush=True)
             print(out, end="" if out.endswith("\n") else "\n", flush=True)
         time.sleep(0.2)
+    for line in rerun_log:
+        print(f"rerun: {line}")
     return passed, failed
 
 

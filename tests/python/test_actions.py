@@ -165,7 +165,7 @@ def test_execute_plan_runs_a_plan_with_feedback_and_rejects_a_second_goal():
     assert handle.accepted, "the goal was rejected" + _log_tail("imc_bridge")
     uuid = bytes(handle.goal_id.uuid).hex()
     # A second goal while the first runs is rejected (documented: no preemption).
-    assert wait_until(lambda: feedback, 30.0, spin=_spin), "no feedback"
+    assert wait_until(lambda: feedback, 30.0, spin=_spin), "no feedback" + _log_tail("imc_bridge")
     second = _send(CTX["plan"], ExecutePlan.Goal(plan_id="another"), [])
     assert not second.accepted, "a second goal on the same vehicle was accepted"
     r = _result(handle, 180.0)
