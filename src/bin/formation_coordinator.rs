@@ -19,7 +19,7 @@ use imc_ros2::ros::participant::{DdsSettings, DiscoveryRange, create_context};
 /// Runs the cooperative formation method over the team's `imc_bridge` nodes.
 ///
 /// Topics: /formation/status (at the loop rate: the bridges' watchdog heartbeat),
-/// /formation/events, /formation/<vehicle>/path, /formation/markers (RViz /
+/// /formation/events, /formation/VEHICLE/path, /formation/markers (RViz /
 /// Foxglove), /tf_static (map -> formation, once the bridges' /map_origin is heard). Services: /formation/load_mission,
 /// prepare, start, abort, replan (std_srvs/Trigger), detach, attach.
 ///

@@ -65,7 +65,7 @@ struct Cli {
     /// Seconds in BOOT before SERVICE.
     #[arg(long, default_value_t = 2.0)]
     boot_time: f64,
-    /// Write a Data.lsf per vehicle under DIR/<name>/.
+    /// Write a Data.lsf per vehicle under DIR/NAME/.
     #[arg(long, value_name = "DIR")]
     log: Option<PathBuf>,
 }

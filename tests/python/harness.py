@@ -11,6 +11,7 @@ import fcntl
 import importlib
 import math
 import random
+import re
 import os
 import shutil
 import socket
@@ -172,15 +173,31 @@ def short(x, n=400):
     return s if len(s) <= n else s[:n] + "..."
 
 
-# How long a module's set-up waits for DDS discovery between rclpy (Fast DDS) and
-# our RustDDS processes. When discovery works it takes 0.05-0.5 s (the 20 set-ups
-# that worked of 31 measured 2026-12-18). When it fails, waiting longer does not help (seen
-# with 60 s): some endpoints stay undiscovered (typically the coordinator's
-# participant and the first bridge node's writers) in about 3 set-ups in 10 on
-# this 2-core machine, with this session's binaries and the previous ones alike.
-# Cause not found. So a set-up gives up soon and run.py starts the module again,
-# fresh (new processes, new domain), up to SETUP_ATTEMPTS times. A module with a
-# failed test is run once more, whole (run.FAILED_RERUNS).
+# DDS discovery between rclpy (Fast DDS 2.14) and our RustDDS processes loses
+# endpoints for good when both start at the same time. Captures on lo (2026-12-18)
+# show where: Fast DDS requests our first SEDP announcements (the DATA(w) of a
+# participant's earliest endpoints), gets them and acknowledges them, and yet never
+# reports those endpoints (so whole nodes, or the coordinator, stay unseen). Probe
+# set-ups (test_coordinator's, 20-30 each): 3-5 in 20 lost endpoints when rclpy and
+# the team started together, 4 in 30 when the team started 1 s after rclpy, 1 in 20
+# after 3 s; none when rclpy joined a team that was up (0 in 20 three seconds after
+# the start, 0 in 30 with the wait below).
+#
+# So a module starts its processes first and waits until each has logged that its
+# nodes are up (READY_LINES: the line comes after a node's last DDS endpoint is
+# created), then JOIN_SETTLE_S more for the announcements to go out; only then does
+# it start rclpy.
+READY_LINES = {
+    "imc_bridge": re.compile(r"imc_bridge /\S+: started"),
+    "formation_coordinator": re.compile(r"formation_coordinator up: "),
+}
+JOIN_SETTLE_S = 1.0
+
+# How long a set-up then waits for discovery. When it works it takes 0.05-0.5 s.
+# When it did not (before the wait above), a minute did not help. If a set-up still
+# fails, run.py starts the module again, fresh (new processes, new domain), up to
+# SETUP_ATTEMPTS times; a module with a failed test is run once more, whole
+# (run.FAILED_RERUNS).
 DISCOVERY_WAIT_S = 20.0
 
 
@@ -242,6 +259,31 @@ class Processes:
         if start is not None:
             args += ["--lat", str(start[0]), "--lon", str(start[1])]
         return self.start("lauv_sim", args, rust_log="warn,rustdds=error")
+
+    def wait_up(self, expected, timeout=30.0):
+        """Waits until each process in `expected` (name -> count) has logged its
+        readiness line that many times (READY_LINES: each is logged once a node's DDS
+        endpoints exist), then JOIN_SETTLE_S more. Raises AssertionError, with the
+        logs' tails, if a process is not up within `timeout` s or has exited."""
+        deadline = time.monotonic() + timeout
+        while True:
+            missing = {}
+            for name, count in expected.items():
+                try:
+                    with open(self.logs[name], encoding="utf-8", errors="replace") as f:
+                        seen = len(READY_LINES[name].findall(f.read()))
+                except OSError:
+                    seen = 0
+                if seen < count:
+                    missing[name] = f"{seen} of {count}"
+            if not missing:
+                time.sleep(JOIN_SETTLE_S)
+                return
+            dead = [p.args[0] for p in self.procs if p.poll() is not None]
+            if dead or time.monotonic() > deadline:
+                tails = "".join(self.log_tail(n) for n in missing)
+                raise AssertionError(f"not up: {missing}; exited: {dead}{tails}")
+            time.sleep(0.05)
 
     def log_tail(self, name="formation_coordinator", lines=30):
         try:
@@ -333,6 +375,7 @@ class Team(Processes):
         self.start("lauv_sim", ["--team", team])
         self.start("imc_bridge", ["--vehicles", bridges, "--localhost-only"])
         self.start("formation_coordinator", ["--localhost"] + list(coordinator_args))
+        self.wait_up({"imc_bridge": len(self.vehicles), "formation_coordinator": 1})
 
 
 def lease_domain():

@@ -51,7 +51,9 @@ def setup_module():
     procs.start_sim("lauv-py-1", "0x00D1", port, start=START)
     time.sleep(0.5)
     procs.start("imc_bridge", ["--name", VEHICLE, "--link", f"tcp://127.0.0.1:{port}",
-                               "--imc-id", "0x4011", "--localhost-only"], rust_log="warn,rustdds=error")
+                               "--imc-id", "0x4011", "--localhost-only"],
+                rust_log="warn,rustdds=error,imc_ros2::ros::bridge::node=info")
+    procs.wait_up({"imc_bridge": 1})  # rclpy joins when the bridge is up (harness.READY_LINES)
     rclpy.init()
     CTX["node"] = rclpy.create_node("rclpy_test_peer")
 

@@ -42,11 +42,6 @@ def _events_qos():
 def setup_module():
     import rclpy
     from rcl_interfaces.msg import ParameterEvent
-    rclpy.init()
-    CTX["node"] = rclpy.create_node("rclpy_params_peer")
-    CTX["events"] = []
-    CTX["node"].create_subscription(ParameterEvent, "/parameter_events", CTX["events"].append,
-                                    _events_qos())
     port = free_port()
     CTX["port"] = port
     procs = Processes("test_params_")
@@ -59,9 +54,18 @@ def setup_module():
     procs.start("imc_bridge", [
         "--localhost-only", "--ros-args",
         "-r", f"__ns:=/{VEHICLE}", "-p", f"link:=tcp://127.0.0.1:{port}", "-p", "imc_id:=16402",
-        "--params-file", path, "-p", "limits.max_maneuvers:=50"], rust_log="warn,rustdds=error")
+        "--params-file", path, "-p", "limits.max_maneuvers:=50"],
+        rust_log="warn,rustdds=error,imc_ros2::ros::bridge::node=info")
     procs.start("formation_coordinator", [
         "--localhost", "--ros-args", "-p", "rate:=8.0", "-p", "reply_timeout:=20.0"])
+    # rclpy joins when both are up (harness.READY_LINES); the tests' parameter events
+    # all come later.
+    procs.wait_up({"imc_bridge": 1, "formation_coordinator": 1})
+    rclpy.init()
+    CTX["node"] = rclpy.create_node("rclpy_params_peer")
+    CTX["events"] = []
+    CTX["node"].create_subscription(ParameterEvent, "/parameter_events", CTX["events"].append,
+                                    _events_qos())
 
 
 def teardown_module():

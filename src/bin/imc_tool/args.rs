@@ -63,7 +63,7 @@ pub enum ToolCommand {
     Stats(StatsArgs),
     /// A DUNE log to a rosbag2 (MCAP) bag of the topics imc_bridge publishes.
     ///
-    /// /<vehicle>/imc/estimated_state, imc/vehicle_state, imc/plan_control_state,
+    /// /VEHICLE/imc/estimated_state, imc/vehicle_state, imc/plan_control_state,
     /// imc/plan_control_reply, fix, odom (and imc/raw with --raw), translated
     /// exactly as the bridge does; receive time and header.stamp = the IMC
     /// timestamp. Progress and a per-topic summary go to standard error.

@@ -28,7 +28,7 @@ pub struct Lsf2BagArgs {
     /// `sys_name` made ROS-safe (lauv-simulator-1 -> lauv_simulator_1).
     #[arg(long, value_name = "NAME")]
     pub vehicle: Option<String>,
-    /// Also write every frame of the vehicle on /<vehicle>/imc/raw (ImcRaw).
+    /// Also write every frame of the vehicle on /NAME/imc/raw (ImcRaw).
     #[arg(long)]
     pub raw: bool,
     /// No progress lines on standard error (the summary is still printed).
