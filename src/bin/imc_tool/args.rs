@@ -15,7 +15,7 @@ use clap::{Args, Parser, Subcommand};
 ///    "id": 350, "msg": "EstimatedState", "fields": {"lat": 0.71, ...}}
 /// Field keys are IMC field names. Numbers are JSON numbers; floats that JSON
 /// cannot hold are the strings "NaN", "inf", "-inf" (a NaN with a non-default
-/// bit pattern is "NaN:0x<bits in hex>"); plaintext is a JSON string, or
+/// bit pattern is "NaN:0x" followed by the bits in hex); plaintext is a JSON string, or
 /// {"bytes_b64": "..."} when it is not valid UTF-8; rawdata is base64;
 /// enumerations are their IMC value name (a number if the value has no name);
 /// bitfields are integers; an inline message is {"msg": ..., "fields": {...}}
