@@ -10,9 +10,9 @@ processes on loopback) and the processes' logs.
 import fcntl
 import importlib
 import math
+import os
 import random
 import re
-import os
 import shutil
 import socket
 import subprocess

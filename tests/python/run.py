@@ -81,7 +81,8 @@ def _parallel(mods, jobs):
             if SETUP_FAILED in out and attempts[m] < SETUP_ATTEMPTS:
                 # In a fresh process on a new domain: the set-up waits for DDS
                 # discovery between rclpy (Fast DDS) and our RustDDS processes, which
-                # fails in about 3 set-ups in 10 here (harness.DISCOVERY_WAIT_S).
+                # lost endpoints in about 3 set-ups in 10 before set-ups waited for our
+                # processes to be up (harness.READY_LINES, harness.DISCOVERY_WAIT_S).
                 print(f"---- {m}: set-up failed (attempt {attempts[m]} of {SETUP_ATTEMPTS}), "
                       "started again:", flush=True)
                 print(out, end="" if out.endswith("\n") else "\n", flush=True)
