@@ -15,8 +15,8 @@ fn have_openssl() -> bool {
         .arg("version")
         .output()
         .is_ok_and(|o| o.status.success());
-    if !ok && std::env::var("CI").as_deref() == Ok("true") {
-        panic!("openssl is required on CI (apt-get install openssl)");
+    if !ok {
+        imc_ros2_dev::ci::skip_or_fail("openssl not installed (apt-get install openssl)");
     }
     ok
 }
@@ -39,7 +39,6 @@ fn s(p: &Path) -> &str {
 #[test]
 fn a_team_keystore_verifies_with_openssl() {
     if !have_openssl() {
-        eprintln!("SKIP: no openssl");
         return;
     }
     let tmp = tempfile::tempdir().unwrap();
@@ -119,7 +118,6 @@ fn a_team_keystore_verifies_with_openssl() {
 #[test]
 fn bad_requests_are_refused_and_change_nothing() {
     if !have_openssl() {
-        eprintln!("SKIP: no openssl");
         return;
     }
     let tmp = tempfile::tempdir().unwrap();

@@ -15,6 +15,7 @@ use std::time::{Duration, Instant};
 use imc_ros2::link::LinkUrl;
 use imc_ros2::ros::bridge::BridgeFile;
 use imc_ros2::sim::config::TeamConfig;
+use imc_ros2_dev::ci::skip_or_fail;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -91,18 +92,8 @@ fn shell_scripts_pass_bash_n_and_shellcheck() {
     }
     match Command::new("shellcheck").args(scripts()).output() {
         Ok(o) => assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout)),
-        Err(_) => skip("shellcheck: not installed (apt-get install shellcheck)"),
+        Err(_) => skip_or_fail("shellcheck: not installed (apt-get install shellcheck)"),
     }
-}
-
-/// A check whose tool is missing: skipped on a developer's machine, a failure under
-/// CI (`CI=true`), where `.ci/run` installs the tool.
-fn skip(what: &str) {
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "{what}, and CI=true: the check must run"
-    );
-    println!("SKIPPED {what}");
 }
 
 #[test]
@@ -116,7 +107,7 @@ fn the_ros2_launch_file_is_valid_python() {
         .output()
     {
         Ok(o) => o,
-        Err(_) => return skip("python3: not installed"),
+        Err(_) => return skip_or_fail("python3: not installed"),
     };
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
@@ -167,7 +158,7 @@ fn the_rclpy_runner_reruns_a_failed_module_once_and_fails_what_fails_twice() {
     fake_module(dir, "fake_broken", 0, 2);
     fake_module(dir, "fake_setup", 2, 0);
     let Some((ok, out)) = run_suite(dir, "fake_flaky") else {
-        return skip("python3: not installed");
+        return skip_or_fail("python3: not installed");
     };
     // One failed attempt, then a whole fresh run that passes: the suite passes, and
     // says so.

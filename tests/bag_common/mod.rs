@@ -28,14 +28,10 @@ pub fn bag_python() -> Option<PathBuf> {
 pub fn python_check(bag: &Path) -> Option<String> {
     let Some(python) = bag_python() else {
         // CI installs the readers (.ci/run): there a missing Python fails the test.
-        assert!(
-            std::env::var("CI").as_deref() != Ok("true"),
-            "no Python with rosbags and mcap-ros2-support under CI=true (set IMC_BAG_PYTHON)"
-        );
-        println!(
-            "SKIPPED the Python readers: no Python with rosbags and mcap-ros2-support \
+        imc_ros2_dev::ci::skip_or_fail(
+            "the Python readers: no Python with rosbags and mcap-ros2-support \
              (set IMC_BAG_PYTHON, or: python3 -m venv .venv-bag && \
-             .venv-bag/bin/pip install rosbags mcap-ros2-support)"
+             .venv-bag/bin/pip install rosbags mcap-ros2-support)",
         );
         return None;
     };

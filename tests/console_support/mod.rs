@@ -166,11 +166,9 @@ pub fn browser_available() -> bool {
             .is_ok_and(|s| s.success())
     });
     if !ok {
-        assert!(
-            std::env::var("CI").as_deref() != Ok("true"),
-            "chromium/chromedriver missing under CI=true (apt-get install chromium chromium-driver)"
+        imc_ros2_dev::ci::skip_or_fail(
+            "chromium or chromedriver not installed (apt-get install chromium chromium-driver)",
         );
-        eprintln!("SKIPPED: chromium or chromedriver not installed");
     }
     ok
 }

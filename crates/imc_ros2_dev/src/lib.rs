@@ -14,9 +14,11 @@
 //! * [`soak`]: files, probes and statistics of the scale soak
 //!   (`launch_scripts/soak.sh`, `examples/soak_probe.rs`).
 //! * [`stats`]: the nearest-rank percentile of the harness metrics and the soak.
+//! * [`ci`]: a test whose outside tool is missing skips, or fails under `CI=true`.
 //! * [`fuzzing`]: fuzz entry points (arbitrary bytes into each input-facing
 //!   function), shared by `fuzz/` (libFuzzer) and `examples/fuzz_driver.rs`.
 
+pub mod ci;
 pub mod fuzzing;
 pub mod harness;
 pub mod imc_plan;
