@@ -49,7 +49,7 @@ async fn records_a_live_topic_and_a_latched_one() {
         .unwrap();
     let path_pub = node.create_publisher::<Path>(&path_topic, None).unwrap();
     let spinner = node.spinner().unwrap();
-    tokio::spawn(spinner.spin());
+    tokio::spawn(imc_ros2::ros::creation::spin(spinner));
     let mut pose = PoseStamped::default();
     pose.pose.position.x = 42.0;
     path_pub

@@ -17,6 +17,7 @@ use std::path::Path;
 use std::time::Duration;
 
 use imc_ros2::ros::RosType;
+use imc_ros2::ros::creation;
 use imc_ros2::ros::msg::*;
 use imc_ros2::ros::participant::{DdsSettings, create_context_with};
 use imc_ros2::ros::qos;
@@ -66,27 +67,33 @@ fn pc_client(
     service: &str,
 ) -> ros2_client::error::CreateResult<ros2_client::Client<PlanControlRequest, PlanControlResponse>>
 {
-    node.create_client::<PlanControlRequest, PlanControlResponse>(
-        ServiceMapping::Enhanced,
-        &Name::parse(service).unwrap(),
-        &ServiceTypeName::new("imc_ros_msgs", "PlanControl"),
-        qos::service(),
-        qos::service(),
-    )
+    // Entities are created under the library's creation lock, as the product's
+    // are (RustDDS 0.15.1 security deadlock, `imc_ros2::ros::creation`).
+    creation::one_at_a_time(|| {
+        node.create_client::<PlanControlRequest, PlanControlResponse>(
+            ServiceMapping::Enhanced,
+            &Name::parse(service).unwrap(),
+            &ServiceTypeName::new("imc_ros_msgs", "PlanControl"),
+            qos::service(),
+            qos::service(),
+        )
+    })
 }
 
 fn request_writer(
     node: &mut Node,
     topic: &str,
 ) -> ros2_client::error::CreateResult<ros2_client::Publisher<PlanControl>> {
-    let t = node
-        .create_topic(
-            &Name::parse(topic).unwrap(),
-            PlanControl::type_name(),
-            &qos::commands(),
-        )
-        .unwrap();
-    node.create_publisher::<PlanControl>(&t, Some(qos::commands()))
+    creation::one_at_a_time(|| {
+        let t = node
+            .create_topic(
+                &Name::parse(topic).unwrap(),
+                PlanControl::type_name(),
+                &qos::commands(),
+            )
+            .unwrap();
+        node.create_publisher::<PlanControl>(&t, Some(qos::commands()))
+    })
 }
 
 fn stamped(op: u8, request_id: u16, client: &str) -> PlanControl {
@@ -242,7 +249,7 @@ async fn only_authorised_enclaves_command_a_secured_bridge() {
     assert!(request_writer(&mut viewer.node, "/lauv_s/imc/plan_control_request").is_err());
     assert!(pc_client(&mut viewer.node, "/lauv_s/plan_control").is_err());
     assert!(
-        viewer
+        creation::one_at_a_time(|| viewer
             .node
             .create_client::<TriggerRequest, TriggerResponse>(
                 ServiceMapping::Enhanced,
@@ -250,22 +257,24 @@ async fn only_authorised_enclaves_command_a_secured_bridge() {
                 &ServiceTypeName::new("std_srvs", "Trigger"),
                 qos::service(),
                 qos::service(),
-            )
-            .is_err()
+            ))
+        .is_err()
     );
 
     // A bridge enclave may serve a vehicle's plan_control but not answer the
     // coordinator's /formation/abort (its reply writer is refused).
     let mut rogue = Peer::on(secured(d, &ks, "/t/bridge"));
     let trigger_server = |n: &mut Node, s: &str| {
-        n.create_server::<TriggerRequest, TriggerResponse>(
-            ServiceMapping::Enhanced,
-            &Name::parse(s).unwrap(),
-            &ServiceTypeName::new("std_srvs", "Trigger"),
-            qos::service(),
-            qos::service(),
-        )
-        .map(|_| ())
+        creation::one_at_a_time(|| {
+            n.create_server::<TriggerRequest, TriggerResponse>(
+                ServiceMapping::Enhanced,
+                &Name::parse(s).unwrap(),
+                &ServiceTypeName::new("std_srvs", "Trigger"),
+                qos::service(),
+                qos::service(),
+            )
+            .map(|_| ())
+        })
     };
     assert!(trigger_server(&mut rogue.node, "/lauv_x/stop_plan").is_ok());
     assert!(trigger_server(&mut rogue.node, "/formation/abort").is_err());

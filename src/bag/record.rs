@@ -29,6 +29,7 @@ use super::topics::{
     Selection, dds_topic_from_ros, recording_qos, ros_topic_from_dds, ros_type_from_dds,
 };
 use super::{BagError, BagSummary, Rosbag2Writer, SchemaRegistry, TopicId, TopicInfo};
+use crate::ros::creation;
 
 /// A sample as it came off the wire: encapsulation header and CDR body.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -219,20 +220,24 @@ pub async fn record(
                         schema_text,
                         offered_qos: vec![OfferedQos { history: History::KeepLast, depth: qos.depth, ..qos }],
                     })?;
-                    let topic = participant
-                        .create_topic(
-                            dds_topic_from_ros(&ros_topic),
-                            data.type_name.clone(),
-                            &dds_qos(&qos),
-                            TopicKind::NoKey,
-                        )
-                        .map_err(|e| RecordError::Dds(format!("{e:?}")))?;
-                    let reader = subscriber
-                        .create_simple_datareader_no_key::<RawSample, RawAdapter>(
-                            &topic,
-                            Some(dds_qos(&qos)),
-                        )
-                        .map_err(|e| RecordError::Dds(format!("{e:?}")))?;
+                    // Under the process's creation lock (RustDDS 0.15.1 security
+                    // deadlock, `ros::creation`).
+                    let reader = creation::one_at_a_time(|| {
+                        let topic = participant
+                            .create_topic(
+                                dds_topic_from_ros(&ros_topic),
+                                data.type_name.clone(),
+                                &dds_qos(&qos),
+                                TopicKind::NoKey,
+                            )
+                            .map_err(|e| RecordError::Dds(format!("{e:?}")))?;
+                        subscriber
+                            .create_simple_datareader_no_key::<RawSample, RawAdapter>(
+                                &topic,
+                                Some(dds_qos(&qos)),
+                            )
+                            .map_err(|e| RecordError::Dds(format!("{e:?}")))
+                    })?;
                     let tx = tx.clone();
                     tasks.push(tokio::spawn(async move {
                         let stream = reader.as_async_stream();

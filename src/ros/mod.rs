@@ -11,6 +11,7 @@ pub mod bridge;
 pub mod cdr;
 pub mod console;
 pub mod coordinator;
+pub mod creation;
 pub mod imc_mirror;
 pub mod msg;
 pub mod param_services;

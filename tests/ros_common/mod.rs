@@ -12,6 +12,7 @@ use imc_ros2::link::{self, LinkHandle};
 use imc_ros2::ros::RosType;
 use imc_ros2::ros::bridge::config::{BridgeDefaults, BridgeVehicle};
 use imc_ros2::ros::bridge::{BridgeNode, NodeSettings};
+use imc_ros2::ros::creation;
 use imc_ros2::ros::msg::{
     Goto, Maneuver, PlanControlRequest, PlanControlResponse, PlanManeuver, PlanSpecification,
     PlanTransition,
@@ -142,18 +143,20 @@ impl Peer {
 
     /// A peer on a context of the caller's (e.g. a secured one).
     pub fn on(context: Context) -> Peer {
-        let mut node = context
-            .new_node(
-                NodeName::new("/test", &format!("peer_{}", std::process::id())).unwrap(),
-                NodeOptions::new(),
-            )
-            .unwrap();
-        let spinner = node.spinner().unwrap();
-        tokio::spawn(spinner.spin());
-        // The spinner creates its own readers first: let it, before the test
-        // creates topics (RustDDS 0.15.1 with security deadlocks on a topic
-        // created while a reader is, docs/security.md).
-        std::thread::sleep(std::time::Duration::from_millis(300));
+        // Every entity of the peer is created under the library's creation lock,
+        // as the product's nodes do (RustDDS 0.15.1 security deadlock,
+        // `imc_ros2::ros::creation`).
+        let node = creation::one_at_a_time(|| {
+            let mut node = context
+                .new_node(
+                    NodeName::new("/test", &format!("peer_{}", std::process::id())).unwrap(),
+                    NodeOptions::new(),
+                )
+                .unwrap();
+            let spinner = node.spinner().unwrap();
+            tokio::spawn(creation::spin(spinner));
+            node
+        });
         Peer { node, context }
     }
 
@@ -164,8 +167,10 @@ impl Peer {
         qos: QosProfile,
     ) -> Collected<T> {
         let name = Name::parse(topic).unwrap();
-        let t = self.node.create_topic(&name, T::type_name(), &qos).unwrap();
-        let sub = self.node.create_subscription::<T>(&t, Some(qos)).unwrap();
+        let sub = creation::one_at_a_time(|| {
+            let t = self.node.create_topic(&name, T::type_name(), &qos).unwrap();
+            self.node.create_subscription::<T>(&t, Some(qos)).unwrap()
+        });
         let out = Collected(Arc::new(Mutex::new(Vec::new())));
         let store = out.0.clone();
         tokio::spawn(async move {
@@ -184,8 +189,10 @@ impl Peer {
         qos: QosProfile,
     ) -> ros2_client::Publisher<T> {
         let name = Name::parse(topic).unwrap();
-        let t = self.node.create_topic(&name, T::type_name(), &qos).unwrap();
-        self.node.create_publisher::<T>(&t, Some(qos)).unwrap()
+        creation::one_at_a_time(|| {
+            let t = self.node.create_topic(&name, T::type_name(), &qos).unwrap();
+            self.node.create_publisher::<T>(&t, Some(qos)).unwrap()
+        })
     }
 }
 
@@ -303,28 +310,32 @@ pub const SERVICE_SETTLE: Duration = Duration::from_secs(2);
 
 /// A client of `/<vehicle>/plan_control`.
 pub fn pc_client(peer: &mut Peer, vehicle: &str) -> PcClient {
-    peer.node
-        .create_client::<PlanControlRequest, PlanControlResponse>(
-            ServiceMapping::Enhanced,
-            &Name::new(&format!("/{vehicle}"), "plan_control").unwrap(),
-            &ServiceTypeName::new("imc_ros_msgs", "PlanControl"),
-            qos::service(),
-            qos::service(),
-        )
-        .unwrap()
+    creation::one_at_a_time(|| {
+        peer.node
+            .create_client::<PlanControlRequest, PlanControlResponse>(
+                ServiceMapping::Enhanced,
+                &Name::new(&format!("/{vehicle}"), "plan_control").unwrap(),
+                &ServiceTypeName::new("imc_ros_msgs", "PlanControl"),
+                qos::service(),
+                qos::service(),
+            )
+            .unwrap()
+    })
 }
 
 /// A client of `/<vehicle>/<service>` (`std_srvs/Trigger`).
 pub fn trigger_client(peer: &mut Peer, vehicle: &str, service: &str) -> TriggerClient {
-    peer.node
-        .create_client::<TriggerRequest, TriggerResponse>(
-            ServiceMapping::Enhanced,
-            &Name::new(&format!("/{vehicle}"), service).unwrap(),
-            &ServiceTypeName::new("std_srvs", "Trigger"),
-            qos::service(),
-            qos::service(),
-        )
-        .unwrap()
+    creation::one_at_a_time(|| {
+        peer.node
+            .create_client::<TriggerRequest, TriggerResponse>(
+                ServiceMapping::Enhanced,
+                &Name::new(&format!("/{vehicle}"), service).unwrap(),
+                &ServiceTypeName::new("std_srvs", "Trigger"),
+                qos::service(),
+                qos::service(),
+            )
+            .unwrap()
+    })
 }
 
 /// Calls a service once it is discovered; panics if it is not, or the call hangs.

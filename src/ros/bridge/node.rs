@@ -23,6 +23,7 @@ use crate::imc;
 use crate::link::{self, LinkHandle};
 use crate::ros::RosType;
 use crate::ros::action::{ActionHost, Incoming, goal_hex};
+use crate::ros::creation;
 use crate::ros::imc_mirror::RequestError;
 use crate::ros::msg;
 use crate::ros::param_services::{self, ApplyHook};
@@ -202,6 +203,18 @@ impl BridgeNode {
     /// Creates the node `/<vehicle>/imc_bridge` on `context` and starts its loops
     /// on the current tokio runtime. `link` is the vehicle's IMC link.
     pub fn start(
+        context: &Context,
+        settings: NodeSettings,
+        link: LinkHandle,
+    ) -> Result<BridgeNode, BridgeError> {
+        // Every entity of the node is created under the process's creation lock,
+        // and the spinner's own readers too (RustDDS 0.15.1 security deadlock,
+        // `creation`).
+        creation::one_at_a_time(|| Self::create(context, settings, link))
+    }
+
+    /// [`BridgeNode::start`]'s body, run under the creation lock.
+    fn create(
         context: &Context,
         settings: NodeSettings,
         link: LinkHandle,
@@ -388,7 +401,7 @@ impl BridgeNode {
         });
 
         let mut tasks = vec![tokio::spawn(async move {
-            if let Err(e) = spinner.spin().await {
+            if let Err(e) = creation::spin(spinner).await {
                 tracing::warn!("spinner ended: {e:?}");
             }
         })];

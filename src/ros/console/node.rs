@@ -16,6 +16,7 @@ use crate::console::state::ConsoleState;
 use crate::console::web::{CommandJob, CommandQueues, lock};
 use crate::formation::validate::{MAX_MEMBERS, is_valid_name};
 use crate::ros::RosType;
+use crate::ros::creation;
 use crate::ros::msg::{
     EstimatedState, FormationEvent, FormationStatus, LinkState, LoadMissionRequest,
     LoadMissionResponse, PlanControlState, TeamMemberRequest, TeamMemberResponse, VehicleState,
@@ -106,11 +107,19 @@ impl ConsoleNode {
         state: Shared,
         clock: Clock,
     ) -> Result<CommandQueues, ConsoleNodeError> {
+        // Under the process's creation lock (RustDDS 0.15.1 security deadlock,
+        // `creation`).
+        creation::one_at_a_time(|| Self::create(context, state, clock))
+    }
+
+    /// [`ConsoleNode::start`]'s body, run under the creation lock.
+    fn create(
+        context: &Context,
+        state: Shared,
+        clock: Clock,
+    ) -> Result<CommandQueues, ConsoleNodeError> {
         let node_name = create("node name", NodeName::new("/", NODE_NAME))?;
         let mut node = create("node", context.new_node(node_name, NodeOptions::new()))?;
-        // Spawned once the start-up entities exist (RustDDS 0.15.1 with security
-        // deadlocks when the spinner creates its readers while a topic is created,
-        // docs/security.md).
         let spinner = create("spinner", node.spinner())?;
         watch::<FormationStatus>(
             &mut node,
@@ -148,7 +157,7 @@ impl ConsoleNode {
             attach: client(&mut node, "attach", member())?,
         });
         tokio::spawn(async move {
-            if let Err(e) = spinner.spin().await {
+            if let Err(e) = creation::spin(spinner).await {
                 tracing::warn!("formation_console spinner ended: {e:?}");
             }
         });
@@ -162,7 +171,10 @@ impl ConsoleNode {
             loop {
                 tokio::select! {
                     _ = tick.tick() => {
-                        discover(&context, &mut node, &mut subscribed, &state, &clock);
+                        // New vehicles' topics, under the creation lock (`creation`).
+                        creation::one_at_a_time(|| {
+                            discover(&context, &mut node, &mut subscribed, &state, &clock)
+                        });
                     }
                     job = rx.recv() => {
                         let Some(job) = job else { return };

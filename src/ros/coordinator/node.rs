@@ -41,6 +41,7 @@ use crate::geo::Wgs84;
 use crate::ros::RosType;
 use crate::ros::action::{ActionHost, CancelRequest, Incoming, NewGoal, goal_hex};
 use crate::ros::backoff::ReceiveBackoff;
+use crate::ros::creation;
 use crate::ros::msg::{
     EstimatedState, FormationEvent, FormationStatus, LinkState, LoadMissionRequest,
     LoadMissionResponse, PlanControl, PlanControlState, RunMissionFeedback, RunMissionGoal,
@@ -431,6 +432,16 @@ impl Coordinator {
         context: &Context,
         opts: CoordinatorOptions,
     ) -> Result<Coordinator, CoordinatorError> {
+        // Every entity, the spinner's readers too, is created under the process's
+        // creation lock (RustDDS 0.15.1 security deadlock, `creation`).
+        creation::one_at_a_time(|| Self::create(context, opts))
+    }
+
+    /// [`Coordinator::new`]'s body, run under the creation lock.
+    fn create(
+        context: &Context,
+        opts: CoordinatorOptions,
+    ) -> Result<Coordinator, CoordinatorError> {
         if !(opts.rate_hz > 0.0 && opts.rate_hz <= 100.0) {
             return Err(CoordinatorError::Rate(opts.rate_hz));
         }
@@ -445,9 +456,6 @@ impl Coordinator {
                     .start_parameter_services(false),
             )
             .map_err(|e| create_err("node", e))?;
-        // Spawned once every start-up entity exists: RustDDS 0.15.1 with security
-        // deadlocks when the spinner creates its readers while this thread
-        // creates a topic (lock-order inversion, docs/security.md).
         let spinner = node.spinner().map_err(|e| create_err("spinner", e))?;
         let live = super::params::spawn(&mut node, &opts)
             .map_err(|e| create_err("parameter services", e))?;
@@ -560,7 +568,7 @@ impl Coordinator {
                 c.auto = Some(Autostart::new(a, now));
             }
         }
-        tokio::spawn(spinner.spin());
+        tokio::spawn(creation::spin(spinner));
         info!(
             "{NODE_NAME} up: {NAMESPACE}/status at {} Hz (the bridges' watchdog heartbeat)",
             c.opts.rate_hz
@@ -608,6 +616,12 @@ impl Coordinator {
     }
 
     fn ensure_members(&mut self) -> Result<(), CoordinatorError> {
+        // A mission's topics are created while the process runs (`creation`).
+        creation::one_at_a_time(|| self.create_members())
+    }
+
+    /// Creates the topics of the members that have none yet.
+    fn create_members(&mut self) -> Result<(), CoordinatorError> {
         for v in self.core.vehicles() {
             if self.members.contains_key(&v) {
                 continue;

@@ -26,6 +26,7 @@ use crate::link;
 use crate::ros::RosType;
 use crate::ros::bridge::config::BridgeFile;
 use crate::ros::bridge::{BridgeNode, NodeSettings};
+use crate::ros::creation;
 use crate::ros::msg::FormationStatus;
 use crate::ros::qos;
 use crate::sim::config::SimTeamVehicle;
@@ -197,23 +198,28 @@ impl SimulatedTeam {
             vehicle: "fault injector".into(),
             reason: format!("{e:?}"),
         };
-        let mut node = self
-            .context
-            .new_node(
-                NodeName::new("/formation", "scenario_faults").map_err(|e| err(&e))?,
-                NodeOptions::new().enable_rosout(false),
-            )
-            .map_err(|e| err(&e))?;
-        let topic = node
-            .create_topic(
-                &Name::new("/formation", "status").map_err(|e| err(&e))?,
-                FormationStatus::type_name(),
-                &qos::telemetry(),
-            )
-            .map_err(|e| err(&e))?;
-        let sub = node
-            .create_subscription::<FormationStatus>(&topic, Some(qos::telemetry()))
-            .map_err(|e| err(&e))?;
+        // Under the process's creation lock (RustDDS 0.15.1 security deadlock,
+        // `ros::creation`).
+        let (node, sub) = creation::one_at_a_time(|| {
+            let mut node = self
+                .context
+                .new_node(
+                    NodeName::new("/formation", "scenario_faults").map_err(|e| err(&e))?,
+                    NodeOptions::new().enable_rosout(false),
+                )
+                .map_err(|e| err(&e))?;
+            let topic = node
+                .create_topic(
+                    &Name::new("/formation", "status").map_err(|e| err(&e))?,
+                    FormationStatus::type_name(),
+                    &qos::telemetry(),
+                )
+                .map_err(|e| err(&e))?;
+            let sub = node
+                .create_subscription::<FormationStatus>(&topic, Some(qos::telemetry()))
+                .map_err(|e| err(&e))?;
+            Ok::<_, SimulateError>((node, sub))
+        })?;
         let sims = self.sims.clone();
         let names = self.names.clone();
         let mut faults = faults;

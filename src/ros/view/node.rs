@@ -11,6 +11,7 @@ use ros2_client::{Context, Name, NodeName, NodeOptions, Subscription};
 
 use crate::clock::{self, Time};
 use crate::ros::RosType;
+use crate::ros::creation;
 use crate::ros::msg::{FormationEvent, FormationStatus};
 use crate::ros::qos;
 use crate::ros::view::render::{MAX_EVENTS, StatusSnapshot, ViewEvent};
@@ -86,6 +87,13 @@ impl ViewNode {
     /// Creates `/team_view` on `context` and starts its loops on the current
     /// tokio runtime.
     pub fn start(context: &Context) -> Result<ViewNode, ViewError> {
+        // Under the process's creation lock (RustDDS 0.15.1 security deadlock,
+        // `creation`).
+        creation::one_at_a_time(|| Self::create(context))
+    }
+
+    /// [`ViewNode::start`]'s body, run under the creation lock.
+    fn create(context: &Context) -> Result<ViewNode, ViewError> {
         let node_name = create("node name", NodeName::new("/", "team_view"))?;
         let mut node = create("node", context.new_node(node_name, NodeOptions::new()))?;
         let spinner = create("spinner", node.spinner())?;
@@ -116,7 +124,7 @@ impl ViewNode {
         )?;
         let state = Arc::new(Mutex::new(ViewState::default()));
         tokio::spawn(async move {
-            if let Err(e) = spinner.spin().await {
+            if let Err(e) = creation::spin(spinner).await {
                 tracing::warn!("team_view spinner ended: {e:?}");
             }
         });
