@@ -109,7 +109,14 @@ rc=$?
 for p in imc_bridge_1 imc_bridge_2 formation_coordinator; do
   grep -q "DDS Security: enclave" "$OUT/$p.log" || fail "$p did not run secured (see $OUT/$p.log)"
 done
-[ "$rc" = 0 ] || fail "formation_coordinator exited $rc (see $OUT/formation_coordinator.log)"
+if [ "$rc" != 0 ]; then
+  # The likeliest cause first: a bridge that never finished its DDS set-up.
+  for i in 1 2; do
+    grep -q "imc_bridge /lauv_$i: started" "$OUT/imc_bridge_$i.log" ||
+      fail "imc_bridge of lauv_$i never finished starting, so formation_coordinator exited $rc (see $OUT/imc_bridge_$i.log)"
+  done
+  fail "formation_coordinator exited $rc (see $OUT/formation_coordinator.log)"
+fi
 outcome=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1])).get("outcome"))' "$OUT/summary.json" 2>/dev/null)
 [ "$outcome" = "done" ] || fail "mission outcome ${outcome:-unknown} (see $OUT/summary.json)"
 echo "secure_team.sh: PASS: secured team (bridge and coordinator enclaves, Enforce), mission done"

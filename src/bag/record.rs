@@ -174,9 +174,9 @@ pub async fn record(
     mut progress: impl FnMut(&RecordingProgress),
 ) -> Result<BagSummary, RecordError> {
     let mut writer = Rosbag2Writer::create(&options.output)?;
-    let subscriber = participant
-        .create_subscriber(&QosPolicyBuilder::new().build())
-        .map_err(|e| RecordError::Dds(format!("{e:?}")))?;
+    let subscriber =
+        creation::one_at_a_time(|| participant.create_subscriber(&QosPolicyBuilder::new().build()))
+            .map_err(|e| RecordError::Dds(format!("{e:?}")))?;
     let (tx, mut rx) = mpsc::unbounded_channel::<(TopicId, Vec<u8>, u64)>();
     let mut tasks = Vec::new();
     let mut subscribed: BTreeSet<String> = BTreeSet::new();

@@ -26,7 +26,8 @@ use imc_ros2::ros::participant::{DdsSettings, DiscoveryRange, create_context};
 /// Headless (--mission FILE --autostart): prepare once every member is heard
 /// from, start once the team is in formation, run to the end (or --time-limit),
 /// write --summary and exit 0 when the mission succeeded, 2 when it was
-/// aborted, 3 at the time limit, 4 when the team never got ready, 1 on errors.
+/// aborted, 3 at the time limit, 4 when the team never got ready, 5 when its
+/// DDS set-up did not finish within 60 s, 1 on errors.
 ///
 /// Simulated team (--simulate): the whole team in this process, e.g.
 ///   formation_coordinator --simulate --localhost --autostart --summary s.json \
@@ -253,6 +254,8 @@ async fn run(args: Args) -> anyhow::Result<ExitCode> {
         startup_params: startup_params(&args, &settings),
         ..CoordinatorOptions::default()
     };
+    // A DDS set-up that hangs (docs/security.md) ends the process with a message.
+    let deadline = imc_ros2::ros::startup::exit_unless_started("formation_coordinator");
     // The simulated team gets its own participant (as separate processes would).
     let team = match (&opts.mission, args.simulate) {
         (Some(text), true) => {
@@ -271,6 +274,7 @@ async fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let context = create_context(settings)?;
     let node = Coordinator::new(&context, opts)?;
+    deadline.met();
     let result = node.run(shutdown_signal()).await;
     if let Some((team, faults)) = team {
         faults.abort();

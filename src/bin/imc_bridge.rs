@@ -182,6 +182,8 @@ fn main() -> anyhow::Result<()> {
         .enable_all()
         .build()?;
     runtime.block_on(async move {
+        // A DDS set-up that hangs (docs/security.md) ends the process with a message.
+        let deadline = imc_ros2::ros::startup::exit_unless_started("imc_bridge");
         let context = create_context(dds)?;
         tracing::info!(
             "DDS domain {} ({})",
@@ -201,6 +203,7 @@ fn main() -> anyhow::Result<()> {
             bridges.push(BridgeNode::start(&context, s, handle.clone())?);
             links.push(handle);
         }
+        deadline.met();
         tokio::signal::ctrl_c().await?;
         tracing::info!("shutting down {} bridge node(s)", bridges.len());
         drop(bridges);

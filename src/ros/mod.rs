@@ -20,6 +20,7 @@ pub mod participant;
 pub mod qos;
 pub mod remap;
 pub mod security;
+pub mod startup;
 pub mod std_types;
 pub mod tf;
 pub mod view;
