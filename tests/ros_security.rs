@@ -128,6 +128,9 @@ async fn call(
     tokio::time::timeout(WAIT, client.wait_for_service(node))
         .await
         .expect("service not discovered");
+    // The server must have matched our reply reader too, or the reply is lost
+    // (`ros_common::SERVICE_SETTLE`).
+    tokio::time::sleep(SERVICE_SETTLE).await;
     tokio::time::timeout(WAIT, client.async_call_service(req))
         .await
         .expect("service call hung")
